@@ -1,0 +1,12 @@
+# core/: the thesis as code. Pure C++20 on Eigen and nlohmann-json; no GL, windows, sockets or clocks.
+# It must also build with Emscripten 3.1.6 (clang 14, libc++ 14).
+add_library(phcore STATIC
+  quaternion.cpp
+  quadrature.cpp
+  ph_curve.cpp
+  ikm.cpp
+  ikm_json.cpp
+  validation.cpp
+)
+target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(phcore PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

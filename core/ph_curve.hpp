@@ -1,0 +1,60 @@
+#pragma once
+// A spatial PH curve from its quaternion preimage of any degree n (math-spec section 2):
+//   A(xi) = sum_j A_j B_j^n(xi),  p'(xi) = A(xi) i A*(xi) [3.4],  degree 2n + 1.
+#include <vector>
+
+#include "core/quaternion.hpp"
+
+namespace ph {
+
+enum class EnergyKind {
+  bending,  // E = 1/2 int kappa^2 ds [3.45] (default)
+  darboux,  // E = 1/2 int (kappa^2 + tau^2) ds [1.1, 3.28]
+};
+
+struct PhCurve {
+  Vec3 origin = Vec3::Zero();  // p(0)
+  std::vector<Quat> preimage;  // A_0 .. A_n, n >= 0
+};
+
+inline int preimage_degree(const PhCurve& c) { return static_cast<int>(c.preimage.size()) - 1; }
+inline int curve_degree(const PhCurve& c) { return 2 * preimage_degree(c) + 1; }
+
+// Bernstein coefficients d_0 .. d_2n of the hodograph:
+//   d_k = sum_j C(n,j) C(n,k-j) / C(2n,k) A_j i A_{k-j}*.
+std::vector<Vec3> hodograph_coefficients(const std::vector<Quat>& preimage);
+// Bernstein coefficients sigma_0 .. sigma_2n of the parametric speed |A(xi)|^2 [3.9, A.5].
+std::vector<double> speed_coefficients(const std::vector<Quat>& preimage);
+
+// Bezier control points p_0 .. p_{2n+1}: p_0 = origin, p_{k+1} = p_k + d_k / (2n + 1) ([3.26] for n = 2).
+std::vector<Vec3> control_points(const PhCurve& c);
+// Exact arc length (1 / (2n + 1)) sum_k sigma_k.
+double arc_length(const PhCurve& c);
+
+// Preimage and its derivatives at xi.
+Quat preimage_at(const PhCurve& c, double xi);
+
+Vec3 point(const PhCurve& c, double xi);
+Vec3 hodograph(const PhCurve& c, double xi);     // p'(xi) [3.4]
+double parametric_speed(const PhCurve& c, double xi);  // sigma(xi) = |A(xi)|^2 = |p'(xi)|
+
+struct Derivatives {
+  Vec3 d1, d2, d3;  // p', p'', p''' [3.27]
+};
+Derivatives derivatives(const PhCurve& c, double xi);
+
+// Curvature and torsion [3.29]. kappa = +infinity at a singular point (A = 0, hence p' = p'' = 0: a cusp).
+// tau is 0 where |p' x p''| <= 1e-12 |p'| |p''| (straight or inflection points, where it is 0/0): never NaN.
+double curvature(const Derivatives& d);
+double torsion(const Derivatives& d);
+double curvature(const PhCurve& c, double xi);
+double torsion(const PhCurve& c, double xi);
+
+// Energy functional by Gauss-Legendre quadrature with `nodes` points on [0, 1]:
+//   bending: 1/2 int_0^1 kappa^2 sigma dxi,  darboux: 1/2 int_0^1 (kappa^2 + tau^2) sigma dxi.
+// Units: 1/length. +infinity if the curve has a singular point at a node.
+double energy(const PhCurve& c, EnergyKind kind, int nodes = 64);
+
+const char* energy_name(EnergyKind kind);
+
+}  // namespace ph

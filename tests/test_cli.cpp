@@ -1,0 +1,131 @@
+// The `phstudio` command-line contract, exercised on the real executable in child processes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+std::string temp_dir() {
+  static const std::string dir = [] {
+    char tmpl[] = "/tmp/phstudio_cli_XXXXXX";
+    return std::string(mkdtemp(tmpl));
+  }();
+  return dir;
+}
+
+// Runs `phstudio ARGS` with `input` on standard input.
+Outcome phstudio(const std::string& args, const std::string& input) {
+  const std::string d = temp_dir(), in = d + "/in", out = d + "/out", err = d + "/err";
+  std::ofstream(in, std::ios::binary) << input;
+  const std::string cmd = std::string(PHSTUDIO_EXE) + " " + args + " < " + in + " > " + out + " 2> " + err;
+  const int status = std::system(cmd.c_str());
+  Outcome r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+const char* kValid = R"({"base": {"point": [0, 0, 0], "direction": [0, 0, 1]},
+  "tip": {"point": [0.14, 0, 0.26], "direction": [1, 0, 0.2]}, "length": 0.33})";
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+void expect_refused(const Outcome& r, const std::string& message) {
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err, "phstudio: " + message + "\n");
+}
+
+TEST(Cli, HelpListsTheSubcommands) {
+  const Outcome r = phstudio("--help", "");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("ikm"), std::string::npos);
+  const Outcome s = phstudio("ikm --help", "");
+  EXPECT_EQ(s.code, 0);
+  EXPECT_NE(s.out.find("usage: phstudio ikm"), std::string::npos);
+}
+
+TEST(Cli, IkmWritesTheSolutionAsJson) {
+  const Outcome r = phstudio("ikm", kValid);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty());
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["control_points"].size(), 6u);
+  ASSERT_EQ(j["preimage"].size(), 3u);
+  ASSERT_EQ(j["psi"].size(), 3u);
+  EXPECT_TRUE(j["mu"].is_number());
+  EXPECT_NEAR(j["length"].get<double>(), 0.33, 1e-12);
+  EXPECT_TRUE(j["energy"].is_number());
+  ASSERT_GE(j["branches"].size(), 1u);
+  EXPECT_EQ(j["branches"][0]["energy"], j["energy"]);
+  const auto& tip = j["control_points"][5];
+  EXPECT_NEAR(tip[0].get<double>(), 0.14, 1e-12);
+  EXPECT_NEAR(tip[2].get<double>(), 0.26, 1e-12);
+}
+
+TEST(Cli, IkmReadsAFileArgumentToo) {
+  const Outcome r = phstudio(std::string("ikm ") + PHSTUDIO_SOURCE_DIR + "/assets/presets/cbha_ikm.json", "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["control_points"].size(), 6u);
+  expect_refused(phstudio("ikm /nonexistent/problem.json", ""), "cannot read input file '/nonexistent/problem.json'");
+  expect_refused(phstudio("ikm a.json b.json", ""), "too many arguments (expected at most one input file)");
+}
+
+TEST(Cli, MalformedJsonIsRefusedWithOneLine) {
+  const Outcome r = phstudio("ikm", "{\"base\": ");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(lines(r.err), 1);
+  EXPECT_EQ(r.err.rfind("phstudio: invalid JSON in standard input: parse error at line 1, column 10", 0), 0u) << r.err;
+  const Outcome e = phstudio("ikm", "");
+  EXPECT_EQ(e.code, 2);
+  EXPECT_EQ(lines(e.err), 1);
+  const Outcome big = phstudio("ikm", R"({"length": 1e999})");  // overflows double
+  EXPECT_EQ(big.code, 2);
+  EXPECT_EQ(lines(big.err), 1);
+  EXPECT_NE(big.err.find("number overflow"), std::string::npos) << big.err;
+}
+
+TEST(Cli, InvalidProblemsNameTheField) {
+  expect_refused(phstudio("ikm", R"({"base": {"point": [0,0,0], "direction": [0,0,0]},
+      "tip": {"point": [1,0,0], "direction": [1,0,0]}, "length": 2})"),
+                 "base.direction: must be a non-zero vector, got [0, 0, 0]");
+  expect_refused(phstudio("ikm", R"({"base": {"point": [0,0,0], "direction": [0,0,1]},
+      "tip": {"point": [1,0,0], "direction": [1,0,0]}, "length": 0.5})"),
+                 "length: must be longer than the chord |tip.point - base.point| = 1 (a curve cannot be shorter "
+                 "than its chord), got 0.5");
+  expect_refused(phstudio("ikm", R"({"base": {"point": [0,0,0], "direction": [0,0,1]},
+      "tip": {"point": [1,0,0], "direction": [1,0,0]}, "length": 2, "mode": "fast"})"),
+                 "mode: unknown field (expected base, tip, length, energy)");
+  expect_refused(phstudio("ikm", "[1, 2]"), "(input): must be a JSON object, not an array, got [1,2]");
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  expect_refused(phstudio("frobnicate", ""), "unknown command 'frobnicate' (phstudio --help lists the commands)");
+  const Outcome r = phstudio("", "");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+}
+
+}  // namespace
