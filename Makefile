@@ -8,7 +8,8 @@ JOBS     ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 # Debian packages the build and the tests need.
-PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
+            emscripten
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

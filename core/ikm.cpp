@@ -124,72 +124,6 @@ bool canonical_preimage(const Canonical& c, double psi0, double psi1, double psi
   return true;
 }
 
-// Bernstein basis values at the quadrature nodes, for the quintic's p', p'', p''' (degrees 4, 3, 2).
-struct EnergyTable {
-  std::vector<double> w;
-  std::vector<std::array<double, 5>> b4;
-  std::vector<std::array<double, 4>> b3;
-  std::vector<std::array<double, 3>> b2;
-};
-
-const EnergyTable& energy_table(int nodes) {
-  static std::mutex mutex;
-  static std::map<int, EnergyTable> cache;  // immutable entries, a pure function's memo
-  std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(nodes);
-  if (it != cache.end()) return it->second;
-  const QuadratureRule q = gauss_legendre(nodes);
-  EnergyTable t;
-  t.w = q.weights;
-  for (double x : q.nodes) {
-    t.b4.push_back({bernstein(4, 0, x), bernstein(4, 1, x), bernstein(4, 2, x), bernstein(4, 3, x), bernstein(4, 4, x)});
-    t.b3.push_back({bernstein(3, 0, x), bernstein(3, 1, x), bernstein(3, 2, x), bernstein(3, 3, x)});
-    t.b2.push_back({bernstein(2, 0, x), bernstein(2, 1, x), bernstein(2, 2, x)});
-  }
-  return cache.emplace(nodes, std::move(t)).first->second;
-}
-
-// Energy of the quintic with hodograph coefficients d_0..d_4 (any frame; units follow d):
-// the integrand is kappa^2 sigma = |p' x p''|^2 / |p'|^5 (+ tau^2 sigma for darboux) [3.28, 3.29].
-// Scalar code: Eigen's 3-vectors do not vectorise well and this loop is the solver's hot path.
-double quintic_energy(const std::array<Vec3, 5>& d, const EnergyTable& t, EnergyKind kind) {
-  double dx[5], dy[5], dz[5];
-  for (int k = 0; k < 5; ++k) dx[k] = d[k].x(), dy[k] = d[k].y(), dz[k] = d[k].z();
-  double ex[4], ey[4], ez[4];  // p'' coefficients / 4
-  for (int k = 0; k < 4; ++k) ex[k] = dx[k + 1] - dx[k], ey[k] = dy[k + 1] - dy[k], ez[k] = dz[k + 1] - dz[k];
-  const bool darboux = kind == EnergyKind::darboux;
-  double sum = 0.0;
-  const std::size_t n = t.w.size();
-  for (std::size_t j = 0; j < n; ++j) {
-    const double* b4 = t.b4[j].data();
-    const double* b3 = t.b3[j].data();
-    double p1x = 0, p1y = 0, p1z = 0, p2x = 0, p2y = 0, p2z = 0;
-    for (int k = 0; k < 5; ++k) p1x += b4[k] * dx[k], p1y += b4[k] * dy[k], p1z += b4[k] * dz[k];
-    for (int k = 0; k < 4; ++k) p2x += b3[k] * ex[k], p2y += b3[k] * ey[k], p2z += b3[k] * ez[k];
-    p2x *= 4.0, p2y *= 4.0, p2z *= 4.0;
-    const double cx = p1y * p2z - p1z * p2y, cy = p1z * p2x - p1x * p2z, cz = p1x * p2y - p1y * p2x;
-    const double s2 = p1x * p1x + p1y * p1y + p1z * p1z;
-    const double s = std::sqrt(s2);
-    const double cr2 = cx * cx + cy * cy + cz * cz;
-    double w = cr2 / (s2 * s2 * s);  // kappa^2 sigma
-    if (darboux) {
-      const double p2n = std::sqrt(p2x * p2x + p2y * p2y + p2z * p2z);
-      if (std::sqrt(cr2) > 1e-12 * s * p2n) {  // tau guarded as in torsion()
-        const double* b2 = t.b2[j].data();
-        double p3x = 0, p3y = 0, p3z = 0;
-        for (int k = 0; k < 3; ++k) {
-          const double fx = ex[k + 1] - ex[k], fy = ey[k + 1] - ey[k], fz = ez[k + 1] - ez[k];
-          p3x += b2[k] * fx, p3y += b2[k] * fy, p3z += b2[k] * fz;
-        }
-        const double tn = 12.0 * (cx * p3x + cy * p3y + cz * p3z);
-        w += tn * tn / (cr2 * cr2) * s;  // tau^2 sigma
-      }
-    }
-    sum += t.w[j] * w;
-  }
-  return std::isfinite(sum) ? 0.5 * sum : kInf;
-}
-
 std::array<Vec3, 5> quintic_hodograph(const std::array<Quat, 3>& a) {
   return {i_sandwich(a[0], a[0]), star(a[0], a[1]),
           (1.0 / 3.0) * star(a[0], a[2]) + (2.0 / 3.0) * i_sandwich(a[1], a[1]), star(a[1], a[2]),
@@ -201,7 +135,7 @@ double branch_energy(const Canonical& c, double psi0, double psi2, RootSheet roo
   std::array<Quat, 3> a;
   double mu = 0.0;
   if (!canonical_preimage(c, psi0, 0.0, psi2, root, a, mu)) return kInf;
-  return quintic_energy(quintic_hodograph(a), t, c.kind) / c.s;  // E scales as 1 / length
+  return hodograph_energy(quintic_hodograph(a).data(), t, c.kind) / c.s;  // E scales as 1 / length
 }
 
 struct Refined {
@@ -286,7 +220,7 @@ IkmBranch polish(const Canonical& c, const IkmBranch& start, int nodes, const Ik
                  KnownMinima known = {}, bool* merged = nullptr) {
   IkmBranch b = start;
   for (;;) {
-    const Refined r = refine(c, b.root, energy_table(nodes), b.psi0, b.psi2, o.angle_tolerance, known);
+    const Refined r = refine(c, b.root, energy_table(4, nodes), b.psi0, b.psi2, o.angle_tolerance, known);
     b.psi0 = r.psi0, b.psi2 = r.psi2, b.nodes = nodes;
     if (r.merged) {
       if (merged) *merged = true;
@@ -297,7 +231,7 @@ IkmBranch polish(const Canonical& c, const IkmBranch& start, int nodes, const Ik
       b.energy = kInf;
       return b;
     }
-    const double fine = branch_energy(c, b.psi0, b.psi2, b.root, energy_table(2 * nodes));
+    const double fine = branch_energy(c, b.psi0, b.psi2, b.root, energy_table(4, 2 * nodes));
     b.energy = fine;
     if (std::abs(fine - r.energy) <= o.energy_tolerance * std::abs(fine) || 2 * nodes > o.max_nodes) break;
     nodes *= 2;
@@ -353,7 +287,7 @@ std::optional<Error> check_vec(const Vec3& v, const char* field) {
 
 // All local minima of one sheet: grid, candidates, refinement, dedup.
 void search_sheet(const Canonical& c, RootSheet root, const IkmOptions& o, std::vector<IkmBranch>& out) {
-  const EnergyTable& t = energy_table(o.search_nodes);
+  const EnergyTable& t = energy_table(4, o.search_nodes);
   const int g = std::max(4, o.grid);
   const double step = 2.0 * kPi / g;
   // The grid's angles are multiples of `step`, so Q(psi) and mu^2(psi2 - psi0) are tabulated once.
@@ -374,7 +308,7 @@ void search_sheet(const Canonical& c, RootSheet root, const IkmOptions& o, std::
         const double mu = std::sqrt(mm);
         std::array<Quat, 3> a{mu * qs[i], Quat{}, mu * qf[j]};
         a[1] = middle_coefficient(c, a[0], a[2], mm, one);
-        v = quintic_energy(quintic_hodograph(a), t, c.kind) / c.s;
+        v = hodograph_energy(quintic_hodograph(a).data(), t, c.kind) / c.s;
       }
       e[i * g + j] = v;
     }
@@ -491,7 +425,7 @@ std::optional<PhCurve> hermite_interpolant(const IkmProblem& p, double psi0, dou
 }
 
 double ikm_energy(const IkmProblem& p, double psi0, double psi2, RootSheet root, int nodes) {
-  return branch_energy(canonicalize(p), psi0, psi2, root, energy_table(nodes));
+  return branch_energy(canonicalize(p), psi0, psi2, root, energy_table(4, nodes));
 }
 
 Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {

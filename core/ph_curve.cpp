@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <mutex>
+#include <utility>
 
 #include "core/bernstein.hpp"
 #include "core/quadrature.hpp"
@@ -84,21 +87,76 @@ double torsion(const Derivatives& d) {
 double curvature(const PhCurve& c, double xi) { return curvature(derivatives(c, xi)); }
 double torsion(const PhCurve& c, double xi) { return torsion(derivatives(c, xi)); }
 
-double energy(const PhCurve& c, EnergyKind kind, int nodes) {
+const EnergyTable& energy_table(int N, int nodes) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, EnergyTable> cache;  // immutable entries: a pure function's memo
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find({N, nodes});
+  if (it != cache.end()) return it->second;
   const QuadratureRule& q = gauss_legendre_cached(nodes);
+  EnergyTable t;
+  t.degree = N;
+  t.w = q.weights;
+  for (double x : q.nodes) {
+    for (int k = 0; k <= N; ++k) t.b1.push_back(bernstein(N, k, x));
+    for (int k = 0; k < N; ++k) t.b2.push_back(bernstein(N - 1, k, x));
+    for (int k = 0; k + 1 < N; ++k) t.b3.push_back(bernstein(N - 2, k, x));
+  }
+  return cache.emplace(std::make_pair(N, nodes), std::move(t)).first->second;
+}
+
+// The integrand is kappa^2 sigma = |p' x p''|^2 / |p'|^5, plus tau^2 sigma for darboux [3.28, 3.29].
+// Scalar code: Eigen's 3-vectors vectorise poorly, and this loop is every solver's hot path.
+double hodograph_energy(const Vec3* d, const EnergyTable& t, EnergyKind kind) {
+  constexpr int kMax = kMaxTabulatedDegree;
+  const int N = t.degree;
+  double dx[kMax + 1], dy[kMax + 1], dz[kMax + 1], ex[kMax], ey[kMax], ez[kMax], fx[kMax], fy[kMax], fz[kMax];
+  for (int k = 0; k <= N; ++k) dx[k] = d[k].x(), dy[k] = d[k].y(), dz[k] = d[k].z();
+  for (int k = 0; k < N; ++k) ex[k] = N * (dx[k + 1] - dx[k]), ey[k] = N * (dy[k + 1] - dy[k]), ez[k] = N * (dz[k + 1] - dz[k]);
+  for (int k = 0; k + 1 < N; ++k)
+    fx[k] = (N - 1) * (ex[k + 1] - ex[k]), fy[k] = (N - 1) * (ey[k + 1] - ey[k]), fz[k] = (N - 1) * (ez[k + 1] - ez[k]);
+  const bool darboux = kind == EnergyKind::darboux;
+  const std::size_t n = t.w.size();
+  double sum = 0.0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double* b1 = &t.b1[j * (N + 1)];
+    const double* b2 = &t.b2[j * N];
+    double p1x = 0, p1y = 0, p1z = 0, p2x = 0, p2y = 0, p2z = 0;
+    for (int k = 0; k <= N; ++k) p1x += b1[k] * dx[k], p1y += b1[k] * dy[k], p1z += b1[k] * dz[k];
+    for (int k = 0; k < N; ++k) p2x += b2[k] * ex[k], p2y += b2[k] * ey[k], p2z += b2[k] * ez[k];
+    const double cx = p1y * p2z - p1z * p2y, cy = p1z * p2x - p1x * p2z, cz = p1x * p2y - p1y * p2x;
+    const double s2 = p1x * p1x + p1y * p1y + p1z * p1z;
+    const double s = std::sqrt(s2);
+    const double cr2 = cx * cx + cy * cy + cz * cz;
+    double w = cr2 / (s2 * s2 * s);  // kappa^2 sigma
+    if (darboux && N >= 2) {
+      const double p2n = std::sqrt(p2x * p2x + p2y * p2y + p2z * p2z);
+      if (std::sqrt(cr2) > 1e-12 * s * p2n) {  // tau guarded as in torsion()
+        const double* b3 = &t.b3[j * (N - 1)];
+        double p3x = 0, p3y = 0, p3z = 0;
+        for (int k = 0; k + 1 < N; ++k) p3x += b3[k] * fx[k], p3y += b3[k] * fy[k], p3z += b3[k] * fz[k];
+        const double tn = cx * p3x + cy * p3y + cz * p3z;
+        w += tn * tn / (cr2 * cr2) * s;  // tau^2 sigma
+      }
+    }
+    sum += t.w[j] * w;
+  }
+  return std::isfinite(sum) ? 0.5 * sum : std::numeric_limits<double>::infinity();
+}
+
+double energy(const PhCurve& c, EnergyKind kind, int nodes) {
+  const std::vector<Vec3> d = hodograph_coefficients(c.preimage);
+  if (d.size() < 2) return 0.0;  // a constant preimage: a straight line
+  const int N = static_cast<int>(d.size()) - 1;
+  if (N <= kMaxTabulatedDegree) return hodograph_energy(d.data(), energy_table(N, nodes), kind);
+  const QuadratureRule& q = gauss_legendre_cached(nodes);  // very high degrees: pointwise
   double e = 0.0;
   for (int i = 0; i < nodes; ++i) {
-    const Derivatives d = derivatives(c, q.nodes[i]);
-    const double k = curvature(d);
-    double w = k * k;
-    if (kind == EnergyKind::darboux) {
-      const double t = torsion(d);
-      w += t * t;
-    }
-    e += q.weights[i] * w * d.d1.norm();
+    const Derivatives dv = derivatives(c, q.nodes[i]);
+    const double k = curvature(dv), t = kind == EnergyKind::darboux ? torsion(dv) : 0.0;
+    e += q.weights[i] * (k * k + t * t) * dv.d1.norm();
   }
-  if (!std::isfinite(e)) return std::numeric_limits<double>::infinity();
-  return 0.5 * e;
+  return std::isfinite(e) ? 0.5 * e : std::numeric_limits<double>::infinity();
 }
 
 const char* energy_name(EnergyKind kind) { return kind == EnergyKind::darboux ? "darboux" : "bending"; }

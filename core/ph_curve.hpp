@@ -57,4 +57,16 @@ double energy(const PhCurve& c, EnergyKind kind, int nodes = 64);
 
 const char* energy_name(EnergyKind kind);
 
+// Fast path for solvers: the energy straight from the hodograph's Bernstein coefficients
+// d_0..d_N (any frame; the energy has units 1 / length of d), with the Bernstein values of degrees
+// N, N-1, N-2 at the Gauss-Legendre nodes tabulated once per (N, nodes) and shared.
+constexpr int kMaxTabulatedDegree = 16;  // hodograph degree (preimage degree 8)
+struct EnergyTable {
+  int degree = 0;  // N, the hodograph's degree (2n)
+  std::vector<double> w;
+  std::vector<double> b1, b2, b3;  // node-major: B^N_k, B^{N-1}_k, B^{N-2}_k at each node
+};
+const EnergyTable& energy_table(int hodograph_degree, int nodes);  // 1 <= degree <= 16; immutable, cached
+double hodograph_energy(const Vec3* d, const EnergyTable& t, EnergyKind kind);
+
 }  // namespace ph

@@ -20,3 +20,18 @@ target_compile_definitions(phstudio_cli_tests PRIVATE
   PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_cli_tests phstudio)
 gtest_discover_tests(phstudio_cli_tests DISCOVERY_TIMEOUT 60)
+
+# core/ must stay buildable by Debian's Emscripten 3.1.6 (clang 14, libc++ 14): compile every core
+# source with em++ (make deps installs it). Debian's emcc needs NODE_PATH for its JS tools.
+find_program(PHSTUDIO_EMXX em++)
+if(PHSTUDIO_EMXX)
+  file(GLOB PHSTUDIO_CORE_SOURCES ${PROJECT_SOURCE_DIR}/core/*.cpp)
+  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/em-include)
+  file(CREATE_LINK /usr/include/nlohmann ${PROJECT_BINARY_DIR}/em-include/nlohmann SYMBOLIC)
+  add_test(NAME CoreBuildsWithEmscripten
+    COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs
+      sh -c "for f in $0 \"$@\"; do ${PHSTUDIO_EMXX} -std=c++20 -Wall -Werror -O0 -I${PROJECT_SOURCE_DIR} -I/usr/include/eigen3 -I${PROJECT_BINARY_DIR}/em-include -c $f -o /dev/null || exit 1; done"
+      ${PHSTUDIO_CORE_SOURCES})
+else()
+  message(WARNING "em++ not found: the test that core/ builds with Emscripten is not registered (make deps installs it)")
+endif()
