@@ -3,6 +3,8 @@
 add_library(phcore STATIC
   quaternion.cpp
   quadrature.cpp
+  gauss_lobatto.cpp
+  septic.cpp
   ph_curve.cpp
   ikm.cpp
   ikm_json.cpp

@@ -62,11 +62,11 @@ Canonical canonicalize(const IkmProblem& p) {
   Canonical c;
   c.origin = p.base.point;
   const Vec3 chord = p.tip.point - p.base.point;
-  c.s = chord.norm();
+  c.s = chord.stableNorm();  // no overflow or underflow of the squares (1e-160 .. 1e160 chords)
   c.frame = star_sqrt(chord / c.s);
   c.frame = c.frame / norm(c.frame);
   const auto to_canonical = [&](const Vec3& v) {  // R v = B* v B, so that R (chord / s) = e_x
-    return Vec3(vec(conj(c.frame) * pure(v.normalized()) * c.frame)).normalized();
+    return Vec3(vec(conj(c.frame) * pure(v / v.stableNorm()) * c.frame)).normalized();
   };
   c.ds = to_canonical(p.base.direction);
   c.df = to_canonical(p.tip.direction);
@@ -130,12 +130,14 @@ std::array<Vec3, 5> quintic_hodograph(const std::array<Quat, 3>& a) {
           i_sandwich(a[2], a[2])};
 }
 
-// Physical-units energy of the branch point (psi0, psi2), psi1 = 0; +inf where infeasible.
+// Energy of the branch point (psi0, psi2), psi1 = 0, in the canonical frame (chord = 1; the physical
+// energy is this / s, since E scales as 1 / length); +inf where infeasible. The solver works on this
+// form so that no Hessian of a 1e-160 m arm's energy overflows.
 double branch_energy(const Canonical& c, double psi0, double psi2, RootSheet root, const EnergyTable& t) {
   std::array<Quat, 3> a;
   double mu = 0.0;
   if (!canonical_preimage(c, psi0, 0.0, psi2, root, a, mu)) return kInf;
-  return hodograph_energy(quintic_hodograph(a).data(), t, c.kind) / c.s;  // E scales as 1 / length
+  return hodograph_energy(quintic_hodograph(a).data(), t, c.kind);
 }
 
 struct Refined {
@@ -159,6 +161,7 @@ Refined refine(const Canonical& c, RootSheet root, const EnergyTable& t, double 
   double fc = f(x, y);
   if (!std::isfinite(fc)) return {x, y, fc};
   int escapes = 0;
+  double previous_step = kInf;
   for (int it = 0; it < max_iterations; ++it) {
     double h = 1e-5;
     double fxp = 0, fxm = 0, fyp = 0, fym = 0, fpp = 0, fmm = 0;
@@ -197,7 +200,13 @@ Refined refine(const Canonical& c, RootSheet root, const EnergyTable& t, double 
           return {wrap_angle(x), wrap_angle(y), fc, true};
     // Converged: a step below the tolerance, or one that no longer changes E measurably (in a flat
     // valley the difference stencil's round-off, ~eps E / h, caps the attainable angle accuracy).
-    if (accepted && step >= tolerance && !(step < 1e-6 && f_before - fc <= 8e-16 * std::abs(fc))) continue;
+    // In Newton's quadratic regime the next step would be about step^2 / previous step: once that
+    // is below the tolerance, the iterate is converged and the confirming iteration is skipped.
+    const bool quadratic =
+        std::isfinite(previous_step) && step < 0.1 * previous_step && step * step / previous_step < tolerance;
+    previous_step = step;
+    if (accepted && step >= tolerance && !quadratic && !(step < 1e-6 && f_before - fc <= 8e-16 * std::abs(fc)))
+      continue;
     if (min_eig < -1e-6 * scale && escapes < 4) {  // a saddle: leave it downhill
       ++escapes;
       double vx = hxy, vy = min_eig - hxx;
@@ -215,29 +224,37 @@ Refined refine(const Canonical& c, RootSheet root, const EnergyTable& t, double 
   return {wrap_angle(x), wrap_angle(y), fc};
 }
 
-// Refine a minimum at `nodes`, doubling them until the energy is converged (IkmOptions).
-IkmBranch polish(const Canonical& c, const IkmBranch& start, int nodes, const IkmOptions& o,
-                 KnownMinima known = {}, bool* merged = nullptr) {
+// Refine a minimum with the quadrature `rule` held fixed (so that E is smooth in the angles), then
+// check E at the result with the adaptive quadrature; if the two disagree by more than
+// energy_tolerance, refine again with the adapted rule (IkmOptions, docs/ikm.md).
+IkmBranch polish(const Canonical& c, const IkmBranch& start, const IkmOptions& o, KnownMinima known = {},
+                 bool* merged = nullptr) {
   IkmBranch b = start;
-  for (;;) {
-    const Refined r = refine(c, b.root, energy_table(4, nodes), b.psi0, b.psi2, o.angle_tolerance, known);
-    b.psi0 = r.psi0, b.psi2 = r.psi2, b.nodes = nodes;
+  CompositeRule rule = start.rule;
+  for (int round = 0; round < 8; ++round) {
+    EnergyTable owned;
+    const bool single = rule.breaks.size() == 2;
+    const EnergyTable& t = single ? energy_table(4, rule.nodes) : (owned = energy_table(4, rule));
+    const Refined r = refine(c, b.root, t, b.psi0, b.psi2, o.angle_tolerance, known);
+    b.psi0 = r.psi0, b.psi2 = r.psi2;
     if (r.merged) {
       if (merged) *merged = true;
       return b;
     }
-    known = {};  // once polishing at finer nodes, finish this minimum
+    known = {};  // once polishing with a finer rule, finish this minimum
     if (!std::isfinite(r.energy)) {
       b.energy = kInf;
       return b;
     }
-    const double fine = branch_energy(c, b.psi0, b.psi2, b.root, energy_table(4, 2 * nodes));
-    b.energy = fine;
-    if (std::abs(fine - r.energy) <= o.energy_tolerance * std::abs(fine) || 2 * nodes > o.max_nodes) break;
-    nodes *= 2;
+    std::array<Quat, 3> a;
+    canonical_preimage(c, b.psi0, 0.0, b.psi2, b.root, a, b.mu);
+    const AdaptiveEnergy ae =
+        adaptive_energy(quintic_hodograph(a).data(), 4, c.kind, o.energy_tolerance, o.search_nodes, o.max_panels);
+    b.energy = ae.energy / c.s;
+    b.rule = ae.rule;
+    if (std::abs(ae.energy - r.energy) <= o.energy_tolerance * std::abs(ae.energy)) break;
+    rule = ae.rule;
   }
-  std::array<Quat, 3> a;
-  canonical_preimage(c, b.psi0, 0.0, b.psi2, b.root, a, b.mu);
   return b;
 }
 
@@ -259,20 +276,21 @@ IkmSolution make_solution(const Canonical& c, const IkmBranch& b) {
 // Straight segment: L equals the chord and both tangents lie along it; constant preimage.
 IkmSolution straight_solution(const IkmProblem& p) {
   const Vec3 chord = p.tip.point - p.base.point;
-  const Quat a = std::sqrt(chord.norm()) * star_sqrt(chord.normalized());
+  const double s = chord.stableNorm();
+  const Quat a = std::sqrt(s) * star_sqrt(chord / s);
   IkmSolution sol;
   sol.curve.origin = p.base.point;
   sol.curve.preimage = {a, a, a};
   sol.control_points = control_points(sol.curve);
   sol.length = arc_length(sol.curve);
-  sol.branch = {0.0, 0.0, RootSheet::smaller, 1.0, 0.0, 0};
+  sol.branch = {0.0, 0.0, RootSheet::smaller, 1.0, 0.0, {}};
   sol.branches = {sol.branch};
   sol.straight = true;
   return sol;
 }
 
 bool is_straight(const IkmProblem& p) {
-  const double chord = (p.tip.point - p.base.point).norm();
+  const double chord = (p.tip.point - p.base.point).stableNorm();
   return p.length <= chord * (1.0 + kStraightTol);
 }
 
@@ -308,7 +326,7 @@ void search_sheet(const Canonical& c, RootSheet root, const IkmOptions& o, std::
         const double mu = std::sqrt(mm);
         std::array<Quat, 3> a{mu * qs[i], Quat{}, mu * qf[j]};
         a[1] = middle_coefficient(c, a[0], a[2], mm, one);
-        v = hodograph_energy(quintic_hodograph(a).data(), t, c.kind) / c.s;
+        v = hodograph_energy(quintic_hodograph(a).data(), t, c.kind);
       }
       e[i * g + j] = v;
     }
@@ -355,9 +373,10 @@ void search_sheet(const Canonical& c, RootSheet root, const IkmOptions& o, std::
     if (far) cands.push_back(low[k]), ++added;
   }
   for (const Cand& cd : cands) {
-    const IkmBranch start{-kPi + cd.i * step, -kPi + cd.j * step, root, 0.0, cd.e, o.search_nodes};
+    const IkmBranch start{-kPi + cd.i * step, -kPi + cd.j * step, root, 0.0, cd.e / c.s,
+                          CompositeRule{{0.0, 1.0}, o.search_nodes}};
     bool merged = false;
-    const IkmBranch b = polish(c, start, o.search_nodes, o, KnownMinima{&out}, &merged);
+    const IkmBranch b = polish(c, start, o, KnownMinima{&out}, &merged);
     if (merged || !std::isfinite(b.energy)) continue;
     // The same minimum reached from two starts: in a flat valley the refined angles agree only to
     // ~1e-6 rad, while distinct minima differ in energy or sit far apart.
@@ -381,12 +400,12 @@ std::optional<Error> validate(const IkmProblem& p) {
   if (auto e = check_vec(p.tip.direction, "tip.direction")) return e;
   if (!std::isfinite(p.length)) return Error{"length", format_number(p.length), "must be a finite number"};
   if (!(p.length > 0.0)) return Error{"length", format_number(p.length), "must be > 0"};
-  if (p.base.direction.norm() == 0.0)
+  if (p.base.direction.stableNorm() == 0.0)
     return Error{"base.direction", format_vec(p.base.direction), "must be a non-zero vector"};
-  if (p.tip.direction.norm() == 0.0)
+  if (p.tip.direction.stableNorm() == 0.0)
     return Error{"tip.direction", format_vec(p.tip.direction), "must be a non-zero vector"};
   const Vec3 chord = p.tip.point - p.base.point;
-  const double s = chord.norm();
+  const double s = chord.stableNorm();
   if (!finite_vec(chord) || !std::isfinite(s))
     return Error{"tip.point", format_vec(p.tip.point), "is too far from base.point to represent the chord"};
   if (s == 0.0)
@@ -397,8 +416,8 @@ std::optional<Error> validate(const IkmProblem& p) {
                      " (a curve cannot be shorter than its chord)"};
   if (is_straight(p)) {
     const Vec3 u = chord / s;
-    const bool aligned = (p.base.direction.normalized() - u).norm() <= 1e-12 &&
-                         (p.tip.direction.normalized() - u).norm() <= 1e-12;
+    const bool aligned = (p.base.direction / p.base.direction.stableNorm() - u).norm() <= 1e-12 &&
+                         (p.tip.direction / p.tip.direction.stableNorm() - u).norm() <= 1e-12;
     if (!aligned)
       return Error{"length", format_number(p.length),
                    "equals the chord " + format_number(s) +
@@ -425,7 +444,8 @@ std::optional<PhCurve> hermite_interpolant(const IkmProblem& p, double psi0, dou
 }
 
 double ikm_energy(const IkmProblem& p, double psi0, double psi2, RootSheet root, int nodes) {
-  return branch_energy(canonicalize(p), psi0, psi2, root, energy_table(4, nodes));
+  const Canonical c = canonicalize(p);
+  return branch_energy(c, psi0, psi2, root, energy_table(4, nodes)) / c.s;
 }
 
 Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {
@@ -447,9 +467,9 @@ Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {
 Result<IkmSolution> solve_ikm_warm(const IkmProblem& p, const IkmSolution& prev, const IkmWarmOptions& o) {
   if (auto e = validate(p)) return *e;
   if (is_straight(p)) return straight_solution(p);
-  if (prev.straight || prev.branch.nodes == 0) return solve_ikm(p, o.search);
+  if (prev.straight || prev.branches.empty()) return solve_ikm(p, o.search);
   const Canonical c = canonicalize(p);
-  const IkmBranch r = polish(c, prev.branch, prev.branch.nodes, o.search);
+  const IkmBranch r = polish(c, prev.branch, o.search);
   const bool lost = !std::isfinite(r.energy) ||
                     angle_distance(r.psi0, r.psi2, prev.branch.psi0, prev.branch.psi2) > o.max_jump;
   if (!lost && !o.rescan) {

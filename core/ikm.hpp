@@ -3,10 +3,10 @@
 // (math-spec section 3, thesis section 3.2, [3.17]-[3.26]).
 //
 // Given the base pose (p_s, d_s), the tip pose (p_f, d_f) and the arm length L > |p_f - p_s|,
-// every interpolant is fixed by two free angles (psi0, psi2) (psi1 = 0 fixes the gauge) and the
-// choice of root mu^2 of the biquadratic [3.20]. solve_ikm searches the whole torus
-// [-pi, pi)^2 on both root sheets for the local minima of the chosen energy ("branches") and returns
-// the lowest; solve_ikm_warm follows one branch while the tip moves (interactive dragging).
+// every interpolant is fixed by two free angles (psi0, psi2) (psi1 = 0 fixes the gauge), with mu^2
+// the smaller root of the biquadratic [3.20] (the larger one misses the length: docs/ikm.md).
+// solve_ikm searches the whole torus [-pi, pi)^2 for the local minima of the chosen energy
+// ("branches") and returns the lowest; solve_ikm_warm follows one branch while the tip moves.
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,8 +28,8 @@ struct IkmProblem {
   EnergyKind energy = EnergyKind::bending;
 };
 
-// Which positive root mu^2 of c2 mu^4 + c1 mu^2 + c0 = 0 [3.20]: the thesis uses the smaller one;
-// the larger one is also an exact interpolant of the same length.
+// Which positive root mu^2 of c2 mu^4 + c1 mu^2 + c0 = 0 [3.20]. The smaller one gives the length L;
+// the larger one interpolates the end poses but not the length (kept for study, never a branch).
 enum class RootSheet { smaller, larger };
 const char* root_name(RootSheet r);
 
@@ -39,7 +39,7 @@ struct IkmBranch {
   RootSheet root = RootSheet::smaller;
   double mu = 0.0;      // sqrt of the root of [3.20], canonical frame (chord = 1)
   double energy = 0.0;  // chosen functional, physical units (1/m)
-  int nodes = 0;        // Gauss-Legendre nodes at which `energy` converged (see IkmOptions)
+  CompositeRule rule;   // the quadrature `energy` converged with (warm starts begin with it)
 };
 
 struct IkmSolution {
@@ -56,10 +56,11 @@ struct IkmSolution {
 struct IkmOptions {
   int grid = 24;                  // coarse samples per angle over [-pi, pi)
   int search_nodes = 16;          // Gauss-Legendre nodes for the grid and the first refinement
-  // A branch's energy is converged when doubling the nodes changes it by at most this (relative);
-  // the nodes double (up to max_nodes) and the minimum is re-refined until it is.
+  // A branch's energy is converged when the adaptive quadrature (panels split until halving changes
+  // nothing beyond this, relative) agrees with the rule the minimum was refined with; else the minimum
+  // is refined again with the adapted rule.
   double energy_tolerance = 1e-10;
-  int max_nodes = 512;
+  int max_panels = 256;
   double angle_tolerance = 1e-9;  // Newton stops when its step is below this (rad)
   int max_candidates = 24;        // grid minima refined, lowest first
   int extra_starts = 4;           // further starts at low grid points away from those minima

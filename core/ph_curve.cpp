@@ -1,6 +1,7 @@
 #include "core/ph_curve.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -74,7 +75,7 @@ double curvature(const Derivatives& d) {
   const double s = d.d1.norm();
   const double cr = d.d1.cross(d.d2).norm();
   if (s == 0.0) return std::numeric_limits<double>::infinity();  // a singular point (A = 0)
-  return cr / (s * s * s);
+  return cr / s / s / s;  // not cr / s^3: s^3 over- or underflows for curves scaled by 1e+-100
 }
 
 double torsion(const Derivatives& d) {
@@ -142,6 +143,101 @@ double hodograph_energy(const Vec3* d, const EnergyTable& t, EnergyKind kind) {
     sum += t.w[j] * w;
   }
   return std::isfinite(sum) ? 0.5 * sum : std::numeric_limits<double>::infinity();
+}
+
+EnergyTable energy_table(int N, const CompositeRule& rule) {
+  const QuadratureRule& q = gauss_legendre_cached(rule.nodes);
+  EnergyTable t;
+  t.degree = N;
+  const int panels = static_cast<int>(rule.breaks.size()) - 1;
+  t.w.reserve(panels * rule.nodes);
+  double pw[kMaxTabulatedDegree + 1], qw[kMaxTabulatedDegree + 1];
+  for (int p = 0; p < panels; ++p) {
+    const double a = rule.breaks[p], h = rule.breaks[p + 1] - a;
+    for (int i = 0; i < rule.nodes; ++i) {
+      const double x = a + h * q.nodes[i];
+      t.w.push_back(h * q.weights[i]);
+      pw[0] = qw[0] = 1.0;  // powers of x and 1 - x
+      for (int k = 1; k <= N; ++k) pw[k] = pw[k - 1] * x, qw[k] = qw[k - 1] * (1.0 - x);
+      for (int k = 0; k <= N; ++k) t.b1.push_back(binomial(N, k) * pw[k] * qw[N - k]);
+      for (int k = 0; k < N; ++k) t.b2.push_back(binomial(N - 1, k) * pw[k] * qw[N - 1 - k]);
+      for (int k = 0; k + 1 < N; ++k) t.b3.push_back(binomial(N - 2, k) * pw[k] * qw[N - 2 - k]);
+    }
+  }
+  return t;
+}
+
+namespace {
+
+// Bernstein coefficients of (b - a) p'(a + (b - a) u), u in [0, 1]: the hodograph of the piece
+// [a, b] reparametrised over [0, 1] (same energy: kappa and sigma dxi are parameter-invariant).
+void restrict_hodograph(const Vec3* d, int N, double a, double b, Vec3* out) {
+  Vec3 w[kMaxTabulatedDegree + 1];
+  for (int k = 0; k <= N; ++k) w[k] = d[k];
+  // left part at b: out_k = first point of the k-th de Casteljau level
+  for (int r = 0; r <= N; ++r) {
+    out[r] = w[0];
+    for (int i = 0; i < N - r; ++i) w[i] = (1.0 - b) * w[i] + b * w[i + 1];
+  }
+  // right part of that at a / b: last point of each level
+  const double t = b > 0.0 ? a / b : 0.0;
+  for (int k = 0; k <= N; ++k) w[k] = out[k];
+  for (int r = 0; r <= N; ++r) {
+    out[N - r] = w[N - r];
+    for (int i = 0; i < N - r; ++i) w[i] = (1.0 - t) * w[i] + t * w[i + 1];
+  }
+  for (int k = 0; k <= N; ++k) out[k] *= (b - a);
+}
+
+double panel_energy(const Vec3* d, int N, double a, double b, EnergyKind kind, const EnergyTable& t) {
+  Vec3 sub[kMaxTabulatedDegree + 1];
+  restrict_hodograph(d, N, a, b, sub);
+  return hodograph_energy(sub, t, kind);
+}
+
+}  // namespace
+
+AdaptiveEnergy adaptive_energy(const Vec3* d, int N, EnergyKind kind, double rel_tol, int nodes, int max_panels) {
+  const EnergyTable& t = energy_table(N, nodes);
+  struct Panel {
+    double a, b, whole;
+  };
+  std::vector<Panel> todo{{0.0, 1.0, panel_energy(d, N, 0.0, 1.0, kind, t)}};
+  std::vector<std::pair<double, double>> accepted;  // (left end, energy) of accepted halves
+  double total = todo[0].whole;
+  int panels = 1;
+  while (!todo.empty()) {
+    const Panel p = todo.back();
+    todo.pop_back();
+    const double m = 0.5 * (p.a + p.b);
+    const double l = panel_energy(d, N, p.a, m, kind, t), r = panel_energy(d, N, m, p.b, kind, t);
+    if (!std::isfinite(l + r)) return {std::numeric_limits<double>::infinity(), {}};
+    total += l + r - p.whole;  // the running estimate of the whole integral
+    if (std::abs(l + r - p.whole) <= rel_tol * std::abs(total) || panels >= max_panels) {
+      accepted.push_back({p.a, l + r});  // the panel as a rule; its halves as the estimate
+    } else {
+      todo.push_back({p.a, m, l});
+      todo.push_back({m, p.b, r});
+      ++panels;
+    }
+  }
+  std::sort(accepted.begin(), accepted.end());
+  AdaptiveEnergy out;
+  out.rule.nodes = nodes;
+  out.rule.breaks.clear();
+  double e = 0.0;
+  for (const auto& [a, v] : accepted) out.rule.breaks.push_back(a), e += v;
+  out.rule.breaks.push_back(1.0);
+  out.energy = e;
+  return out;
+}
+
+double energy(const PhCurve& c, EnergyKind kind, double rel_tol) {
+  const std::vector<Vec3> d = hodograph_coefficients(c.preimage);
+  if (d.size() < 2) return 0.0;  // a constant preimage: a straight line
+  const int N = static_cast<int>(d.size()) - 1;
+  if (N > kMaxTabulatedDegree) return energy(c, kind, 512);
+  return adaptive_energy(d.data(), N, kind, rel_tol).energy;
 }
 
 double energy(const PhCurve& c, EnergyKind kind, int nodes) {

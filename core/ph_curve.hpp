@@ -50,10 +50,13 @@ double torsion(const Derivatives& d);
 double curvature(const PhCurve& c, double xi);
 double torsion(const PhCurve& c, double xi);
 
-// Energy functional by Gauss-Legendre quadrature with `nodes` points on [0, 1]:
-//   bending: 1/2 int_0^1 kappa^2 sigma dxi,  darboux: 1/2 int_0^1 (kappa^2 + tau^2) sigma dxi.
-// Units: 1/length. +infinity if the curve has a singular point at a node.
-double energy(const PhCurve& c, EnergyKind kind, int nodes = 64);
+// Energy functional  bending: 1/2 int_0^1 kappa^2 sigma dxi,  darboux: 1/2 int_0^1 (kappa^2 + tau^2) sigma dxi
+// (units 1/length; +infinity if the curve has a singular point at a node).
+// With `nodes`: one Gauss-Legendre rule of that many points on [0, 1]. Without: adaptive (see
+// adaptive_energy) to `rel_tol`, which resolves the torsion spikes of darboux near inflections and the
+// curvature peaks of nearly straight arms that a single rule misses.
+double energy(const PhCurve& c, EnergyKind kind, int nodes);
+double energy(const PhCurve& c, EnergyKind kind, double rel_tol = 1e-12);
 
 const char* energy_name(EnergyKind kind);
 
@@ -68,5 +71,24 @@ struct EnergyTable {
 };
 const EnergyTable& energy_table(int hodograph_degree, int nodes);  // 1 <= degree <= 16; immutable, cached
 double hodograph_energy(const Vec3* d, const EnergyTable& t, EnergyKind kind);
+
+// A composite Gauss-Legendre rule: `nodes` points on each panel [breaks[i], breaks[i+1]] of [0, 1].
+struct CompositeRule {
+  std::vector<double> breaks{0.0, 1.0};
+  int nodes = 16;
+};
+EnergyTable energy_table(int hodograph_degree, const CompositeRule& rule);  // built on demand
+
+// Adaptive quadrature of the energy of hodograph d_0..d_N: a panel is split in two while its energy and
+// the sum over its halves differ by more than rel_tol of the total (each panel evaluated on the
+// hodograph's Bernstein coefficients restricted to it). Returns the energy (the sum over the accepted
+// panels' halves) and the rule of the accepted panels, itself accurate to about rel_tol, which a
+// solver can hold fixed while it moves its parameters.
+struct AdaptiveEnergy {
+  double energy = 0.0;
+  CompositeRule rule;
+};
+AdaptiveEnergy adaptive_energy(const Vec3* d, int hodograph_degree, EnergyKind kind, double rel_tol,
+                               int nodes = 16, int max_panels = 256);
 
 }  // namespace ph

@@ -18,10 +18,10 @@ inline void expect_interpolates(const IkmProblem& p, const IkmSolution& s, const
   EXPECT_LT((s.control_points[5] - p.tip.point).norm(), 1e-10 * L) << what;
   // the curve's end tangents p'(0), p'(1) (control-point differences would lose digits to the
   // magnitude of the coordinates when the arm is millimetres long and far from the origin)
-  const Vec3 t0 = hodograph(s.curve, 0.0).normalized();
-  const Vec3 t1 = hodograph(s.curve, 1.0).normalized();
-  EXPECT_LT((t0 - p.base.direction.normalized()).norm(), 1e-12) << what;
-  EXPECT_LT((t1 - p.tip.direction.normalized()).norm(), 1e-12) << what;
+  const Vec3 t0 = hodograph(s.curve, 0.0).stableNormalized();
+  const Vec3 t1 = hodograph(s.curve, 1.0).stableNormalized();
+  EXPECT_LT((t0 - p.base.direction.stableNormalized()).norm(), 1e-12) << what;
+  EXPECT_LT((t1 - p.tip.direction.stableNormalized()).norm(), 1e-12) << what;
   EXPECT_NEAR(s.length, L, 1e-10 * L) << what;
   EXPECT_NEAR(arc_length(s.curve), L, 1e-10 * L) << what;
   // [3.26] written out, from the reported preimage.

@@ -179,6 +179,25 @@ TEST(IkmDegenerate, AntiparallelTangents) {
   }
 }
 
+// Directions need not be unit vectors, and chords may be tiny or huge: no square may over- or underflow.
+TEST(IkmDegenerate, ExtremeMagnitudesOfDirectionsAndChords) {
+  for (double d : {1e-200, 1e-100, 1e100, 1e200}) {
+    const IkmProblem p = make_problem({0, 0, 0}, {d, 0, 0}, {1, 0, 0}, {0, d, 0}, 1.5);
+    const Result<IkmSolution> r = solve_ikm(p);
+    ASSERT_TRUE(r.ok()) << d << ": " << r.error().message();
+    expect_interpolates(p, *r, "direction scale " + std::to_string(d));
+  }
+  for (double s : {1e-160, 1e-100, 1e100, 1e160}) {
+    const IkmProblem p = make_problem({0, 0, 0}, {1, 0, 0}, {s, 0, 0}, {0, 1, 0}, 1.5 * s);
+    const Result<IkmSolution> r = solve_ikm(p);
+    ASSERT_TRUE(r.ok()) << s << ": " << r.error().message();
+    expect_interpolates(p, *r, "chord " + std::to_string(s));
+    // the energy scales as 1 / s (it is 1/length)
+    const IkmProblem unit = make_problem({0, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 1, 0}, 1.5);
+    EXPECT_NEAR(r->branch.energy * s, solve_ikm(unit)->branch.energy, 1e-9 * solve_ikm(unit)->branch.energy);
+  }
+}
+
 TEST(IkmDegenerate, AlmostStraight) {
   const IkmProblem p = make_problem({0, 0, 0}, {1, 1e-3, 0}, {1, 0, 0}, {1, 0, 1e-3}, 1.0 + 1e-6);
   const Result<IkmSolution> r = solve_ikm(p);

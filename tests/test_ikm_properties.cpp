@@ -37,17 +37,26 @@ const std::vector<IkmProblem>& problems() {
 
 std::string describe(int t) { return "problem " + std::to_string(t); }
 
+// math-spec 2: enough nodes that doubling them changes E by < 1e-8 relative (here on each panel of
+// the solver's composite rule), and E agrees with an adaptive quadrature of other settings (24 nodes a
+// panel, tolerance 1e-13) to 1e-8.
+void expect_energy_converged(const IkmSolution& s, EnergyKind kind, const std::string& what) {
+  const std::vector<Vec3> d = hodograph_coefficients(s.curve.preimage);
+  CompositeRule doubled = s.branch.rule;
+  doubled.nodes *= 2;
+  const double e2 = hodograph_energy(d.data(), energy_table(4, doubled), kind);
+  EXPECT_NEAR(s.branch.energy, e2, 1e-8 * e2) << what;
+  const double ref = adaptive_energy(d.data(), 4, kind, 1e-13, 24, 4096).energy;
+  EXPECT_NEAR(s.branch.energy, ref, 1e-8 * ref) << what;
+}
+
 TEST(IkmProperties, EveryProblemIsInterpolatedExactly) {
   for (int t = 0; t < static_cast<int>(problems().size()); ++t) {
     const IkmProblem& p = problems()[t];
     const Result<IkmSolution> r = solve_ikm(p);
     ASSERT_TRUE(r.ok()) << describe(t) << ": " << r.error().message();
     test::expect_interpolates(p, *r, describe(t));
-    // math-spec 2: enough nodes that doubling them changes E by < 1e-8 relative
-    const double e2 = energy(r->curve, p.energy, 2 * r->branch.nodes);
-    EXPECT_NEAR(r->branch.energy, e2, 1e-8 * e2) << describe(t);
-    const double e4 = energy(r->curve, p.energy, 4 * r->branch.nodes);
-    EXPECT_NEAR(e2, e4, 1e-8 * e4) << describe(t);
+    expect_energy_converged(*r, p.energy, describe(t));
   }
 }
 
@@ -109,6 +118,39 @@ TEST(IkmProperties, OptimalEnergyIsInvariantUnderRigidMotionAndScalesInversely) 
     const Result<IkmSolution> a = solve_ikm(p), b = solve_ikm(q);
     ASSERT_TRUE(a.ok() && b.ok());
     EXPECT_NEAR(b->branch.energy * k, a->branch.energy, 1e-8 * a->branch.energy) << describe(t);
+  }
+}
+
+// The darboux functional spikes near inflections of spatial curves (math-spec 2): its reported optima
+// must still be converged integrals, and no worse than the bending optimum measured in darboux.
+TEST(IkmProperties, DarbouxOptimaAreConvergedAndBeatTheBendingOptimum) {
+  for (int t = 0; t < 200; ++t) {
+    IkmProblem p = problems()[t];
+    p.energy = EnergyKind::darboux;
+    const Result<IkmSolution> d = solve_ikm(p);
+    ASSERT_TRUE(d.ok());
+    test::expect_interpolates(p, *d, describe(t));
+    expect_energy_converged(*d, EnergyKind::darboux, describe(t));
+    p.energy = EnergyKind::bending;
+    const Result<IkmSolution> b = solve_ikm(p);
+    ASSERT_TRUE(b.ok());
+    const double bending_in_darboux = energy(b->curve, EnergyKind::darboux);
+    EXPECT_LE(d->branch.energy, bending_in_darboux * (1 + 1e-9)) << describe(t);
+  }
+}
+
+// Arms barely longer than their chord (L / s - 1 from 1e-9 to 1e-3): the speed nearly vanishes near
+// the ends and the curvature peaks there; interpolation and converged energies all the same.
+TEST(IkmProperties, NearlyStraightArms) {
+  std::mt19937_64 rng(77);
+  for (int t = 0; t < 200; ++t) {
+    IkmProblem p = problems()[t];
+    const double s = (p.tip.point - p.base.point).norm();
+    p.length = s * (1 + test::log_uniform(rng, 1e-9, 1e-3));
+    const Result<IkmSolution> r = solve_ikm(p);
+    ASSERT_TRUE(r.ok()) << describe(t) << ": " << r.error().message();
+    test::expect_interpolates(p, *r, describe(t));
+    expect_energy_converged(*r, p.energy, describe(t));
   }
 }
 

@@ -1,0 +1,434 @@
+#include "core/septic.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "core/bernstein.hpp"
+#include "core/gauss_lobatto.hpp"
+#include "core/validation.hpp"
+
+namespace ph {
+namespace {
+
+using cd = std::complex<double>;
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kNodes = 5;  // m = 5 Gauss-Lobatto nodes for the septic (n = 3): m >= n + 2 [Prop. 3.3.3]
+
+// Everything that depends only on m = 5, n = 3: nodes t_k = (1 + x_k) / 2, weights, the
+// Bernstein-Vandermonde matrix M_kj = B_j^3(t_k) [3.42], its pseudo-inverse, and the left null
+// vector lambda of M (lambda^T M = 0): a cubic takes the values V_k at t_k iff sum lambda_k V_k = 0.
+struct Setup {
+  std::array<double, kNodes> t{}, w{}, lambda{};
+  Eigen::Matrix<double, 4, kNodes> pinv;
+};
+
+Setup make_setup() {
+  Setup s;
+  const GaussLobattoRule& gl = gauss_lobatto_cached(kNodes);
+  Eigen::Matrix<double, kNodes, 4> M;
+  for (int k = 0; k < kNodes; ++k) {
+    s.t[k] = 0.5 * (1.0 + gl.nodes[k]);
+    s.w[k] = gl.weights[k];
+    for (int j = 0; j < 4; ++j) M(k, j) = bernstein(3, j, s.t[k]);
+  }
+  s.pinv = (M.transpose() * M).inverse() * M.transpose();
+  Eigen::JacobiSVD<Eigen::Matrix<double, kNodes, 4>> svd(M, Eigen::ComputeFullU);
+  const Eigen::Matrix<double, kNodes, 1> l = svd.matrixU().col(4);
+  for (int k = 0; k < kNodes; ++k) s.lambda[k] = l(k);
+  return s;
+}
+
+const Setup& setup() {
+  static const Setup s = make_setup();  // immutable constants of the m = 5 rule
+  return s;
+}
+
+// The node data of one polygon: S_k = star_sqrt(c_k), c_k = (2 / w_k) Delta r_k, split as
+// S_k = alpha_k + k beta_k with complex alpha = w + x i, beta = z + y i [3.6, 3.8]; right-multiplying
+// by Q(phi) multiplies both by e^{i phi}.
+struct Nodes {
+  std::array<Quat, kNodes> S;
+  std::array<cd, kNodes> a, b;  // lambda_k alpha_k, lambda_k beta_k
+  double scale = 0.0;           // sum_k |lambda_k| |S_k|, the size of the residual's terms
+};
+
+Nodes node_data(const std::vector<Vec3>& r) {
+  const Setup& st = setup();
+  Nodes n;
+  for (int k = 0; k < kNodes; ++k) {
+    n.S[k] = star_sqrt((2.0 / st.w[k]) * (r[k + 1] - r[k]));
+    n.a[k] = st.lambda[k] * cd(n.S[k].w, n.S[k].x);
+    n.b[k] = st.lambda[k] * cd(n.S[k].z, n.S[k].y);
+    n.scale += std::abs(st.lambda[k]) * norm(n.S[k]);
+  }
+  return n;
+}
+
+// F(phi) = sum_k lambda_k S_k Q(phi_k), phi_0 = 0 (math-spec 4, step 3).
+Quat residual(const Nodes& n, const std::array<double, kNodes>& phi) {
+  Quat f;
+  for (int k = 0; k < kNodes; ++k) f = f + setup().lambda[k] * (n.S[k] * phase(phi[k]));
+  return f;
+}
+
+Eigen::Vector4d as_vec4(const Quat& q) { return {q.w, q.x, q.y, q.z}; }
+
+// Damped Gauss-Newton on F in phi_1..phi_4 (Newton where F's Jacobian is regular): dF/dphi_k =
+// lambda_k S_k Q(phi_k) i. Returns |F| / scale at the end.
+double solve_phases(const Nodes& n, std::array<double, kNodes>& phi, int iterations) {
+  const Quat I{0, 1, 0, 0};
+  double rel = norm(residual(n, phi)) / n.scale;
+  for (int it = 0; it < iterations && rel > 2e-16; ++it) {
+    Eigen::Matrix4d J;
+    for (int k = 1; k < kNodes; ++k) J.col(k - 1) = as_vec4(setup().lambda[k] * (n.S[k] * phase(phi[k]) * I));
+    const Eigen::Vector4d F = as_vec4(residual(n, phi));
+    Eigen::Vector4d step = -(J.transpose() * J + 1e-14 * Eigen::Matrix4d::Identity() * (J.squaredNorm() + 1e-300))
+                                .ldlt()
+                                .solve(J.transpose() * F);
+    if (step.norm() > 1.0) step *= 1.0 / step.norm();
+    bool improved = false;
+    for (double damp = 1.0; damp > 1e-3 && !improved; damp *= 0.5) {
+      std::array<double, kNodes> trial = phi;
+      for (int k = 1; k < kNodes; ++k) trial[k] += damp * step(k - 1);
+      const double r = norm(residual(n, trial)) / n.scale;
+      if (r < rel) phi = trial, rel = r, improved = true;
+    }
+    if (!improved) break;  // at round-off, or stuck: either way more iterations cannot help
+  }
+  return rel;
+}
+
+double wrap(double a) {
+  double r = std::fmod(a + kPi, 2.0 * kPi);
+  if (r < 0.0) r += 2.0 * kPi;
+  return r - kPi;
+}
+
+std::vector<Quat> preimage_from_phases(const Nodes& n, const std::array<double, kNodes>& phi) {
+  const Setup& st = setup();
+  Eigen::Matrix<double, kNodes, 4> V;
+  for (int k = 0; k < kNodes; ++k) V.row(k) = as_vec4(n.S[k] * phase(phi[k])).transpose();
+  const Eigen::Matrix<double, 4, 4> A = st.pinv * V;  // exact when sum lambda_k V_k = 0
+  std::vector<Quat> out;
+  for (int j = 0; j < 4; ++j) out.push_back({A(j, 0), A(j, 1), A(j, 2), A(j, 3)});
+  return out;
+}
+
+// Energy converged under doubling of the quadrature nodes (1e-10 relative), as the IKM does.
+double converged_energy(const PhCurve& c, EnergyKind kind) {
+  const std::vector<Vec3> d = hodograph_coefficients(c.preimage);
+  const int N = static_cast<int>(d.size()) - 1;
+  double e = hodograph_energy(d.data(), energy_table(N, 32), kind);
+  for (int nodes = 64; nodes <= 512; nodes *= 2) {
+    const double f = hodograph_energy(d.data(), energy_table(N, nodes), kind);
+    if (std::abs(f - e) <= 1e-10 * std::abs(f)) return f;
+    e = f;
+  }
+  return e;
+}
+
+SepticSolution make_solution(const std::vector<Vec3>& r, const Nodes& n, const std::array<double, kNodes>& phi,
+                             EnergyKind kind) {
+  SepticSolution s;
+  s.curve.origin = r[0];
+  s.curve.preimage = preimage_from_phases(n, phi);
+  s.control_points = control_points(s.curve);
+  s.energy = converged_energy(s.curve, kind);
+  const std::vector<Vec3> own = gauss_lobatto_polygon(s.curve, kNodes);
+  double dmax = 0.0;
+  for (int k = 0; k <= kNodes; ++k) dmax = std::max(dmax, (own[k] - r[k]).norm());
+  s.residual = dmax / polygon_length(r);
+  for (double p : phi) s.phases.push_back(wrap(p));
+  if (auto q = reduce_cubic_preimage(s.curve.preimage)) {
+    s.reducible = true;
+    PhCurve quintic{s.curve.origin, *q};
+    s.quintic_control_points = control_points(quintic);
+  }
+  return s;
+}
+
+// ---- the 1-D sweep ----
+// With z_k = e^{i phi_k}, F = 0 is two complex linear equations sum a_k z_k = 0, sum b_k z_k = 0
+// (z_0 = 1). Eliminating the pair (p, q) leaves z_p, z_q affine in the free pair (u, v); |z_p| = 1 gives
+// z_v in closed form (two branches) for each z_u, and |z_q| = 1 is the remaining scalar equation
+// g(phi_u) = |z_q|^2 - 1 on each branch. Its roots are bracketed on a sweep and bisected; at the end
+// of a branch the two branches join, and brackets across the join are handled there.
+struct Elimination {
+  int p, q, u, v;
+  cd P0, Pu, Pv, R0, Ru, Rv;
+};
+
+bool eliminate(const Nodes& n, Elimination& e) {
+  const int pairs[6][4] = {{1, 2, 3, 4}, {1, 3, 2, 4}, {1, 4, 2, 3}, {2, 3, 1, 4}, {2, 4, 1, 3}, {3, 4, 1, 2}};
+  double best = -1.0;
+  for (const auto& pr : pairs) {
+    const int p = pr[0], q = pr[1];
+    const double d = std::abs(n.a[p] * n.b[q] - n.a[q] * n.b[p]) /
+                     ((std::abs(n.a[p]) + std::abs(n.b[p])) * (std::abs(n.a[q]) + std::abs(n.b[q])) + 1e-300);
+    if (d > best) best = d, e.p = p, e.q = q, e.u = pr[2], e.v = pr[3];
+  }
+  if (best < 1e-10) return false;  // a and b proportional: all edges parallel (the degenerate case)
+  const cd D = n.a[e.p] * n.b[e.q] - n.a[e.q] * n.b[e.p];
+  const auto zp = [&](int k) { return (-n.a[k] * n.b[e.q] + n.a[e.q] * n.b[k]) / D; };
+  const auto zq = [&](int k) { return (-n.a[e.p] * n.b[k] + n.b[e.p] * n.a[k]) / D; };
+  e.P0 = zp(0), e.Pu = zp(e.u), e.Pv = zp(e.v), e.R0 = zq(0), e.Ru = zq(e.u), e.Rv = zq(e.v);
+  return true;
+}
+
+// The same elimination with the roles of the free pair exchanged (sweep phi_v, solve for phi_u).
+Elimination swapped(Elimination e) {
+  std::swap(e.u, e.v);
+  std::swap(e.Pu, e.Pv);
+  std::swap(e.Ru, e.Rv);
+  return e;
+}
+
+struct Branch {
+  bool valid = false;
+  double g[2] = {0, 0};  // g on branch + and -
+  cd zv[2];              // z_v on branch + and -
+};
+
+// z_v solves Re(m z_v) = h with m = conj(c) P_v, |z_v| = 1: z_v = (conj(m) / |m|)(cos a +- i sin a),
+// cos a = h / |m|; no trigonometry needed.
+Branch branch_at(const Elimination& e, double phu) {
+  Branch b;
+  const cd zu(std::cos(phu), std::sin(phu));
+  const cd c = e.P0 + e.Pu * zu;
+  const cd m = std::conj(c) * e.Pv;
+  const double rho = std::abs(m), h = 0.5 * (1.0 - std::norm(c) - std::norm(e.Pv));
+  const double cosine = rho > 0.0 ? h / rho : (h == 0.0 ? 0.0 : 2.0);
+  if (std::abs(cosine) > 1.0) return b;
+  b.valid = true;
+  const double sine = std::sqrt(std::max(0.0, 1.0 - cosine * cosine));
+  const cd unit = rho > 0.0 ? std::conj(m) / rho : cd(1.0, 0.0);
+  const cd base = e.R0 + e.Ru * zu;
+  for (int s = 0; s < 2; ++s) {
+    b.zv[s] = unit * cd(cosine, s == 0 ? sine : -sine);
+    b.g[s] = std::norm(base + e.Rv * b.zv[s]) - 1.0;
+  }
+  return b;
+}
+
+// Bisection for a sign change of g on branch s between phu a (value ga) and b; both valid.
+double bisect_branch(const Elimination& e, int s, double a, double ga, double b) {
+  for (int it = 0; it < 32; ++it) {  // to ~1e-11 rad; Newton on F finishes the job
+    const double m = 0.5 * (a + b);
+    const Branch bm = branch_at(e, m);
+    if (!bm.valid) {  // should not happen inside a valid interval; shrink toward a
+      b = m;
+      continue;
+    }
+    if ((bm.g[s] < 0.0) == (ga < 0.0)) a = m, ga = bm.g[s];
+    else b = m;
+  }
+  return 0.5 * (a + b);
+}
+
+// The end of validity between a valid phu `in` and an invalid `out`.
+double bisect_edge(const Elimination& e, double in, double out) {
+  for (int it = 0; it < 40; ++it) {
+    const double m = 0.5 * (in + out);
+    if (branch_at(e, m).valid) in = m;
+    else out = m;
+  }
+  return in;
+}
+
+struct Root {
+  double phu;
+  int s;
+};
+
+std::vector<Root> sweep_roots(const Elimination& e, int N) {
+  std::vector<Branch> br(N);
+  std::vector<double> ph(N);
+  for (int i = 0; i < N; ++i) ph[i] = -kPi + 2.0 * kPi * i / N, br[i] = branch_at(e, ph[i]);
+  std::vector<Root> roots;
+  const auto next = [&](int i) { return (i + 1) % N; };
+  const auto angle_after = [&](int i) { return i + 1 < N ? ph[i + 1] : ph[0] + 2.0 * kPi; };
+  for (int i = 0; i < N; ++i) {
+    const int j = next(i);
+    if (!br[i].valid) continue;
+    if (br[j].valid) {  // same-branch brackets
+      for (int s = 0; s < 2; ++s)
+        if ((br[i].g[s] < 0.0) != (br[j].g[s] < 0.0)) roots.push_back({bisect_branch(e, s, ph[i], br[i].g[s], angle_after(i)), s});
+    } else {  // validity ends after i: the branches join at the edge
+      const double edge = bisect_edge(e, ph[i], angle_after(i));
+      const Branch be = branch_at(e, edge);
+      for (int s = 0; s < 2; ++s)
+        if ((br[i].g[s] < 0.0) != (be.g[s] < 0.0)) roots.push_back({bisect_branch(e, s, ph[i], br[i].g[s], edge), s});
+    }
+    const int prev = (i + N - 1) % N;
+    if (!br[prev].valid) {  // validity starts at i
+      const double before = i > 0 ? ph[prev] : ph[prev] - 2.0 * kPi;
+      const double edge = bisect_edge(e, ph[i], before);
+      const Branch be = branch_at(e, edge);
+      for (int s = 0; s < 2; ++s)
+        if ((br[i].g[s] < 0.0) != (be.g[s] < 0.0)) roots.push_back({bisect_branch(e, s, ph[i], br[i].g[s], edge), s});
+    }
+  }
+  return roots;
+}
+
+std::array<double, kNodes> phases_of_root(const Elimination& e, const Root& r) {
+  const Branch b = branch_at(e, r.phu);
+  const cd zu = std::polar(1.0, r.phu), zv = b.valid ? b.zv[r.s] : cd(1.0, 0.0);
+  std::array<double, kNodes> phi{};
+  phi[e.u] = r.phu;
+  phi[e.v] = std::arg(zv);
+  phi[e.p] = std::arg(e.P0 + e.Pu * zu + e.Pv * zv);
+  phi[e.q] = std::arg(e.R0 + e.Ru * zu + e.Rv * zv);
+  return phi;
+}
+
+bool known(const std::vector<std::array<double, kNodes>>& sols, const std::array<double, kNodes>& phi, double tol) {
+  for (const auto& s : sols) {
+    double d = 0.0;
+    for (int k = 1; k < kNodes; ++k) d = std::max(d, std::abs(wrap(s[k] - phi[k])));
+    if (d < tol) return true;
+  }
+  return false;
+}
+
+void add_unique(std::vector<std::array<double, kNodes>>& sols, const std::array<double, kNodes>& phi) {
+  if (!known(sols, phi, 1e-7)) sols.push_back(phi);
+}
+
+bool all_edges_parallel(const std::vector<Vec3>& r) {
+  const Vec3 u = (r[1] - r[0]).normalized();
+  for (int k = 1; k < kNodes; ++k)
+    if (((r[k + 1] - r[k]).normalized() - u).norm() > 1e-12) return false;
+  return true;
+}
+
+// Least-squares curve for a polygon with no exact solution: phases minimising |F| from a lattice of
+// starts (the thesis's fit [3.41], but with the phases optimised rather than arbitrary).
+std::array<double, kNodes> least_squares_phases(const Nodes& n) {
+  std::array<double, kNodes> best{};
+  double best_r = std::numeric_limits<double>::infinity();
+  for (int code = 0; code < 16; ++code) {
+    std::array<double, kNodes> phi{};
+    for (int k = 1; k < kNodes; ++k) phi[k] = (code >> (k - 1)) & 1 ? kPi : 0.0;
+    const double r = solve_phases(n, phi, 60);
+    if (r < best_r) best_r = r, best = phi;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<Quat> elevate_preimage(const std::vector<Quat>& a) { return degree_elevate(a); }
+
+std::optional<std::vector<Quat>> reduce_cubic_preimage(const std::vector<Quat>& a, double tolerance) {
+  if (a.size() != 4) return std::nullopt;
+  double size = 0.0;
+  for (const Quat& q : a) size = std::max(size, norm(q));
+  const Quat third = a[3] - 3.0 * a[2] + 3.0 * a[1] - a[0];  // the cubic's leading (power-basis) term / 1
+  if (norm(third) > tolerance * size) return std::nullopt;
+  // inverse of the elevation: A_0 = A'_0, A_1 = (3 A'_1 - A'_0) / 2 (= (3 A'_2 - A'_3) / 2), A_2 = A'_3
+  return std::vector<Quat>{a[0], 0.25 * (3.0 * a[1] - a[0]) + 0.25 * (3.0 * a[2] - a[3]), a[3]};
+}
+
+double preimage_distance(const std::vector<Quat>& a, const std::vector<Quat>& b) {
+  const Quat I{0, 1, 0, 0};
+  double x = 0.0, y = 0.0;  // <A, B Q(theta)> = x cos theta + y sin theta, largest at atan2(y, x)
+  const std::size_t n = std::min(a.size(), b.size());
+  for (std::size_t j = 0; j < n; ++j) x += dot(a[j], b[j]), y += dot(a[j], b[j] * I);
+  const Quat q = phase(std::atan2(y, x));
+  double d2 = 0.0;  // evaluated directly: |A|^2 + |B|^2 - 2 hypot(x, y) would cancel to ~1e-8
+  for (std::size_t j = 0; j < n; ++j) d2 += norm2(a[j] - b[j] * q);
+  return std::sqrt(d2);
+}
+
+std::optional<Error> validate_gl_polygon(const std::vector<Vec3>& r) {
+  if (r.size() != kNodes + 1)
+    return Error{"polygon", std::to_string(r.size()) + " points", "must have 6 points (5 edges, the m = 5 Gauss-Lobatto polygon)"};
+  for (std::size_t k = 0; k < r.size(); ++k)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(r[k][c]))
+        return Error{"polygon[" + std::to_string(k) + "][" + std::to_string(c) + "]", format_number(r[k][c]),
+                     "must be a finite number"};
+  for (std::size_t k = 0; k + 1 < r.size(); ++k)
+    if ((r[k + 1] - r[k]).norm() == 0.0)
+      return Error{"polygon[" + std::to_string(k + 1) + "]", format_vec(r[k + 1]),
+                   "coincides with polygon[" + std::to_string(k) + "] (a zero-length edge)"};
+  return std::nullopt;
+}
+
+Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions& o) {
+  if (auto e = validate_gl_polygon(r)) return *e;
+  const Nodes n = node_data(r);
+  GlInverse out;
+  std::vector<std::array<double, kNodes>> phases;
+  Elimination e;
+  if (all_edges_parallel(r) || !eliminate(n, e)) {
+    out.degenerate = true;
+    // S_k = sqrt|c_k| S with one unit S: F = S sum_k lambda_k sqrt|c_k| z_k. The straight arms are the
+    // sign patterns z_k = +-1 that zero the sum (the node speeds lie on a cubic); their energy is 0.
+    for (int code = 0; code < 16; ++code) {
+      std::array<double, kNodes> phi{};
+      for (int k = 1; k < kNodes; ++k) phi[k] = (code >> (k - 1)) & 1 ? kPi : 0.0;
+      if (norm(residual(n, phi)) <= 1e-12 * n.scale) add_unique(phases, phi);
+    }
+    out.note = phases.empty() ? "all edges are parallel but their lengths fit no straight septic"
+                              : "all edges are parallel: the straight arm";
+  } else {
+    // Two sweeps, over phi_u and over phi_v: a root next to a fold of one parametrisation (where the
+    // branch angle moves like a square root) is far from the folds of the other.
+    for (const Elimination& el : {e, swapped(e)})
+      for (const Root& root : sweep_roots(el, o.sweep)) {
+        std::array<double, kNodes> phi = phases_of_root(el, root);
+        if (known(phases, phi, 1e-5)) continue;  // the other sweep's root, already polished
+        if (solve_phases(n, phi, 8) <= 1e-13) add_unique(phases, phi);
+      }
+  }
+  for (const auto& phi : phases) out.solutions.push_back(make_solution(r, n, phi, o.energy));
+  std::sort(out.solutions.begin(), out.solutions.end(),
+            [](const SepticSolution& a, const SepticSolution& b) { return a.energy < b.energy; });
+  out.exact = !out.solutions.empty();
+  if (!out.exact) {
+    if (out.note.empty()) out.note = "no septic PH curve has this Gauss-Lobatto polygon";
+    out.solutions.push_back(make_solution(r, n, least_squares_phases(n), o.energy));
+  }
+  return out;
+}
+
+Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std::vector<Quat>& previous,
+                                           const GlInverseOptions& o) {
+  if (auto e = validate_gl_polygon(r)) return *e;
+  if (previous.size() != 4) return Error{"previous", std::to_string(previous.size()) + " coefficients", "must be a cubic preimage (4 coefficients)"};
+  const Nodes n = node_data(r);
+  const Setup& st = setup();
+  const Quat I{0, 1, 0, 0};
+  // previous node values V_k, in the gauge where V_0 is closest to S_0
+  std::array<Quat, kNodes> V;
+  for (int k = 0; k < kNodes; ++k) V[k] = de_casteljau(previous, st.t[k]);
+  const double theta = std::atan2(dot(n.S[0], V[0] * I), dot(n.S[0], V[0]));
+  std::array<double, kNodes> phi{};
+  for (int k = 1; k < kNodes; ++k) {
+    const Quat v = V[k] * phase(theta);
+    phi[k] = std::atan2(dot(n.S[k] * I, v), dot(n.S[k], v));  // argmax_phi <S_k Q(phi), v>
+  }
+  GlContinuation c;
+  if (solve_phases(n, phi, 6) <= 1e-13) {
+    c.solution = make_solution(r, n, phi, o.energy);
+    c.continued = true;
+    return c;
+  }
+  Result<GlInverse> all = gl_inverse(r, o);
+  if (!all) return all.error();
+  if (!all->exact) return c;
+  double best = std::numeric_limits<double>::infinity();
+  for (const SepticSolution& s : all->solutions) {
+    const double d = preimage_distance(s.curve.preimage, previous);
+    if (d < best) best = d, c.solution = s;
+  }
+  return c;
+}
+
+}  // namespace ph
