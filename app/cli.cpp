@@ -1,11 +1,11 @@
 #include "app/cli.hpp"
 
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "core/ikm_json.hpp"
 
@@ -21,55 +21,103 @@ struct Subcommand {
   int (*run)(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err);
 };
 
+// One line on stderr, whatever the message holds: control characters are escaped and the line is cut.
 int invalid(std::ostream& err, const std::string& message) {
-  err << "phstudio: " << message << "\n";
+  std::string line;
+  for (unsigned char c : message) {
+    if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      line += buf;
+    } else {
+      line += static_cast<char>(c);
+    }
+    if (line.size() > 400) {
+      line += "...";
+      break;
+    }
+  }
+  err << "phstudio: " << line << "\n";
   return kInvalid;
 }
 
-// Reads the JSON input: the file named by the only positional argument, or standard input.
-bool read_input(const std::vector<std::string>& args, std::istream& in, nlohmann::json& j, std::ostream& err,
-                int& code) {
-  std::string text, source = "standard input";
-  if (args.size() > 1) {
-    code = invalid(err, "too many arguments (expected at most one input file)");
-    return false;
-  }
-  if (args.size() == 1) {
-    source = args[0];
-    std::ifstream f(args[0], std::ios::binary);
-    if (!f) {
-      code = invalid(err, "cannot read input file '" + args[0] + "'");
-      return false;
-    }
-    text.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  } else {
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+constexpr std::size_t kMaxInput = 64u << 20;  // 64 MiB: far beyond any scene, and /dev/zero ends
+
+// Reads at most kMaxInput bytes; false with a reason on a read error or a larger input.
+bool read_all(std::istream& in, std::string& text, std::string& why) {
+  char buf[1 << 16];
   try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {  // parse errors, and number overflow (1e999)
-    std::string what = e.what();  // "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
-    const auto pos = what.find("] ");
-    if (pos != std::string::npos) what = what.substr(pos + 2);
-    for (char& c : what)
-      if (c == '\n') c = ' ';
-    code = invalid(err, "invalid JSON in " + source + ": " + what);
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+      text.append(buf, static_cast<std::size_t>(in.gcount()));
+      if (text.size() > kMaxInput) {
+        why = "is larger than 64 MiB";
+        return false;
+      }
+      if (in.eof()) break;
+    }
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+  if (in.bad() || !why.empty()) {
+    if (why.empty()) why = "cannot be read";
     return false;
   }
   return true;
 }
 
-int emit(const nlohmann::ordered_json& j, std::ostream& out, std::ostream& err) {
+// Reads the JSON input: the file named by the only positional argument, or standard input.
+bool read_input(const std::vector<std::string>& args, std::istream& in, Json& j, std::ostream& err, int& code) {
+  if (args.size() > 1) {
+    code = invalid(err, "too many arguments (expected at most one input file)");
+    return false;
+  }
+  std::string text, why, source = "standard input";
+  bool ok;
+  if (args.size() == 1) {
+    source = "'" + args[0] + "'";
+    std::error_code ec;
+    if (std::filesystem::is_directory(args[0], ec)) {
+      code = invalid(err, "cannot read input file " + source + ": it is a directory");
+      return false;
+    }
+    std::ifstream f(args[0], std::ios::binary);
+    if (!f) {
+      code = invalid(err, "cannot read input file " + source);
+      return false;
+    }
+    ok = read_all(f, text, why);
+  } else {
+    ok = read_all(in, text, why);
+  }
+  if (!ok) {
+    code = invalid(err, "the input in " + source + " " + why);
+    return false;
+  }
+  Result<Json> parsed = parse_json_text(text, source);
+  if (!parsed) {
+    code = invalid(err, parsed.error().message());
+    return false;
+  }
+  j = std::move(parsed).value();
+  return true;
+}
+
+int emit(const OrderedJson& j, std::ostream& out, std::ostream& err) {
   if (!ph::all_finite(j)) {
     err << "phstudio: internal error: the result holds a non-finite number; nothing written\n";
     return kInternal;
   }
   out << ph::dump_pretty(j) << "\n";
+  out.flush();
+  if (!out) {
+    err << "phstudio: cannot write the output (standard output is closed or full)\n";
+    return kInternal;
+  }
   return kOk;
 }
 
 int run_ikm(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
-  nlohmann::json j;
+  Json j;
   int code = kOk;
   if (!read_input(args, in, j, err, code)) return code;
   Result<IkmProblem> problem = ikm_problem_from_json(j);
@@ -97,10 +145,7 @@ void print_help(std::ostream& out) {
 }  // namespace
 
 int run(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
-  if (args.empty()) {
-    print_help(err);
-    return kInvalid;
-  }
+  if (args.empty()) return invalid(err, "no command given (phstudio --help lists the commands)");
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_help(out);
     return kOk;

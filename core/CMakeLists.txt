@@ -8,6 +8,7 @@ add_library(phcore STATIC
   ph_curve.cpp
   ikm.cpp
   ikm_json.cpp
+  json_io.cpp
   validation.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})

@@ -58,12 +58,25 @@ struct Canonical {
   EnergyKind kind = EnergyKind::bending;
 };
 
-Canonical canonicalize(const IkmProblem& p) {
+// The frame that continues `previous` (a unit B with B i B* = the previous chord direction) to the
+// chord direction u: the smallest rotation taking one chord to the other, composed with it. Near
+// -i, star_sqrt(u) twists fast about the chord and the free angles of one curve would jump with it;
+// a warm start carries its frame instead.
+Quat transported_frame(const Quat& previous, const Vec3& u) {
+  const Vec3 a = i_sandwich(previous, previous);  // the previous chord direction
+  const double w = 1.0 + a.dot(u);
+  Quat r = w > 1e-12 ? Quat{w, a.cross(u).x(), a.cross(u).y(), a.cross(u).z()} : star_sqrt(u) * conj(star_sqrt(a));
+  r = r / norm(r);
+  const Quat b = r * previous;
+  return b / norm(b);
+}
+
+Canonical canonicalize(const IkmProblem& p, const Quat* previous_frame = nullptr) {
   Canonical c;
   c.origin = p.base.point;
   const Vec3 chord = p.tip.point - p.base.point;
   c.s = chord.stableNorm();  // no overflow or underflow of the squares (1e-160 .. 1e160 chords)
-  c.frame = star_sqrt(chord / c.s);
+  c.frame = previous_frame ? transported_frame(*previous_frame, chord / c.s) : star_sqrt(chord / c.s);
   c.frame = c.frame / norm(c.frame);
   const auto to_canonical = [&](const Vec3& v) {  // R v = B* v B, so that R (chord / s) = e_x
     return Vec3(vec(conj(c.frame) * pure(v / v.stableNorm()) * c.frame)).normalized();
@@ -270,6 +283,7 @@ IkmSolution make_solution(const Canonical& c, const IkmBranch& b) {
   sol.length = arc_length(sol.curve);
   sol.branch = b;
   sol.branch.mu = mu;
+  sol.frame = c.frame;
   return sol;
 }
 
@@ -448,10 +462,10 @@ double ikm_energy(const IkmProblem& p, double psi0, double psi2, RootSheet root,
   return branch_energy(c, psi0, psi2, root, energy_table(4, nodes)) / c.s;
 }
 
-Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {
-  if (auto e = validate(p)) return *e;
-  if (is_straight(p)) return straight_solution(p);
-  const Canonical c = canonicalize(p);
+namespace {
+
+// The global search in a given canonical frame.
+Result<IkmSolution> search(const IkmProblem& p, const Canonical& c, const IkmOptions& o) {
   std::vector<IkmBranch> branches;
   search_sheet(c, RootSheet::smaller, o, branches);
   if (branches.empty())
@@ -459,16 +473,33 @@ Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {
                  "admits no PH quintic interpolant of these end poses (no positive root of [3.20] on the torus)"};
   std::stable_sort(branches.begin(), branches.end(),
                    [](const IkmBranch& a, const IkmBranch& b) { return a.energy < b.energy; });
+  // Both tangents along the chord: the problem is symmetric under rotation about it, and each
+  // minimum is a continuum of rotated copies. Keep one curve per energy level.
+  const auto on_axis = [](const Vec3& d) { return std::hypot(d.y(), d.z()) <= 1e-12; };
+  if (on_axis(c.ds) && on_axis(c.df)) {
+    std::vector<IkmBranch> levels;
+    for (const IkmBranch& b : branches)
+      if (levels.empty() || b.energy > levels.back().energy * (1.0 + 1e-8)) levels.push_back(b);
+    branches = std::move(levels);
+  }
   IkmSolution sol = make_solution(c, branches.front());
   sol.branches = std::move(branches);
   return sol;
+}
+
+}  // namespace
+
+Result<IkmSolution> solve_ikm(const IkmProblem& p, const IkmOptions& o) {
+  if (auto e = validate(p)) return *e;
+  if (is_straight(p)) return straight_solution(p);
+  return search(p, canonicalize(p), o);
 }
 
 Result<IkmSolution> solve_ikm_warm(const IkmProblem& p, const IkmSolution& prev, const IkmWarmOptions& o) {
   if (auto e = validate(p)) return *e;
   if (is_straight(p)) return straight_solution(p);
   if (prev.straight || prev.branches.empty()) return solve_ikm(p, o.search);
-  const Canonical c = canonicalize(p);
+  const Canonical c = canonicalize(p, &prev.frame);  // the previous angles keep their meaning
   const IkmBranch r = polish(c, prev.branch, o.search);
   const bool lost = !std::isfinite(r.energy) ||
                     angle_distance(r.psi0, r.psi2, prev.branch.psi0, prev.branch.psi2) > o.max_jump;
@@ -477,7 +508,7 @@ Result<IkmSolution> solve_ikm_warm(const IkmProblem& p, const IkmSolution& prev,
     sol.branches = {sol.branch};
     return sol;
   }
-  Result<IkmSolution> cold = solve_ikm(p, o.search);
+  Result<IkmSolution> cold = search(p, c, o.search);
   if (!cold) return cold;
   IkmSolution sol = std::move(cold).value();
   if (lost) {  // jump to the branch whose curve is nearest the previous one, and say so

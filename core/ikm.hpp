@@ -49,6 +49,7 @@ struct IkmSolution {
   double length = 0.0;               // achieved arc length (exact from the preimage)
   std::vector<IkmBranch> branches;   // every local minimum found, lowest energy first
   bool straight = false;             // L equals the chord: the straight segment, the only interpolant
+  Quat frame{1, 0, 0, 0};            // canonical frame B of the angles (B i B* = chord direction)
   bool branch_switched = false;      // warm start only: the solution left the previous branch
   std::string switch_reason;         // why, when branch_switched
 };

@@ -123,9 +123,36 @@ TEST(Cli, InvalidProblemsNameTheField) {
 
 TEST(Cli, UsageErrorsExitTwo) {
   expect_refused(phstudio("frobnicate", ""), "unknown command 'frobnicate' (phstudio --help lists the commands)");
-  const Outcome r = phstudio("", "");
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(r.out.empty());
+  expect_refused(phstudio("", ""), "no command given (phstudio --help lists the commands)");
+  expect_refused(phstudio("ikm /tmp", ""), "cannot read input file '/tmp': it is a directory");
+}
+
+// Inputs found by a hostile tester: each is refused with exit 2 and exactly one line.
+TEST(Cli, HostileInputsAreRefusedOnOneLine) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  expect_refused(phstudio("ikm", deep), "invalid JSON in standard input: nested deeper than 256 levels");
+  const std::string deep_value = R"({"base": {"point": [0,0,0], "direction": [0,0,1]},
+      "tip": {"point": [1,0,0], "direction": [1,0,0]}, "length": )" + std::string(200, '[') + std::string(200, ']') + "}";
+  const Outcome d = phstudio("ikm", deep_value);
+  EXPECT_EQ(d.code, 2);
+  EXPECT_EQ(lines(d.err), 1) << d.err;
+  const Outcome k = phstudio("ikm", "{\"e\\nx\": 1}");  // a key holding a newline
+  EXPECT_EQ(k.code, 2);
+  EXPECT_EQ(lines(k.err), 1) << k.err;
+  expect_refused(phstudio("ikm", std::string(kValid) + std::string(1, '\0') + "garbage"),
+                 "invalid JSON in standard input: a NUL byte at offset " + std::to_string(std::string(kValid).size()));
+  expect_refused(phstudio("ikm", R"({"length": 1, "length": 2})"), "invalid JSON in standard input: duplicate key \"length\"");
+  const Outcome big = phstudio("ikm", "{\"" + std::string(100000, 'x') + "\": 1}");
+  EXPECT_EQ(big.code, 2);
+  EXPECT_LT(big.err.size(), 500u);
+}
+
+TEST(Cli, AFailedWriteIsNotASuccess) {
+  const std::string in = temp_dir() + "/valid.json";
+  std::ofstream(in) << kValid;
+  const int status = std::system((std::string(PHSTUDIO_EXE) + " ikm " + in + " > /dev/full 2> /dev/null").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/ikm.hpp"
+#include "core/quadrature.hpp"
 #include "tests/ikm_checks.hpp"
 #include "tests/test_util.hpp"
 
@@ -80,6 +81,13 @@ TEST(IkmValidation, LengthNotLongerThanTheChordIsRefused) {
   EXPECT_EQ(refusal(p), "length: is more than 1e6 times the chord 0.5 (numerically meaningless), got 5e+06");
 }
 
+TEST(IkmValidation, UnrepresentableChordIsRefused) {
+  IkmProblem p = cbha();
+  p.base.point = {-1.5e308, 0, 0};
+  p.tip.point = {1.5e308, 0, 0};  // the difference overflows
+  EXPECT_EQ(refusal(p), "tip.point: is too far from base.point to represent the chord, got [1.5e+308, 0, 0]");
+}
+
 TEST(IkmValidation, ValidProblemPasses) { EXPECT_FALSE(validate(cbha()).has_value()); }
 
 // ---- closed-form cases ----
@@ -134,19 +142,27 @@ TEST(IkmClosedForm, ReversedProblemHasTheSameOptimum) {
   }
 }
 
-// A problem symmetric under the half-turn about the chord's perpendicular bisector: the optimal
-// energy is that of its mirror image, and each branch's image is a branch of the same energy.
-TEST(IkmClosedForm, SymmetricUTurn) {
-  const IkmProblem p = make_problem({-0.1, 0, 0}, {0, 1, 0}, {0.1, 0, 0}, {0, -1, 0}, 0.5);
-  const Result<IkmSolution> r = solve_ikm(p);
-  ASSERT_TRUE(r.ok());
-  expect_interpolates(p, *r);
-  // mirror z -> -z maps the problem to itself, so the mirrored optimum is optimal too
+// Mirror images: reflecting a spatial problem in the plane z = 0 reflects its optimal curve, with the
+// same energy (a reflection maps PH curves to PH curves and keeps kappa and |tau|).
+TEST(IkmClosedForm, MirroredProblemHasTheMirroredOptimum) {
+  const IkmProblem p = make_problem({-0.1, 0, 0.02}, {0, 1, 0.3}, {0.1, 0.05, -0.04}, {0.2, -1, 0.1}, 0.5);
   IkmProblem m = p;
   for (Pose* pose : {&m.base, &m.tip}) pose->point.z() *= -1, pose->direction.z() *= -1;
-  const Result<IkmSolution> rm = solve_ikm(m);
-  ASSERT_TRUE(rm.ok());
+  const Result<IkmSolution> r = solve_ikm(p), rm = solve_ikm(m);
+  ASSERT_TRUE(r.ok() && rm.ok());
+  expect_interpolates(p, *r);
+  expect_interpolates(m, *rm);
   EXPECT_NEAR(rm->branch.energy, r->branch.energy, 1e-9 * r->branch.energy);
+  ASSERT_EQ(rm->branches.size(), r->branches.size());
+  for (std::size_t k = 0; k < r->branches.size(); ++k)
+    EXPECT_NEAR(rm->branches[k].energy, r->branches[k].energy, 1e-9 * r->branches[k].energy) << k;
+  if (r->branches.size() == 1 || r->branches[1].energy > r->branches[0].energy * (1 + 1e-6)) {
+    for (int k = 0; k < 6; ++k) {
+      Vec3 mirrored = r->control_points[k];
+      mirrored.z() *= -1;
+      EXPECT_LT((rm->control_points[k] - mirrored).norm(), 1e-7) << k;
+    }
+  }
 }
 
 // ---- degenerate cases: handled, not crashed on ----
@@ -165,6 +181,9 @@ TEST(IkmDegenerate, TangentsAlignedWithTheChord) {
     ASSERT_TRUE(r.ok()) << ratio;
     EXPECT_FALSE(r->straight);
     expect_interpolates(q, *r, "ratio " + std::to_string(ratio));
+    // rotations of one curve about the chord are one branch, not dozens
+    for (std::size_t k = 1; k < r->branches.size(); ++k)
+      EXPECT_GT(r->branches[k].energy, r->branches[k - 1].energy * (1 + 1e-8)) << "ratio " << ratio;
   }
 }
 
@@ -251,15 +270,23 @@ TEST(IkmFamily, LargerRootInterpolatesTheEndsButNotTheLength) {
   EXPECT_GT(feasible, 100);
 }
 
-TEST(IkmFamily, FastEnergyEqualsTheGenericCurveEnergy) {
+// ikm_energy (the solver's tabulated hodograph path) against a pointwise sum of curvature() and
+// torsion() at the same Gauss-Legendre nodes: two independent codings of [3.28, 3.29].
+TEST(IkmFamily, FastEnergyEqualsAPointwiseCurvatureSum) {
   IkmProblem p = cbha();
+  const QuadratureRule q = gauss_legendre(64);
   for (EnergyKind kind : {EnergyKind::bending, EnergyKind::darboux}) {
     p.energy = kind;
     for (double a : {-2.0, 0.1, 1.7}) {
       const auto c = hermite_interpolant(p, a, 0.0, 0.5 - a);
       ASSERT_TRUE(c);
-      EXPECT_NEAR(ikm_energy(p, a, 0.5 - a, RootSheet::smaller, 64), energy(*c, kind, 64),
-                  1e-12 * energy(*c, kind, 64));
+      double ref = 0.0;
+      for (int i = 0; i < 64; ++i) {
+        const Derivatives d = derivatives(*c, q.nodes[i]);
+        const double k = curvature(d), t = kind == EnergyKind::darboux ? torsion(d) : 0.0;
+        ref += 0.5 * q.weights[i] * (k * k + t * t) * d.d1.norm();
+      }
+      EXPECT_NEAR(ikm_energy(p, a, 0.5 - a, RootSheet::smaller, 64), ref, 1e-12 * ref);
     }
   }
 }
@@ -328,6 +355,22 @@ TEST(IkmWarm, TipMovingInSmallStepsGivesAContinuousCurve) {
     prev = r.value();
   }
   EXPECT_LE(switches, 3);
+}
+
+// The chord passes next to world -x, where star_sqrt's frame twists fast about the chord: the warm
+// start carries its frame, so the same branch keeps its angles (a review found 6 false "vanished"
+// reports in 20 steps before it did).
+TEST(IkmWarm, ChordPassingNearMinusXKeepsTheBranch) {
+  IkmProblem p = make_problem({0, 0, 0}, {0.3, 0.2, 1}, {-0.2, 0.01, 1e-3}, {-1, 0.5, 0.3}, 0.33);
+  IkmSolution prev = solve_ikm(p).value();
+  for (int k = 1; k <= 20; ++k) {
+    p.tip.point.y() = 0.01 - 0.001 * k;
+    const IkmSolution r = solve_ikm_warm(p, prev).value();
+    EXPECT_FALSE(r.branch_switched) << "step " << k << ": " << r.switch_reason;
+    EXPECT_LT(max_control_point_move(r, prev), 8e-3) << "step " << k;
+    expect_interpolates(p, r);
+    prev = r;
+  }
 }
 
 TEST(IkmWarm, WarmResultIsTheConvergedMinimumOfItsBranch) {
