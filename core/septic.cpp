@@ -143,7 +143,9 @@ SepticSolution make_solution(const std::vector<Vec3>& r, const Nodes& n, const s
   for (int k = 0; k <= kNodes; ++k) dmax = std::max(dmax, (own[k] - r[k]).norm());
   s.residual = dmax / polygon_length(r);
   for (double p : phi) s.phases.push_back(wrap(p));
-  if (auto q = reduce_cubic_preimage(s.curve.preimage)) {
+  // A degree-elevated quintic is a double root of the phase equations (found to ~sqrt(eps)), so its
+  // third difference is only ~1e-9 of the preimage: the test for reducibility allows 1e-7.
+  if (auto q = reduce_cubic_preimage(s.curve.preimage, 1e-7)) {
     s.reducible = true;
     PhCurve quintic{s.curve.origin, *q};
     s.quintic_control_points = control_points(quintic);
@@ -264,6 +266,31 @@ std::vector<Root> sweep_roots(const Elimination& e, int N) {
         if ((br[i].g[s] < 0.0) != (be.g[s] < 0.0)) roots.push_back({bisect_branch(e, s, ph[i], br[i].g[s], edge), s});
     }
     const int prev = (i + N - 1) % N;
+    // A close pair of roots shows no sign change between samples, only a dip of |g| towards 0:
+    // find the dip's extreme by golden section; if it crosses 0, bisect both sides.
+    if (br[prev].valid && br[j].valid)
+      for (int s = 0; s < 2; ++s) {
+        const double gp = br[prev].g[s], gi = br[i].g[s], gn = br[j].g[s];
+        const double sgn = gi < 0.0 ? -1.0 : 1.0;
+        if (sgn * gp <= 0.0 || sgn * gn <= 0.0 || !(sgn * gi < sgn * gp && sgn * gi < sgn * gn)) continue;
+        double a = i > 0 ? ph[prev] : ph[prev] - 2.0 * kPi, b = angle_after(i);
+        const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+        double x1 = b - r * (b - a), x2 = a + r * (b - a);
+        const auto val = [&](double x) {
+          const Branch bx = branch_at(e, x);
+          return bx.valid ? sgn * bx.g[s] : std::numeric_limits<double>::infinity();
+        };
+        double f1 = val(x1), f2 = val(x2);
+        for (int it = 0; it < 40 && std::min(f1, f2) > 0.0; ++it) {
+          if (f1 < f2) b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = val(x1);
+          else a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = val(x2);
+        }
+        if (std::min(f1, f2) > 0.0) continue;
+        const double dip = f1 < f2 ? x1 : x2;
+        const double lo = i > 0 ? ph[prev] : ph[prev] - 2.0 * kPi, hi = angle_after(i);
+        roots.push_back({bisect_branch(e, s, lo, gp, dip), s});
+        roots.push_back({bisect_branch(e, s, hi, gn, dip), s});
+      }
     if (!br[prev].valid) {  // validity starts at i
       const double before = i > 0 ? ph[prev] : ph[prev] - 2.0 * kPi;
       const double edge = bisect_edge(e, ph[i], before);
@@ -380,12 +407,17 @@ Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions&
   } else {
     // Two sweeps, over phi_u and over phi_v: a root next to a fold of one parametrisation (where the
     // branch angle moves like a square root) is far from the folds of the other.
-    for (const Elimination& el : {e, swapped(e)})
-      for (const Root& root : sweep_roots(el, o.sweep)) {
-        std::array<double, kNodes> phi = phases_of_root(el, root);
-        if (known(phases, phi, 1e-5)) continue;  // the other sweep's root, already polished
-        if (solve_phases(n, phi, 8) <= 1e-13) add_unique(phases, phi);
-      }
+    // The solutions came in even numbers (2, 4, 6) on every polygon we sampled: an odd count means a
+    // pair closer than the sweep resolves, so the sweeps are repeated four times finer.
+    for (int samples = o.sweep; samples <= 4 * o.sweep; samples *= 4) {
+      for (const Elimination& el : {e, swapped(e)})
+        for (const Root& root : sweep_roots(el, samples)) {
+          std::array<double, kNodes> phi = phases_of_root(el, root);
+          if (known(phases, phi, 1e-5)) continue;  // the other sweep's root, already polished
+          if (solve_phases(n, phi, 8) <= 1e-13) add_unique(phases, phi);
+        }
+      if (!phases.empty() && phases.size() % 2 == 0) break;  // none found: also look closer
+    }
   }
   for (const auto& phi : phases) out.solutions.push_back(make_solution(r, n, phi, o.energy));
   std::sort(out.solutions.begin(), out.solutions.end(),

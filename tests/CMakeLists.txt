@@ -9,6 +9,8 @@ add_executable(phstudio_tests
   test_ikm.cpp
   test_ikm_properties.cpp
   test_ikm_json.cpp
+  test_gauss_lobatto.cpp
+  test_septic.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 gtest_discover_tests(phstudio_tests DISCOVERY_TIMEOUT 60)

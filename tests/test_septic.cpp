@@ -1,0 +1,204 @@
+// The exact septic inverse of a Gauss-Lobatto polygon (math-spec 4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/bernstein.hpp"
+#include "core/gauss_lobatto.hpp"
+#include "core/ikm.hpp"
+#include "core/septic.hpp"
+#include "tests/test_util.hpp"
+
+namespace ph {
+namespace {
+
+PhCurve random_septic(std::mt19937_64& rng) {
+  PhCurve c;
+  c.origin = test::random_unit(rng);
+  for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
+  return c;
+}
+
+double size_of(const std::vector<Quat>& a) {
+  double s = 0.0;
+  for (const Quat& q : a) s = std::max(s, norm(q));
+  return s;
+}
+
+TEST(Septic, DegreeElevationKeepsTheCurveAndReductionUndoesIt) {
+  std::mt19937_64 rng(61);
+  for (int t = 0; t < 50; ++t) {
+    PhCurve q;
+    q.origin = test::random_unit(rng);
+    for (int j = 0; j < 3; ++j) q.preimage.push_back(test::random_quat(rng));
+    const PhCurve s{q.origin, elevate_preimage(q.preimage)};
+    ASSERT_EQ(s.preimage.size(), 4u);
+    for (double xi : {0.0, 0.3, 0.77, 1.0}) EXPECT_LT((point(s, xi) - point(q, xi)).norm(), 1e-13);
+    const auto back = reduce_cubic_preimage(s.preimage);
+    ASSERT_TRUE(back.has_value());
+    for (int j = 0; j < 3; ++j) EXPECT_LT(test::quat_distance((*back)[j], q.preimage[j]), 1e-14);
+  }
+  // a generic cubic preimage is not a quintic
+  for (int t = 0; t < 50; ++t) EXPECT_FALSE(reduce_cubic_preimage(random_septic(rng).preimage).has_value());
+}
+
+// Every returned solution reproduces the polygon, and the curve it came from is among them.
+TEST(Septic, RoundTripOfFiveHundredRandomSeptics) {
+  std::mt19937_64 rng(62);
+  int counts[8] = {0};
+  for (int t = 0; t < 500; ++t) {
+    const PhCurve c = random_septic(rng);
+    const std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
+    const Result<GlInverse> inv = gl_inverse(r);
+    ASSERT_TRUE(inv.ok()) << inv.error().message();
+    ASSERT_TRUE(inv->exact) << "curve " << t;
+    bool original = false;
+    for (const SepticSolution& s : inv->solutions) {
+      EXPECT_LE(s.residual, 1e-9) << "curve " << t;
+      const std::vector<Vec3> own = gauss_lobatto_polygon(s.curve, 5);
+      for (int k = 0; k <= 5; ++k) EXPECT_LT((own[k] - r[k]).norm(), 1e-9 * polygon_length(r)) << "curve " << t;
+      original = original || preimage_distance(s.curve.preimage, c.preimage) <= 1e-9 * size_of(c.preimage);
+    }
+    EXPECT_TRUE(original) << "curve " << t << ": the original is not among " << inv->solutions.size();
+    for (std::size_t k = 1; k < inv->solutions.size(); ++k)
+      EXPECT_GE(inv->solutions[k].energy, inv->solutions[k - 1].energy);
+    ++counts[std::min<std::size_t>(inv->solutions.size(), 7)];
+  }
+  // math-spec 4 observed 2, 4 or 6 solutions
+  EXPECT_EQ(counts[0] + counts[1] + counts[3] + counts[5] + counts[7], 0);
+}
+
+// The IKM's quintic, degree-elevated, has a GL polygon whose inverse gives that quintic back. It is a
+// double root of the phase equations, resolved to ~sqrt(eps) relative: hence 1e-7 L.
+TEST(Septic, DegreeElevatedQuinticComesBackAsThatQuintic) {
+  IkmProblem p;
+  p.base = {{0, 0, 0}, {0, 0, 1}};
+  p.tip = {{0.14, 0, 0.26}, {1, 0, 0.2}};
+  p.length = 0.33;
+  const IkmSolution q = solve_ikm(p).value();
+  const PhCurve septic{q.curve.origin, elevate_preimage(q.curve.preimage)};
+  const Result<GlInverse> inv = gl_inverse(gauss_lobatto_polygon(septic, 5));
+  ASSERT_TRUE(inv.ok() && inv->exact);
+  int found = 0;
+  for (const SepticSolution& s : inv->solutions) {
+    if (!s.reducible) continue;
+    ASSERT_EQ(s.quintic_control_points.size(), 6u);
+    double d = 0.0;
+    for (int k = 0; k < 6; ++k) d = std::max(d, (s.quintic_control_points[k] - q.control_points[k]).norm());
+    if (d < 1e-7 * p.length) ++found;
+  }
+  EXPECT_EQ(found, 1);
+}
+
+// Points of a curve at arc length s (bisection on the exact, polynomial arc length).
+Vec3 point_at_arc_length(const PhCurve& c, double s) {
+  const std::vector<double> sig = speed_coefficients(c.preimage);
+  std::vector<double> cum{0.0};  // Bernstein coefficients of the arc length, degree 2n + 1
+  for (double v : sig) cum.push_back(cum.back() + v / sig.size());
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (de_casteljau(cum, mid) < s ? lo : hi) = mid;
+  }
+  return point(c, 0.5 * (lo + hi));
+}
+
+// math-spec 5: a circular backbone sampled at the GL nodes, Delta r_k = (w_k / 2) L T(s_k), is
+// reproduced within 1e-5 L up to a total bend of 1.5 rad, as a shape: every point of the PH curve lies
+// within 1e-5 L of the arc's circle and both ends coincide. (Compared at equal arc length the error is
+// larger, 1.9e-5 L at 1.5 rad: the septic's speed is not exactly uniform; see docs/gl.md.)
+TEST(Septic, CircularArcBackboneIsReproduced) {
+  const GaussLobattoRule& gl = gauss_lobatto_cached(5);
+  const double L = 0.33;
+  for (double bend : {0.1, 0.5, 1.0, 1.5}) {
+    const double k = bend / L;
+    const auto tangent = [&](double s) { return Vec3(std::sin(k * s), 0, std::cos(k * s)); };
+    const auto arc = [&](double s) { return Vec3((1 - std::cos(k * s)) / k, 0, std::sin(k * s) / k); };
+    std::vector<Vec3> r{Vec3::Zero()};
+    for (int j = 0; j < 5; ++j) r.push_back(r.back() + 0.5 * gl.weights[j] * L * tangent(L * 0.5 * (1 + gl.nodes[j])));
+    const Result<GlInverse> inv = gl_inverse(r);
+    ASSERT_TRUE(inv.ok() && inv->exact) << "bend " << bend;
+    const SepticSolution& best = inv->solutions.front();
+    EXPECT_NEAR(arc_length(best.curve), L, 1e-14);
+    EXPECT_LT((point(best.curve, 1.0) - r.back()).norm(), 1e-12);  // the polygon end (GL sum of the arc)
+    double radial = 0.0, at_equal_s = 0.0;
+    for (int i = 0; i <= 400; ++i) {
+      radial = std::max(radial, std::abs((point(best.curve, i / 400.0) - Vec3(1 / k, 0, 0)).norm() - 1 / k));
+      at_equal_s = std::max(at_equal_s, (point_at_arc_length(best.curve, L * i / 400) - arc(L * i / 400)).norm());
+    }
+    EXPECT_LT(radial, 1e-5 * L) << "bend " << bend;
+    EXPECT_LT(at_equal_s, 1e-5 * L * std::max(1.0, bend * bend)) << "bend " << bend;  // documents the 1.9e-5 at 1.5
+  }
+}
+
+// Random polygons: exact solutions reproduce them; otherwise exact = false and the one curve offered
+// carries its (nonzero) residual. Never a curve whose polygon differs while claiming to be exact.
+TEST(Septic, RandomPolygonsAreExactOrSayNot) {
+  std::mt19937_64 rng(63);
+  std::uniform_real_distribution<double> len(0.2, 1.5);
+  int exact = 0;
+  for (int t = 0; t < 1000; ++t) {
+    std::vector<Vec3> r{Vec3::Zero()};
+    for (int k = 0; k < 5; ++k) r.push_back(r.back() + len(rng) * test::random_unit(rng));
+    const Result<GlInverse> inv = gl_inverse(r);
+    ASSERT_TRUE(inv.ok());
+    if (inv->exact) {
+      ++exact;
+      for (const SepticSolution& s : inv->solutions) EXPECT_LE(s.residual, 1e-9) << t;
+    } else {
+      ASSERT_EQ(inv->solutions.size(), 1u);
+      EXPECT_GT(inv->solutions[0].residual, 1e-9) << t;
+      EXPECT_FALSE(inv->note.empty());
+    }
+  }
+  EXPECT_GT(exact, 700);  // math-spec 4 saw about 88 %
+  EXPECT_LT(exact, 1000);
+}
+
+TEST(Septic, StraightPolygonIsTheStraightArm) {
+  const GaussLobattoRule& gl = gauss_lobatto_cached(5);
+  const Vec3 u = Vec3(1, 2, 2) / 3.0;
+  std::vector<Vec3> r{Vec3(0.1, 0, 0)};
+  for (int k = 0; k < 5; ++k) r.push_back(r.back() + 0.5 * gl.weights[k] * 0.33 * u);
+  const Result<GlInverse> inv = gl_inverse(r);
+  ASSERT_TRUE(inv.ok());
+  EXPECT_TRUE(inv->degenerate);
+  ASSERT_TRUE(inv->exact) << inv->note;
+  const SepticSolution& s = inv->solutions.front();
+  EXPECT_LT(s.energy, 1e-20);  // zero up to the round-off of |p' x p''|^2
+  EXPECT_LE(s.residual, 1e-12);
+  for (const Vec3& p : s.control_points) EXPECT_LT((p - r[0]).cross(u).norm(), 1e-15);
+}
+
+TEST(Septic, ValidationNamesThePoint) {
+  EXPECT_EQ(validate_gl_polygon({Vec3::Zero(), Vec3::UnitX()})->message(),
+            "polygon: must have 6 points (5 edges, the m = 5 Gauss-Lobatto polygon), got 2 points");
+  std::vector<Vec3> r{Vec3::Zero(), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(2, 0, 0), Vec3(3, 0, 0), Vec3(4, 0, 0)};
+  EXPECT_EQ(validate_gl_polygon(r)->message(), "polygon[3]: coincides with polygon[2] (a zero-length edge), got [2, 0, 0]");
+  r[3] = Vec3(2, std::nan(""), 0);
+  EXPECT_EQ(validate_gl_polygon(r)->message(), "polygon[3][1]: must be a finite number, got nan");
+}
+
+// Dragging one GL point in 1 mm steps: each frame continues from the previous preimage.
+TEST(Septic, ContinuationFollowsADrag) {
+  std::mt19937_64 rng(64);
+  const PhCurve c = random_septic(rng);
+  std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
+  std::vector<Quat> prev = c.preimage;
+  const Vec3 dir = test::random_unit(rng);
+  int continued = 0;
+  for (int step = 0; step < 50; ++step) {
+    r[3] += 1e-3 * dir;
+    const Result<GlContinuation> g = gl_inverse_continue(r, prev);
+    ASSERT_TRUE(g.ok());
+    if (!g->solution) break;  // left the realizable set
+    continued += g->continued;
+    EXPECT_LE(g->solution->residual, 1e-9);
+    EXPECT_LT(preimage_distance(g->solution->curve.preimage, prev), 0.05 * size_of(prev)) << step;
+    prev = g->solution->curve.preimage;
+  }
+  EXPECT_GT(continued, 10);
+}
+
+}  // namespace
+}  // namespace ph
