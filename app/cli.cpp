@@ -7,6 +7,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "core/gl_json.hpp"
 #include "core/ikm_json.hpp"
 
 namespace ph::cli {
@@ -127,6 +128,26 @@ int run_ikm(const std::vector<std::string>& args, std::istream& in, std::ostream
   return emit(ikm_solution_to_json(*sol, problem->energy), out, err);
 }
 
+int run_gl_polygon(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  Json j;
+  int code = kOk;
+  if (!read_input(args, in, j, err, code)) return code;
+  Result<GlPolygonRequest> r = gl_polygon_request_from_json(j);
+  if (!r) return invalid(err, r.error().message());
+  return emit(gl_polygon_to_json(*r), out, err);
+}
+
+int run_gl_inverse(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  Json j;
+  int code = kOk;
+  if (!read_input(args, in, j, err, code)) return code;
+  Result<GlInverseRequest> r = gl_inverse_request_from_json(j);
+  if (!r) return invalid(err, r.error().message());
+  Result<GlInverse> g = gl_inverse(r->polygon, r->options);
+  if (!g) return invalid(err, g.error().message());
+  return emit(gl_inverse_to_json(*g), out, err);
+}
+
 const Subcommand kSubcommands[] = {
     {"ikm", "length-constrained PH quintic through two poses (inverse kinematics, thesis 3.2)",
      "usage: phstudio ikm [FILE]\n"
@@ -134,6 +155,16 @@ const Subcommand kSubcommands[] = {
      "         \"energy\": \"bending\"|\"darboux\"} (SI units) from FILE or standard input and writes\n"
      "  the energy-optimal interpolant and every branch as JSON. See docs/cli.md.\n",
      run_ikm},
+    {"gl-polygon", "Gauss-Lobatto control polygon of a PH curve given by its preimage (thesis 3.3)",
+     "usage: phstudio gl-polygon [FILE]\n"
+     "  Reads {\"preimage\": [[w,x,y,z], ...], \"origin\": [x,y,z], \"nodes\": m} and writes\n"
+     "  {\"polygon\": [[x,y,z] x (m+1)], \"length\": L, \"arc_length\": ..., \"rectifying\": bool}.\n",
+     run_gl_polygon},
+    {"gl-inverse", "every septic PH curve with a given 5-edge Gauss-Lobatto polygon (forward kinematics)",
+     "usage: phstudio gl-inverse [FILE]\n"
+     "  Reads {\"polygon\": [[x,y,z] x 6], \"energy\": \"bending\"|\"darboux\"} and writes {\"exact\": bool,\n"
+     "  \"solutions\": [{\"control_points\", \"preimage\", \"energy\", \"residual\", ...}]}, lowest energy first.\n",
+     run_gl_inverse},
 };
 
 void print_help(std::ostream& out) {

@@ -9,6 +9,7 @@ add_library(phcore STATIC
   ikm.cpp
   ikm_json.cpp
   json_io.cpp
+  gl_json.cpp
   validation.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})

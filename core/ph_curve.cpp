@@ -190,6 +190,7 @@ void restrict_hodograph(const Vec3* d, int N, double a, double b, Vec3* out) {
 }
 
 double panel_energy(const Vec3* d, int N, double a, double b, EnergyKind kind, const EnergyTable& t) {
+  if (a == 0.0 && b == 1.0) return hodograph_energy(d, t, kind);
   Vec3 sub[kMaxTabulatedDegree + 1];
   restrict_hodograph(d, N, a, b, sub);
   return hodograph_energy(sub, t, kind);

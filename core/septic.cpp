@@ -6,6 +6,8 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <map>
+#include <mutex>
 
 #include "core/bernstein.hpp"
 #include "core/gauss_lobatto.hpp"
@@ -81,21 +83,31 @@ Eigen::Vector4d as_vec4(const Quat& q) { return {q.w, q.x, q.y, q.z}; }
 // lambda_k S_k Q(phi_k) i. Returns |F| / scale at the end.
 double solve_phases(const Nodes& n, std::array<double, kNodes>& phi, int iterations) {
   const Quat I{0, 1, 0, 0};
-  double rel = norm(residual(n, phi)) / n.scale;
-  for (int it = 0; it < iterations && rel > 2e-16; ++it) {
+  const auto& lambda = setup().lambda;
+  std::array<Quat, kNodes> u;  // lambda_k S_k Q(phi_k), the terms of F
+  const auto terms = [&](const std::array<double, kNodes>& p, std::array<Quat, kNodes>& t) {
+    Quat f;
+    for (int k = 0; k < kNodes; ++k) t[k] = lambda[k] * (n.S[k] * phase(p[k])), f = f + t[k];
+    return f;
+  };
+  Quat F = terms(phi, u);
+  double rel = norm(F) / n.scale;
+  for (int it = 0; it < iterations && rel > 1e-15; ++it) {
     Eigen::Matrix4d J;
-    for (int k = 1; k < kNodes; ++k) J.col(k - 1) = as_vec4(setup().lambda[k] * (n.S[k] * phase(phi[k]) * I));
-    const Eigen::Vector4d F = as_vec4(residual(n, phi));
+    for (int k = 1; k < kNodes; ++k) J.col(k - 1) = as_vec4(u[k] * I);  // dF/dphi_k = lambda_k S_k Q(phi_k) i
+    const Eigen::Vector4d f = as_vec4(F);
     Eigen::Vector4d step = -(J.transpose() * J + 1e-14 * Eigen::Matrix4d::Identity() * (J.squaredNorm() + 1e-300))
                                 .ldlt()
-                                .solve(J.transpose() * F);
+                                .solve(J.transpose() * f);
     if (step.norm() > 1.0) step *= 1.0 / step.norm();
     bool improved = false;
     for (double damp = 1.0; damp > 1e-3 && !improved; damp *= 0.5) {
       std::array<double, kNodes> trial = phi;
       for (int k = 1; k < kNodes; ++k) trial[k] += damp * step(k - 1);
-      const double r = norm(residual(n, trial)) / n.scale;
-      if (r < rel) phi = trial, rel = r, improved = true;
+      std::array<Quat, kNodes> ut;
+      const Quat Ft = terms(trial, ut);
+      const double r = norm(Ft) / n.scale;
+      if (r < rel) phi = trial, rel = r, u = ut, F = Ft, improved = true;
     }
     if (!improved) break;  // at round-off, or stuck: either way more iterations cannot help
   }
@@ -118,29 +130,22 @@ std::vector<Quat> preimage_from_phases(const Nodes& n, const std::array<double, 
   return out;
 }
 
-// Energy converged under doubling of the quadrature nodes (1e-10 relative), as the IKM does.
-double converged_energy(const PhCurve& c, EnergyKind kind) {
-  const std::vector<Vec3> d = hodograph_coefficients(c.preimage);
-  const int N = static_cast<int>(d.size()) - 1;
-  double e = hodograph_energy(d.data(), energy_table(N, 32), kind);
-  for (int nodes = 64; nodes <= 512; nodes *= 2) {
-    const double f = hodograph_energy(d.data(), energy_table(N, nodes), kind);
-    if (std::abs(f - e) <= 1e-10 * std::abs(f)) return f;
-    e = f;
-  }
-  return e;
-}
-
 SepticSolution make_solution(const std::vector<Vec3>& r, const Nodes& n, const std::array<double, kNodes>& phi,
                              EnergyKind kind) {
+  const Setup& st = setup();
   SepticSolution s;
   s.curve.origin = r[0];
   s.curve.preimage = preimage_from_phases(n, phi);
   s.control_points = control_points(s.curve);
-  s.energy = converged_energy(s.curve, kind);
-  const std::vector<Vec3> own = gauss_lobatto_polygon(s.curve, kNodes);
+  const std::vector<Vec3> d = hodograph_coefficients(s.curve.preimage);
+  s.energy = adaptive_energy(d.data(), 6, kind, 1e-10).energy;
+  // the curve's own GL polygon [3.32], from the hodograph at the nodes, against the input
+  Vec3 own = r[0];
   double dmax = 0.0;
-  for (int k = 0; k <= kNodes; ++k) dmax = std::max(dmax, (own[k] - r[k]).norm());
+  for (int k = 0; k < kNodes; ++k) {
+    own += 0.5 * st.w[k] * de_casteljau(d, st.t[k]);
+    dmax = std::max(dmax, (own - r[k + 1]).norm());
+  }
   s.residual = dmax / polygon_length(r);
   for (double p : phi) s.phases.push_back(wrap(p));
   // A degree-elevated quintic is a double root of the phase equations (found to ~sqrt(eps)), so its
@@ -197,28 +202,47 @@ struct Branch {
 
 // z_v solves Re(m z_v) = h with m = conj(c) P_v, |z_v| = 1: z_v = (conj(m) / |m|)(cos a +- i sin a),
 // cos a = h / |m|; no trigonometry needed.
-Branch branch_at(const Elimination& e, double phu) {
+// The sweep's sample points e^{i phi_i}, phi_i = -pi + 2 pi i / N (immutable, cached per N).
+const std::vector<cd>& unit_circle(int N) {
+  static std::mutex mutex;
+  static std::map<int, std::vector<cd>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(N);
+  if (it == cache.end()) {
+    std::vector<cd> z(N);
+    for (int i = 0; i < N; ++i) z[i] = std::polar(1.0, -kPi + 2.0 * kPi * i / N);
+    it = cache.emplace(N, std::move(z)).first;
+  }
+  return it->second;
+}
+
+Branch branch_at(const Elimination& e, cd zu) {
+  // Written out in real arithmetic: std::complex's operator* guards against infinities (__muldc3)
+  // and made this, the sweep's inner loop, three times slower.
+  const auto mul = [](cd a, cd b) { return cd(a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()); };
+  const auto nrm = [](cd a) { return a.real() * a.real() + a.imag() * a.imag(); };
   Branch b;
-  const cd zu(std::cos(phu), std::sin(phu));
-  const cd c = e.P0 + e.Pu * zu;
-  const cd m = std::conj(c) * e.Pv;
-  const double rho = std::abs(m), h = 0.5 * (1.0 - std::norm(c) - std::norm(e.Pv));
+  const cd c = e.P0 + mul(e.Pu, zu);
+  const cd m = mul(std::conj(c), e.Pv);
+  const double rho = std::sqrt(nrm(m)), h = 0.5 * (1.0 - nrm(c) - nrm(e.Pv));
   const double cosine = rho > 0.0 ? h / rho : (h == 0.0 ? 0.0 : 2.0);
   if (std::abs(cosine) > 1.0) return b;
   b.valid = true;
   const double sine = std::sqrt(std::max(0.0, 1.0 - cosine * cosine));
-  const cd unit = rho > 0.0 ? std::conj(m) / rho : cd(1.0, 0.0);
-  const cd base = e.R0 + e.Ru * zu;
+  const cd unit = rho > 0.0 ? cd(m.real() / rho, -m.imag() / rho) : cd(1.0, 0.0);
+  const cd base = e.R0 + mul(e.Ru, zu);
   for (int s = 0; s < 2; ++s) {
-    b.zv[s] = unit * cd(cosine, s == 0 ? sine : -sine);
-    b.g[s] = std::norm(base + e.Rv * b.zv[s]) - 1.0;
+    b.zv[s] = mul(unit, cd(cosine, s == 0 ? sine : -sine));
+    b.g[s] = nrm(base + mul(e.Rv, b.zv[s])) - 1.0;
   }
   return b;
 }
 
+Branch branch_at(const Elimination& e, double phu) { return branch_at(e, std::polar(1.0, phu)); }
+
 // Bisection for a sign change of g on branch s between phu a (value ga) and b; both valid.
 double bisect_branch(const Elimination& e, int s, double a, double ga, double b) {
-  for (int it = 0; it < 32; ++it) {  // to ~1e-11 rad; Newton on F finishes the job
+  for (int it = 0; it < 24; ++it) {  // to ~1e-9 rad; Newton on F finishes the job
     const double m = 0.5 * (a + b);
     const Branch bm = branch_at(e, m);
     if (!bm.valid) {  // should not happen inside a valid interval; shrink toward a
@@ -233,7 +257,7 @@ double bisect_branch(const Elimination& e, int s, double a, double ga, double b)
 
 // The end of validity between a valid phu `in` and an invalid `out`.
 double bisect_edge(const Elimination& e, double in, double out) {
-  for (int it = 0; it < 40; ++it) {
+  for (int it = 0; it < 30; ++it) {
     const double m = 0.5 * (in + out);
     if (branch_at(e, m).valid) in = m;
     else out = m;
@@ -249,7 +273,7 @@ struct Root {
 std::vector<Root> sweep_roots(const Elimination& e, int N) {
   std::vector<Branch> br(N);
   std::vector<double> ph(N);
-  for (int i = 0; i < N; ++i) ph[i] = -kPi + 2.0 * kPi * i / N, br[i] = branch_at(e, ph[i]);
+  for (int i = 0; i < N; ++i) ph[i] = -kPi + 2.0 * kPi * i / N, br[i] = branch_at(e, unit_circle(N)[i]);
   std::vector<Root> roots;
   const auto next = [&](int i) { return (i + 1) % N; };
   const auto angle_after = [&](int i) { return i + 1 < N ? ph[i + 1] : ph[0] + 2.0 * kPi; };

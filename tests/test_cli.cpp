@@ -156,3 +156,63 @@ TEST(Cli, AFailedWriteIsNotASuccess) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, GlPolygonThenGlInverseRoundTrip) {
+  const Outcome p = phstudio("gl-polygon", R"({"preimage": [[1,0,0,0.2],[0.9,0.1,0,0],[1,0,0.1,0],[0.8,0,0,-0.1]],
+      "origin": [0.1,0.2,0.3], "nodes": 5})");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const nlohmann::json poly = nlohmann::json::parse(p.out);
+  ASSERT_EQ(poly["polygon"].size(), 6u);
+  EXPECT_TRUE(poly["rectifying"].get<bool>());
+  EXPECT_NEAR(poly["length"].get<double>(), poly["arc_length"].get<double>(), 1e-14);
+  const Outcome g = phstudio("gl-inverse", nlohmann::json{{"polygon", poly["polygon"]}}.dump());
+  ASSERT_EQ(g.code, 0) << g.err;
+  const nlohmann::json inv = nlohmann::json::parse(g.out);
+  EXPECT_TRUE(inv["exact"].get<bool>());
+  ASSERT_GE(inv["solutions"].size(), 2u);
+  double prev = 0.0;
+  for (const auto& s : inv["solutions"]) {
+    EXPECT_EQ(s["control_points"].size(), 8u);
+    EXPECT_EQ(s["preimage"].size(), 4u);
+    EXPECT_LE(s["residual"].get<double>(), 1e-9);
+    EXPECT_GE(s["energy"].get<double>(), prev);
+    prev = s["energy"].get<double>();
+  }
+}
+
+TEST(Cli, GlCommandsRefuseBadInput) {
+  expect_refused(phstudio("gl-polygon", R"({"preimage": [[1,0,0,0]], "nodes": 1})"),
+                 "nodes: must be an integer from 2 to 64 (the Gauss-Lobatto nodes, = edges), got 1");
+  expect_refused(phstudio("gl-polygon", R"({"preimage": [], "nodes": 5})"),
+                 "preimage: must be an array of 1 to 9 quaternions [w, x, y, z] (degree 0 to 8), got []");
+  expect_refused(phstudio("gl-polygon", R"({"preimage": [[1,0,0]], "nodes": 5})"),
+                 "preimage[0]: must be an array of 4 numbers, got [1,0,0]");
+  expect_refused(phstudio("gl-inverse", R"({"polygon": [[0,0,0],[1,0,0]]})"),
+                 "polygon: must have 6 points (5 edges, the m = 5 Gauss-Lobatto polygon), got 2 points");
+  expect_refused(phstudio("gl-inverse", R"({"polygon": [[0,0,0],[1,0,0],[1,0,0],[2,0,0],[3,0,0],[4,0,0]]})"),
+                 "polygon[2]: coincides with polygon[1] (a zero-length edge), got [1, 0, 0]");
+  expect_refused(phstudio("gl-inverse", R"({"polygon": [[0,0,0],[1,0,0],[1,1,0],[2,0,"x"],[3,0,0],[4,0,0]]})"),
+                 "polygon[3][2]: must be a number, not a string, got \"x\"");
+  expect_refused(phstudio("gl-inverse", "{\"polygon\": "), "invalid JSON in standard input: parse error at line 1, "
+                 "column 13: syntax error while parsing value - unexpected end of input; expected '[', '{', or a literal");
+}
+
+TEST(Cli, GlInverseOfAnUnrealizablePolygonSaysSo) {
+  // A long thin zigzag: no septic PH curve has it as its GL polygon (the least-squares curve misses it by
+  // 15 % of its length), while the square spiral above it has four exact realizations.
+  const Outcome bad = phstudio("gl-inverse", R"({"polygon": [[0,0,0],[0.1,0,0],[0.1,2,0],[0.1,2,0.1],[-3,2,0.1],[-3,2.1,0.1]]})");
+  ASSERT_EQ(bad.code, 0) << bad.err;
+  const nlohmann::json b = nlohmann::json::parse(bad.out);
+  EXPECT_FALSE(b["exact"].get<bool>());
+  ASSERT_EQ(b["solutions"].size(), 1u);
+  EXPECT_GT(b["solutions"][0]["residual"].get<double>(), 0.01);
+  EXPECT_EQ(b["note"], "no septic PH curve has this Gauss-Lobatto polygon");
+  const Outcome good = phstudio("gl-inverse", R"({"polygon": [[0,0,0],[1,0,0],[1,1,0],[0,1,0],[0,0,0.5],[1,0,0.5]]})");
+  const nlohmann::json g = nlohmann::json::parse(good.out);
+  EXPECT_TRUE(g["exact"].get<bool>());
+  for (const auto& s : g["solutions"]) EXPECT_LE(s["residual"].get<double>(), 1e-9);
+}
+
+}  // namespace

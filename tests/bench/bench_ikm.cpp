@@ -53,3 +53,44 @@ void BM_IkmEnergy16(benchmark::State& state) {
 BENCHMARK(BM_IkmEnergy16)->Unit(benchmark::kNanosecond);
 
 }  // namespace
+
+// ---- forward kinematics: the septic inverse of a Gauss-Lobatto polygon (goals: cold <= 50 us,
+// warm <= 5 us). The polygon is that of a generic spatial septic PH curve of length 0.87 m (the
+// example of docs/cli.md).
+#include "core/gauss_lobatto.hpp"
+#include "core/septic.hpp"
+
+namespace {
+
+std::vector<ph::Vec3> septic_polygon() {
+  ph::PhCurve c;
+  c.preimage = {{1, 0, 0, 0.2}, {0.9, 0.1, 0, 0}, {1, 0, 0.1, 0}, {0.8, 0, 0, -0.1}};
+  return ph::gauss_lobatto_polygon(c, 5);
+}
+
+void BM_GlInverseCold(benchmark::State& state) {
+  const std::vector<ph::Vec3> r = septic_polygon();
+  for (auto _ : state) {
+    auto g = ph::gl_inverse(r);
+    benchmark::DoNotOptimize(g);
+  }
+}
+BENCHMARK(BM_GlInverseCold)->Unit(benchmark::kMicrosecond);
+
+// Continuation from the previous frame while the middle GL point is dragged by 1 mm (alternately
+// back and forth, so every iteration does the same work).
+void BM_GlInverseWarm(benchmark::State& state) {
+  std::vector<ph::Vec3> r = septic_polygon();
+  std::vector<ph::Quat> prev = ph::gl_inverse(r)->solutions.front().curve.preimage;
+  double sign = 1.0;
+  for (auto _ : state) {
+    r[3].x() += sign * 1e-3;
+    sign = -sign;
+    auto g = ph::gl_inverse_continue(r, prev);
+    benchmark::DoNotOptimize(g);
+    if (g.ok() && g->solution) prev = g->solution->curve.preimage;
+  }
+}
+BENCHMARK(BM_GlInverseWarm)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
