@@ -5,6 +5,7 @@ add_library(phcore STATIC
   quadrature.cpp
   gauss_lobatto.cpp
   septic.cpp
+  drag.cpp
   ph_curve.cpp
   ikm.cpp
   ikm_json.cpp

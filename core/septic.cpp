@@ -471,7 +471,13 @@ Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std
     phi[k] = std::atan2(dot(n.S[k] * I, v), dot(n.S[k], v));  // argmax_phi <S_k Q(phi), v>
   }
   GlContinuation c;
-  if (solve_phases(n, phi, 6) <= 1e-13) {
+  const std::array<double, kNodes> start = phi;
+  const auto near_start = [&] {  // Newton that travelled far has left the branch (past a fold)
+    for (int k = 1; k < kNodes; ++k)
+      if (std::abs(wrap(phi[k] - start[k])) > 0.5) return false;
+    return true;
+  };
+  if (solve_phases(n, phi, 6) <= 1e-13 && near_start()) {
     c.solution = make_solution(r, n, phi, o.energy);
     c.continued = true;
     return c;

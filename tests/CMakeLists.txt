@@ -11,6 +11,7 @@ add_executable(phstudio_tests
   test_ikm_json.cpp
   test_gauss_lobatto.cpp
   test_septic.cpp
+  test_drag.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 gtest_discover_tests(phstudio_tests DISCOVERY_TIMEOUT 60)

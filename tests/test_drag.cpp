@@ -1,0 +1,126 @@
+// Constrained drags of Gauss-Lobatto points: invariants over thousands of seeded random drags.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/drag.hpp"
+#include "core/gauss_lobatto.hpp"
+#include "tests/test_util.hpp"
+
+namespace ph {
+namespace {
+
+struct Start {
+  std::vector<Vec3> polygon;
+  std::vector<Quat> preimage;
+};
+
+Start random_start(std::mt19937_64& rng) {
+  PhCurve c;
+  c.origin = test::random_unit(rng);
+  for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
+  return {gauss_lobatto_polygon(c, 5), c.preimage};
+}
+
+void check_drag(const Start& s, int index, const Vec3& target, DragMode mode, int& boundaries, const std::string& what) {
+  DragRequest req{s.polygon, s.preimage, index, target, mode};
+  const Result<DragResult> r = drag_gl_point(req);
+  ASSERT_TRUE(r.ok()) << what << ": " << r.error().message();
+  const double L0 = polygon_length(s.polygon);
+  const std::vector<Vec3>& q = r->polygon;
+  ASSERT_EQ(q.size(), 6u);
+  // the base point is clamped in both modes, the base direction too
+  EXPECT_EQ(q[0], s.polygon[0]) << what;
+  EXPECT_LT(((q[1] - q[0]).normalized() - (s.polygon[1] - s.polygon[0]).normalized()).norm(), 1e-12) << what;
+  if (mode == DragMode::inextensible) {
+    EXPECT_NEAR(r->length, L0, 1e-12 * L0) << what;
+  }
+  EXPECT_NEAR(r->length, polygon_length(q), 1e-15 * L0) << what;
+  // what is shown is exact: the curve's own GL polygon is the polygon
+  EXPECT_LE(r->solution.residual, 1e-9) << what;
+  EXPECT_NEAR(arc_length(r->solution.curve), r->length, 1e-9 * L0) << what;
+  const std::vector<Vec3> own = gauss_lobatto_polygon(r->solution.curve, 5);
+  for (int k = 0; k <= 5; ++k) EXPECT_LT((own[k] - q[k]).norm(), 1e-9 * L0) << what;
+  // the dragged point gets no further from the (applied part of the) target than it was
+  const Vec3 applied = s.polygon[index] + r->fraction * (target - s.polygon[index]);
+  EXPECT_LE((q[index] - applied).norm(), (s.polygon[index] - applied).norm() + 1e-12 * L0) << what;
+  // points other than the dragged one (and, for r_1, r_2; for the tip, the chain) stay put
+  if (mode == DragMode::free || (index >= 2 && index <= 4))
+    for (int k = 1; k <= 5; ++k)
+      if (k != index) EXPECT_EQ(q[k], s.polygon[k]) << what << " point " << k;
+  if (r->at_boundary) {
+    ++boundaries;
+    EXPECT_LT(r->fraction, 1.0) << what;
+  } else {
+    EXPECT_EQ(r->fraction, 1.0) << what;
+  }
+}
+
+TEST(Drag, InvariantsOverThousandsOfRandomDrags) {
+  std::mt19937_64 rng(71);
+  std::uniform_int_distribution<int> pick(1, 5);
+  int boundaries = 0;
+  for (int t = 0; t < 400; ++t) {
+    const Start s = random_start(rng);
+    const double L = polygon_length(s.polygon);
+    for (int d = 0; d < 5; ++d) {
+      const int index = pick(rng);
+      const DragMode mode = d % 2 ? DragMode::free : DragMode::inextensible;
+      const Vec3 target = s.polygon[index] + test::log_uniform(rng, 1e-4, 0.3) * L * test::random_unit(rng);
+      check_drag(s, index, target, mode, boundaries, "start " + std::to_string(t) + " drag " + std::to_string(d) +
+                                                         " index " + std::to_string(index));
+    }
+  }
+  EXPECT_GT(boundaries, 0);  // some drags do leave the realizable set
+}
+
+// No branch jumps: a 1 mm-scale drag step lands on the same solution as the same move made in ten
+// sub-steps (the continuation is path-independent on its branch). A jump to another branch would give a
+// different curve. The drag continues for 20 steps or until it stops at the realizable boundary.
+TEST(Drag, DragStepsStayOnTheirBranch) {
+  std::mt19937_64 rng(72);
+  int compared = 0;
+  for (int t = 0; t < 60; ++t) {
+    PhCurve c;
+    c.origin = test::random_unit(rng);
+    for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
+    std::vector<Vec3> poly = gauss_lobatto_polygon(c, 5);
+    std::vector<Quat> pre = c.preimage;
+    const double L = polygon_length(poly);
+    const Vec3 dir = test::random_unit(rng);
+    const int index = 2 + t % 3;
+    for (int step = 0; step < 20; ++step) {
+      const Vec3 goal = poly[index] + 1e-3 * L * dir;
+      const DragResult one = drag_gl_point({poly, pre, index, goal, DragMode::inextensible}).value();
+      std::vector<Vec3> p = poly;
+      std::vector<Quat> q = pre;
+      bool all = true;
+      for (int sub = 1; sub <= 10 && all; ++sub) {
+        const DragResult r = drag_gl_point({p, q, index, poly[index] + (sub / 10.0) * (goal - poly[index]),
+                                            DragMode::inextensible}).value();
+        all = r.fraction == 1.0;
+        p = r.polygon, q = r.solution.curve.preimage;
+      }
+      if (one.fraction < 1.0 || !all) break;  // the boundary: both stop there
+      ++compared;
+      double size = 0.0;
+      for (const Quat& a : q) size = std::max(size, norm(a));
+      EXPECT_LT(preimage_distance(one.solution.curve.preimage, q), 1e-6 * size) << "start " << t << " step " << step;
+      poly = one.polygon, pre = one.solution.curve.preimage;
+    }
+  }
+  EXPECT_GT(compared, 500);
+}
+
+TEST(Drag, RefusesBadRequests) {
+  std::mt19937_64 rng(73);
+  const Start s = random_start(rng);
+  DragRequest req{s.polygon, s.preimage, 0, Vec3::Zero(), DragMode::free};
+  EXPECT_EQ(drag_gl_point(req).error().message(), "index: must be 1 to 5 (r_0 is the clamped base), got 0");
+  req.index = 2;
+  req.target = Vec3(0, std::nan(""), 0);
+  EXPECT_EQ(drag_gl_point(req).error().message(), "target: must be finite, got [0, nan, 0]");
+}
+
+}  // namespace
+}  // namespace ph
