@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 #include <map>
 #include <mutex>
 
@@ -371,6 +372,56 @@ std::array<double, kNodes> least_squares_phases(const Nodes& n) {
   return best;
 }
 
+// All edges along one direction: S_k = sqrt|c_k| S for one unit S, so F = S sum_k rho_k z_k with real
+// rho_k = lambda_k sqrt|c_k|: a single complex equation, hence a two-parameter family of exact
+// solutions. With z_1, z_2 free, rho_3 z_3 + rho_4 z_4 = w = -(rho_0 + rho_1 z_1 + rho_2 z_2) gives z_4 on
+// two branches (|w - rho_4 z_4| = |rho_3|) and then z_3. The least energy over the family: a grid over
+// (phi_1, phi_2) on both branches, then a compass search.
+std::optional<std::array<double, kNodes>> least_energy_of_parallel_family(const Nodes& n, EnergyKind kind) {
+  std::array<double, kNodes> rho{};
+  for (int k = 0; k < kNodes; ++k) rho[k] = setup().lambda[k] * norm(n.S[k]);
+  const auto phases_at = [&](double p1, double p2, int branch, std::array<double, kNodes>& phi) {
+    const cd w = -(rho[0] + rho[1] * std::polar(1.0, p1) + rho[2] * std::polar(1.0, p2));
+    const double aw = std::abs(w);
+    if (aw == 0.0 || rho[3] == 0.0 || rho[4] == 0.0) return false;
+    const double h = (aw * aw + rho[4] * rho[4] - rho[3] * rho[3]) / (2.0 * std::abs(rho[4]) * aw);
+    if (std::abs(h) > 1.0) return false;
+    const double psi = (branch ? -1.0 : 1.0) * std::acos(h);
+    const cd z4 = (rho[4] > 0 ? 1.0 : -1.0) * (w / aw) * std::polar(1.0, psi);
+    const cd z3 = (w - rho[4] * z4) / rho[3];
+    phi = {0.0, p1, p2, std::arg(z3), std::arg(z4)};
+    return true;
+  };
+  const auto energy_at = [&](double p1, double p2, int branch) {
+    std::array<double, kNodes> phi;
+    if (!phases_at(p1, p2, branch, phi) || norm(residual(n, phi)) > 1e-12 * n.scale)
+      return std::numeric_limits<double>::infinity();
+    const std::vector<Vec3> d = hodograph_coefficients(preimage_from_phases(n, phi));
+    return adaptive_energy(d.data(), 6, kind, 1e-10).energy;
+  };
+  const int g = 16;
+  double best = std::numeric_limits<double>::infinity(), b1 = 0, b2 = 0;
+  int bb = 0;
+  for (int branch = 0; branch < 2; ++branch)
+    for (int i = 0; i < g; ++i)
+      for (int j = 0; j < g; ++j) {
+        const double p1 = -kPi + 2 * kPi * i / g, p2 = -kPi + 2 * kPi * j / g, e = energy_at(p1, p2, branch);
+        if (e < best) best = e, b1 = p1, b2 = p2, bb = branch;
+      }
+  if (!std::isfinite(best)) return std::nullopt;
+  for (double h = 2 * kPi / g; h > 1e-9;) {
+    bool moved = false;
+    for (const auto& [d1, d2] : {std::pair{h, 0.0}, {-h, 0.0}, {0.0, h}, {0.0, -h}}) {
+      const double e = energy_at(b1 + d1, b2 + d2, bb);
+      if (e < best) best = e, b1 += d1, b2 += d2, moved = true;
+    }
+    if (!moved) h *= 0.5;
+  }
+  std::array<double, kNodes> phi;
+  phases_at(b1, b2, bb, phi);
+  return phi;
+}
+
 }  // namespace
 
 std::vector<Quat> elevate_preimage(const std::vector<Quat>& a) { return degree_elevate(a); }
@@ -426,8 +477,15 @@ Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions&
       for (int k = 1; k < kNodes; ++k) phi[k] = (code >> (k - 1)) & 1 ? kPi : 0.0;
       if (norm(residual(n, phi)) <= 1e-12 * n.scale) add_unique(phases, phi);
     }
-    out.note = phases.empty() ? "all edges are parallel but their lengths fit no straight septic"
-                              : "all edges are parallel: the straight arm";
+    if (!phases.empty()) {
+      out.note = "all edges are parallel: the straight arm";
+    } else if (auto phi = least_energy_of_parallel_family(n, o.energy)) {
+      phases.push_back(*phi);
+      out.note = "all edges are parallel but no straight septic fits their lengths: the least-energy curve "
+                 "of the two-parameter family that does";
+    } else {
+      out.note = "all edges are parallel and no septic PH curve fits their lengths";
+    }
   } else {
     // Two sweeps, over phi_u and over phi_v: a root next to a fold of one parametrisation (where the
     // branch angle moves like a square root) is far from the folds of the other.

@@ -170,6 +170,26 @@ TEST(Septic, StraightPolygonIsTheStraightArm) {
   for (const Vec3& p : s.control_points) EXPECT_LT((p - r[0]).cross(u).norm(), 1e-15);
 }
 
+// All edges parallel, but with lengths no straight septic has: the exact solutions form a
+// two-parameter family (bent curves whose tangent at the five nodes is the edge direction); the one of
+// least energy is returned, exact.
+TEST(Septic, ParallelPolygonWithoutAStraightFitGivesTheLeastEnergyCurveOfItsFamily) {
+  const Vec3 u(0, 0, 1);
+  const std::vector<double> lengths{0.05, 0.02, 0.3, 0.02, 0.05};
+  std::vector<Vec3> r{Vec3::Zero()};
+  for (double l : lengths) r.push_back(r.back() + l * u);
+  const Result<GlInverse> inv = gl_inverse(r);
+  ASSERT_TRUE(inv.ok());
+  EXPECT_TRUE(inv->degenerate);
+  ASSERT_TRUE(inv->exact) << inv->note;
+  ASSERT_EQ(inv->solutions.size(), 1u);
+  const SepticSolution& s = inv->solutions.front();
+  EXPECT_LE(s.residual, 1e-9);
+  EXPECT_GT(s.energy, 0.0);  // not straight
+  for (int k = 0; k < 5; ++k)  // the curve's tangent at each GL node is the edge direction
+    EXPECT_LT((hodograph(s.curve, 0.5 * (1 + gauss_lobatto_cached(5).nodes[k])).normalized() - u).norm(), 1e-9);
+}
+
 TEST(Septic, ValidationNamesThePoint) {
   EXPECT_EQ(validate_gl_polygon({Vec3::Zero(), Vec3::UnitX()})->message(),
             "polygon: must have 6 points (5 edges, the m = 5 Gauss-Lobatto polygon), got 2 points");
