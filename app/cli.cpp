@@ -117,35 +117,40 @@ int emit(const OrderedJson& j, std::ostream& out, std::ostream& err) {
   return kOk;
 }
 
-int run_ikm(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+// Every command is: read JSON, turn it into a request (or a refusal), compute (or refuse), write JSON.
+template <class Request, class Parse, class Answer>
+int json_command(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err,
+                 Parse parse, Answer answer) {
   Json j;
   int code = kOk;
   if (!read_input(args, in, j, err, code)) return code;
-  Result<IkmProblem> problem = ikm_problem_from_json(j);
-  if (!problem) return invalid(err, problem.error().message());
-  Result<IkmSolution> sol = solve_ikm(*problem);
-  if (!sol) return invalid(err, sol.error().message());
-  return emit(ikm_solution_to_json(*sol, problem->energy), out, err);
+  Result<Request> request = parse(j);
+  if (!request) return invalid(err, request.error().message());
+  Result<OrderedJson> result = answer(*request);
+  if (!result) return invalid(err, result.error().message());
+  return emit(*result, out, err);
+}
+
+int run_ikm(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  return json_command<IkmProblem>(args, in, out, err, ikm_problem_from_json, [](const IkmProblem& p) -> Result<OrderedJson> {
+    Result<IkmSolution> sol = solve_ikm(p);
+    if (!sol) return sol.error();
+    return ikm_solution_to_json(*sol, p.energy);
+  });
 }
 
 int run_gl_polygon(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
-  Json j;
-  int code = kOk;
-  if (!read_input(args, in, j, err, code)) return code;
-  Result<GlPolygonRequest> r = gl_polygon_request_from_json(j);
-  if (!r) return invalid(err, r.error().message());
-  return emit(gl_polygon_to_json(*r), out, err);
+  return json_command<GlPolygonRequest>(args, in, out, err, gl_polygon_request_from_json,
+                                        [](const GlPolygonRequest& r) -> Result<OrderedJson> { return gl_polygon_to_json(r); });
 }
 
 int run_gl_inverse(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
-  Json j;
-  int code = kOk;
-  if (!read_input(args, in, j, err, code)) return code;
-  Result<GlInverseRequest> r = gl_inverse_request_from_json(j);
-  if (!r) return invalid(err, r.error().message());
-  Result<GlInverse> g = gl_inverse(r->polygon, r->options);
-  if (!g) return invalid(err, g.error().message());
-  return emit(gl_inverse_to_json(*g), out, err);
+  return json_command<GlInverseRequest>(args, in, out, err, gl_inverse_request_from_json,
+                                        [](const GlInverseRequest& r) -> Result<OrderedJson> {
+                                          Result<GlInverse> g = gl_inverse(r.polygon, r.options);
+                                          if (!g) return g.error();
+                                          return gl_inverse_to_json(*g);
+                                        });
 }
 
 const Subcommand kSubcommands[] = {
