@@ -59,11 +59,18 @@ struct Nodes {
   double scale = 0.0;           // sum_k |lambda_k| |S_k|, the size of the residual's terms
 };
 
-Nodes node_data(const std::vector<Vec3>& r) {
+// With `common_root`, every S_k is sqrt|c_k| times one unit root of the edges' mean direction: for a
+// polygon whose edges are parallel up to round-off, whose own star roots would otherwise differ in
+// phase wherever that direction lies near -i (the star root turns fast there).
+Nodes node_data(const std::vector<Vec3>& r, bool common_root = false) {
   const Setup& st = setup();
   Nodes n;
+  Vec3 mean = Vec3::Zero();
+  for (int k = 0; k < kNodes; ++k) mean += (r[k + 1] - r[k]).normalized();
+  const Quat unit = star_sqrt(mean.normalized());
   for (int k = 0; k < kNodes; ++k) {
-    n.S[k] = star_sqrt((2.0 / st.w[k]) * (r[k + 1] - r[k]));
+    const Vec3 c = (2.0 / st.w[k]) * (r[k + 1] - r[k]);
+    n.S[k] = common_root ? std::sqrt(c.stableNorm()) * unit : star_sqrt(c);
     n.a[k] = st.lambda[k] * cd(n.S[k].w, n.S[k].x);
     n.b[k] = st.lambda[k] * cd(n.S[k].z, n.S[k].y);
     n.scale += std::abs(st.lambda[k]) * norm(n.S[k]);
@@ -464,11 +471,12 @@ std::optional<Error> validate_gl_polygon(const std::vector<Vec3>& r) {
 
 Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions& o) {
   if (auto e = validate_gl_polygon(r)) return *e;
-  const Nodes n = node_data(r);
+  const bool parallel = all_edges_parallel(r);
+  const Nodes n = node_data(r, parallel);
   GlInverse out;
   std::vector<std::array<double, kNodes>> phases;
   Elimination e;
-  if (all_edges_parallel(r) || !eliminate(n, e)) {
+  if (parallel || !eliminate(n, e)) {
     out.degenerate = true;
     // S_k = sqrt|c_k| S with one unit S: F = S sum_k lambda_k sqrt|c_k| z_k. The straight arms are the
     // sign patterns z_k = +-1 that zero the sum (the node speeds lie on a cubic); their energy is 0.
@@ -506,8 +514,9 @@ Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions&
             [](const SepticSolution& a, const SepticSolution& b) { return a.energy < b.energy; });
   out.exact = !out.solutions.empty();
   if (!out.exact) {
-    if (out.note.empty()) out.note = "no septic PH curve has this Gauss-Lobatto polygon";
     out.solutions.push_back(make_solution(r, n, least_squares_phases(n), o.energy));
+    out.exact = out.solutions.front().residual <= 1e-12;  // the fit found an exact curve after all
+    if (!out.exact && out.note.empty()) out.note = "no septic PH curve has this Gauss-Lobatto polygon";
   }
   return out;
 }

@@ -155,10 +155,14 @@ TEST(Septic, RandomPolygonsAreExactOrSayNot) {
   EXPECT_LT(exact, 1000);
 }
 
+// Straight arms in any direction, from any origin. Along -x (next to -i, where star roots turn fast)
+// the edges' round-off once made their star roots differ in phase and the arm was reported unrealizable.
 TEST(Septic, StraightPolygonIsTheStraightArm) {
+  for (const Vec3& dir : {Vec3(1, 2, 2), Vec3(-1, 1e-7, 3e-8), Vec3(-1, 0, 0), Vec3(0, -1, 1e-9)})
+    for (const Vec3& origin : {Vec3(0.1, 0, 0), Vec3(0.1, 0.2, 0.3)}) {
   const GaussLobattoRule& gl = gauss_lobatto_cached(5);
-  const Vec3 u = Vec3(1, 2, 2) / 3.0;
-  std::vector<Vec3> r{Vec3(0.1, 0, 0)};
+  const Vec3 u = dir.normalized();
+  std::vector<Vec3> r{origin};
   for (int k = 0; k < 5; ++k) r.push_back(r.back() + 0.5 * gl.weights[k] * 0.33 * u);
   const Result<GlInverse> inv = gl_inverse(r);
   ASSERT_TRUE(inv.ok());
@@ -168,6 +172,7 @@ TEST(Septic, StraightPolygonIsTheStraightArm) {
   EXPECT_LT(s.energy, 1e-20);  // zero up to the round-off of |p' x p''|^2
   EXPECT_LE(s.residual, 1e-12);
   for (const Vec3& p : s.control_points) EXPECT_LT((p - r[0]).cross(u).norm(), 1e-15);
+    }
 }
 
 // All edges parallel, but with lengths no straight septic has: the exact solutions form a
