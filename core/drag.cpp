@@ -68,7 +68,7 @@ std::vector<Vec3> fabrik_to(const std::vector<Vec3>& r, const Vec3& target) {
   for (int k = 0; k < m; ++k) len[k] = (r[k + 1] - r[k]).norm();
   const Vec3 base = r[0], dir = (r[1] - r[0]).normalized();
   std::vector<Vec3> q = r;
-  for (int it = 0; it < 30; ++it) {
+  for (int it = 0; it < 500; ++it) {
     q[m] = target;  // backward
     for (int k = m - 1; k >= 1; --k) q[k] = q[k + 1] + len[k] * (q[k] - q[k + 1]).normalized();
     q[0] = base;  // forward, with the clamped base direction

@@ -381,7 +381,8 @@ std::array<double, kNodes> least_squares_phases(const Nodes& n) {
 
 // All edges along one direction: S_k = sqrt|c_k| S for one unit S, so F = S sum_k rho_k z_k with real
 // rho_k = lambda_k sqrt|c_k|: a single complex equation, hence a two-parameter family of exact
-// solutions. With z_1, z_2 free, rho_3 z_3 + rho_4 z_4 = w = -(rho_0 + rho_1 z_1 + rho_2 z_2) gives z_4 on
+// solutions. Every member is straight (A(xi) = S alpha(xi) with alpha a complex cubic, so
+// p' = |alpha|^2 S i S*): they differ only in how the speed varies along the arm. With z_1, z_2 free, rho_3 z_3 + rho_4 z_4 = w = -(rho_0 + rho_1 z_1 + rho_2 z_2) gives z_4 on
 // two branches (|w - rho_4 z_4| = |rho_3|) and then z_3. The least energy over the family: a grid over
 // (phi_1, phi_2) on both branches, then a compass search.
 std::optional<std::array<double, kNodes>> least_energy_of_parallel_family(const Nodes& n, EnergyKind kind) {
@@ -463,13 +464,68 @@ std::optional<Error> validate_gl_polygon(const std::vector<Vec3>& r) {
         return Error{"polygon[" + std::to_string(k) + "][" + std::to_string(c) + "]", format_number(r[k][c]),
                      "must be a finite number"};
   for (std::size_t k = 0; k + 1 < r.size(); ++k)
-    if ((r[k + 1] - r[k]).norm() == 0.0)
+    if ((r[k + 1] - r[k]).stableNorm() == 0.0)
       return Error{"polygon[" + std::to_string(k + 1) + "]", format_vec(r[k + 1]),
                    "coincides with polygon[" + std::to_string(k) + "] (a zero-length edge)"};
   return std::nullopt;
 }
 
+namespace {
+
+// The polygon moved to the origin and scaled to unit length, and the way back for its solutions:
+// curves of 1e-100 m or 1e100 m would otherwise over- or underflow in their energies.
+struct Normalized {
+  std::vector<Vec3> r;
+  Vec3 origin;
+  double scale = 1.0;
+};
+Normalized normalize(const std::vector<Vec3>& r) {
+  Normalized n{r, r[0], 0.0};
+  for (std::size_t k = 0; k + 1 < r.size(); ++k) n.scale += (r[k + 1] - r[k]).stableNorm();
+  for (Vec3& p : n.r) p = (p - n.origin) / n.scale;
+  return n;
+}
+void restore(const Normalized& n, SepticSolution& s) {
+  s.curve.origin = n.origin;
+  for (Quat& a : s.curve.preimage) a = std::sqrt(n.scale) * a;
+  s.control_points = control_points(s.curve);
+  s.energy /= n.scale;  // 1 / length
+  if (s.reducible) s.quintic_control_points = control_points(PhCurve{n.origin, *reduce_cubic_preimage(s.curve.preimage, 1e-7)});
+}
+
+Result<GlInverse> gl_inverse_unit(const std::vector<Vec3>& r, const GlInverseOptions& o);
+Result<GlContinuation> gl_inverse_continue_unit(const std::vector<Vec3>& r, const std::vector<Quat>& previous,
+                                                const GlInverseOptions& o);
+
+}  // namespace
+
 Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions& o) {
+  if (auto e = validate_gl_polygon(r)) return *e;
+  const Normalized n = normalize(r);
+  Result<GlInverse> g = gl_inverse_unit(n.r, o);
+  if (!g) return g;
+  GlInverse out = std::move(g).value();
+  for (SepticSolution& s : out.solutions) restore(n, s);
+  return out;
+}
+
+Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std::vector<Quat>& previous,
+                                           const GlInverseOptions& o) {
+  if (auto e = validate_gl_polygon(r)) return *e;
+  if (previous.size() != 4) return Error{"previous", std::to_string(previous.size()) + " coefficients", "must be a cubic preimage (4 coefficients)"};
+  const Normalized n = normalize(r);
+  std::vector<Quat> prev = previous;
+  for (Quat& a : prev) a = a / std::sqrt(n.scale);
+  Result<GlContinuation> c = gl_inverse_continue_unit(n.r, prev, o);
+  if (!c) return c;
+  GlContinuation out = std::move(c).value();
+  if (out.solution) restore(n, *out.solution);
+  return out;
+}
+
+namespace {
+
+Result<GlInverse> gl_inverse_unit(const std::vector<Vec3>& r, const GlInverseOptions& o) {
   if (auto e = validate_gl_polygon(r)) return *e;
   const bool parallel = all_edges_parallel(r);
   const Nodes n = node_data(r, parallel);
@@ -489,8 +545,8 @@ Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions&
       out.note = "all edges are parallel: the straight arm";
     } else if (auto phi = least_energy_of_parallel_family(n, o.energy)) {
       phases.push_back(*phi);
-      out.note = "all edges are parallel but no straight septic fits their lengths: the least-energy curve "
-                 "of the two-parameter family that does";
+      out.note = "all edges are parallel: a straight arm whose speed is not a square of a real cubic (one of "
+                 "a two-parameter family, all straight)";
     } else {
       out.note = "all edges are parallel and no septic PH curve fits their lengths";
     }
@@ -521,10 +577,8 @@ Result<GlInverse> gl_inverse(const std::vector<Vec3>& r, const GlInverseOptions&
   return out;
 }
 
-Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std::vector<Quat>& previous,
-                                           const GlInverseOptions& o) {
-  if (auto e = validate_gl_polygon(r)) return *e;
-  if (previous.size() != 4) return Error{"previous", std::to_string(previous.size()) + " coefficients", "must be a cubic preimage (4 coefficients)"};
+Result<GlContinuation> gl_inverse_continue_unit(const std::vector<Vec3>& r, const std::vector<Quat>& previous,
+                                                const GlInverseOptions& o) {
   const Nodes n = node_data(r);
   const Setup& st = setup();
   const Quat I{0, 1, 0, 0};
@@ -549,7 +603,7 @@ Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std
     c.continued = true;
     return c;
   }
-  Result<GlInverse> all = gl_inverse(r, o);
+  Result<GlInverse> all = gl_inverse_unit(r, o);
   if (!all) return all.error();
   if (!all->exact) return c;
   double best = std::numeric_limits<double>::infinity();
@@ -559,5 +613,7 @@ Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std
   }
   return c;
 }
+
+}  // namespace
 
 }  // namespace ph

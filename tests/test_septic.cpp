@@ -175,10 +175,10 @@ TEST(Septic, StraightPolygonIsTheStraightArm) {
     }
 }
 
-// All edges parallel, but with lengths no straight septic has: the exact solutions form a
-// two-parameter family (bent curves whose tangent at the five nodes is the edge direction); the one of
-// least energy is returned, exact.
-TEST(Septic, ParallelPolygonWithoutAStraightFitGivesTheLeastEnergyCurveOfItsFamily) {
+// All edges parallel, but with lengths whose node speeds no real cubic's square fits: the exact
+// solutions still exist, a two-parameter family, and all of them are straight (A = S alpha with alpha a
+// complex cubic gives p' = |alpha|^2 S i S*).
+TEST(Septic, ParallelPolygonWithoutARealCubicSpeedIsStillAStraightArm) {
   const Vec3 u(0, 0, 1);
   const std::vector<double> lengths{0.05, 0.02, 0.3, 0.02, 0.05};
   std::vector<Vec3> r{Vec3::Zero()};
@@ -190,9 +190,30 @@ TEST(Septic, ParallelPolygonWithoutAStraightFitGivesTheLeastEnergyCurveOfItsFami
   ASSERT_EQ(inv->solutions.size(), 1u);
   const SepticSolution& s = inv->solutions.front();
   EXPECT_LE(s.residual, 1e-9);
-  EXPECT_GT(s.energy, 0.0);  // not straight
-  for (int k = 0; k < 5; ++k)  // the curve's tangent at each GL node is the edge direction
-    EXPECT_LT((hodograph(s.curve, 0.5 * (1 + gauss_lobatto_cached(5).nodes[k])).normalized() - u).norm(), 1e-9);
+  EXPECT_LT(s.energy, 1e-20);
+  for (const Vec3& p : s.control_points) EXPECT_LT(p.cross(u).norm(), 1e-15);
+}
+
+// Polygons from 1e-100 to 1e100 m: solved in a unit frame, so energies neither over- nor underflow.
+TEST(Septic, ExtremeScalesAreSolvedInAUnitFrame) {
+  std::mt19937_64 rng(65);
+  const PhCurve c = random_septic(rng);
+  const std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
+  const GlInverse unit = gl_inverse(r).value();
+  for (double k : {1e-100, 1e-70, 1e80, 1e100}) {
+    std::vector<Vec3> q = r;
+    for (Vec3& p : q) p *= k;
+    const Result<GlInverse> inv = gl_inverse(q);
+    ASSERT_TRUE(inv.ok()) << k;
+    ASSERT_TRUE(inv->exact) << k;
+    ASSERT_EQ(inv->solutions.size(), unit.solutions.size()) << k;
+    for (std::size_t i = 0; i < unit.solutions.size(); ++i) {
+      EXPECT_NEAR(inv->solutions[i].energy * k, unit.solutions[i].energy, 1e-9 * unit.solutions[i].energy) << k;
+      EXPECT_LE(inv->solutions[i].residual, 1e-9) << k;
+    }
+  }
+  EXPECT_FALSE(validate_gl_polygon({Vec3::Zero(), Vec3(1e-200, 0, 0), Vec3(2e-200, 0, 0), Vec3(3e-200, 0, 0),
+                                    Vec3(4e-200, 0, 0), Vec3(5e-200, 0, 0)}).has_value());
 }
 
 TEST(Septic, ValidationNamesThePoint) {
