@@ -27,6 +27,9 @@ constexpr int kNodes = 5;  // m = 5 Gauss-Lobatto nodes for the septic (n = 3): 
 struct Setup {
   std::array<double, kNodes> t{}, w{}, lambda{};
   Eigen::Matrix<double, 4, kNodes> pinv;
+  // the same for a quadratic preimage (a quintic): a 2-dimensional left null space
+  Eigen::Matrix<double, 3, kNodes> pinv2;
+  Eigen::Matrix<double, 2, kNodes> null2;
 };
 
 Setup make_setup() {
@@ -42,6 +45,13 @@ Setup make_setup() {
   Eigen::JacobiSVD<Eigen::Matrix<double, kNodes, 4>> svd(M, Eigen::ComputeFullU);
   const Eigen::Matrix<double, kNodes, 1> l = svd.matrixU().col(4);
   for (int k = 0; k < kNodes; ++k) s.lambda[k] = l(k);
+  Eigen::Matrix<double, kNodes, 3> M2;
+  for (int k = 0; k < kNodes; ++k)
+    for (int j = 0; j < 3; ++j) M2(k, j) = bernstein(2, j, s.t[k]);
+  s.pinv2 = (M2.transpose() * M2).inverse() * M2.transpose();
+  Eigen::JacobiSVD<Eigen::Matrix<double, kNodes, 3>> svd2(M2, Eigen::ComputeFullU);
+  s.null2.row(0) = svd2.matrixU().col(3).transpose();
+  s.null2.row(1) = svd2.matrixU().col(4).transpose();
   return s;
 }
 
@@ -138,31 +148,74 @@ std::vector<Quat> preimage_from_phases(const Nodes& n, const std::array<double, 
   return out;
 }
 
-SepticSolution make_solution(const std::vector<Vec3>& r, const Nodes& n, const std::array<double, kNodes>& phi,
-                             EnergyKind kind) {
+// The quadratic preimage whose node values S_k Q(phi_k) fit a quadratic exactly, by Gauss-Newton on
+// the 8 real equations null2 [S_k Q(phi_k)] = 0 from the phases of a nearly reducible septic root.
+// At a degree-elevated quintic the septic equations have a double root (resolved to ~sqrt(eps)), while
+// these are regular: the quintic comes out to round-off.
+std::optional<std::vector<Quat>> polish_quintic(const Nodes& n, std::array<double, kNodes> phi) {
   const Setup& st = setup();
-  SepticSolution s;
-  s.curve.origin = r[0];
-  s.curve.preimage = preimage_from_phases(n, phi);
-  s.control_points = control_points(s.curve);
-  const std::vector<Vec3> d = hodograph_coefficients(s.curve.preimage);
-  s.energy = adaptive_energy(d.data(), 6, kind, 1e-10).energy;
-  // the curve's own GL polygon [3.32], from the hodograph at the nodes, against the input
+  const Quat I{0, 1, 0, 0};
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Matrix<double, 8, 1> R = Eigen::Matrix<double, 8, 1>::Zero();
+    Eigen::Matrix<double, 8, 4> J = Eigen::Matrix<double, 8, 4>::Zero();
+    for (int k = 0; k < kNodes; ++k) {
+      const Quat v = n.S[k] * phase(phi[k]);
+      for (int m = 0; m < 2; ++m) {
+        R.segment<4>(4 * m) += st.null2(m, k) * as_vec4(v);
+        if (k > 0) J.block<4, 1>(4 * m, k - 1) = st.null2(m, k) * as_vec4(v * I);
+      }
+    }
+    if (R.norm() <= 1e-15 * n.scale) break;
+    const Eigen::Vector4d step = -(J.transpose() * J).ldlt().solve(J.transpose() * R);
+    for (int k = 1; k < kNodes; ++k) phi[k] += step(k - 1);
+    if (step.norm() < 1e-15) break;
+  }
+  Eigen::Matrix<double, kNodes, 4> V;
+  for (int k = 0; k < kNodes; ++k) V.row(k) = as_vec4(n.S[k] * phase(phi[k])).transpose();
+  Eigen::Matrix<double, 8, 1> R = Eigen::Matrix<double, 8, 1>::Zero();
+  for (int m = 0; m < 2; ++m) R.segment<4>(4 * m) = (st.null2.row(m) * V).transpose();
+  if (!(R.norm() <= 1e-12 * n.scale)) return std::nullopt;
+  const Eigen::Matrix<double, 3, 4> Q = st.pinv2 * V;
+  std::vector<Quat> out;
+  for (int j = 0; j < 3; ++j) out.push_back({Q(j, 0), Q(j, 1), Q(j, 2), Q(j, 3)});
+  return out;
+}
+
+// max_k |r_k(curve) - r_k| / length of r: the curve's own GL polygon [3.32] against the input.
+double polygon_residual(const std::vector<Vec3>& r, const std::vector<Vec3>& hodograph) {
+  const Setup& st = setup();
   Vec3 own = r[0];
   double dmax = 0.0;
   for (int k = 0; k < kNodes; ++k) {
-    own += 0.5 * st.w[k] * de_casteljau(d, st.t[k]);
+    own += 0.5 * st.w[k] * de_casteljau(hodograph, st.t[k]);
     dmax = std::max(dmax, (own - r[k + 1]).norm());
   }
-  s.residual = dmax / polygon_length(r);
-  for (double p : phi) s.phases.push_back(wrap(p));
-  // A degree-elevated quintic is a double root of the phase equations (found to ~sqrt(eps)), so its
-  // third difference is only ~1e-9 of the preimage: the test for reducibility allows 1e-7.
-  if (auto q = reduce_cubic_preimage(s.curve.preimage, 1e-7)) {
-    s.reducible = true;
-    PhCurve quintic{s.curve.origin, *q};
-    s.quintic_control_points = control_points(quintic);
+  return dmax / polygon_length(r);
+}
+
+SepticSolution make_solution(const std::vector<Vec3>& r, const Nodes& n, const std::array<double, kNodes>& phi,
+                             EnergyKind kind) {
+  SepticSolution s;
+  s.curve.origin = r[0];
+  s.curve.preimage = preimage_from_phases(n, phi);
+  std::vector<Vec3> d = hodograph_coefficients(s.curve.preimage);
+  s.residual = polygon_residual(r, d);
+  // A degree-elevated quintic is a double root of the phase equations, resolved only to ~sqrt(eps).
+  // A nearly reducible solution is replaced by the elevated quadratic fit when that reproduces the
+  // polygon to 1e-10 (or better than the septic did): it is reported as the quintic it is.
+  if (reduce_cubic_preimage(s.curve.preimage, 1e-4))
+    if (const auto q = polish_quintic(n, phi)) {
+    const std::vector<Quat> elevated = elevate_preimage(*q);
+    const std::vector<Vec3> de = hodograph_coefficients(elevated);
+    const double res = polygon_residual(r, de);
+    if (res <= std::max(s.residual, 1e-10)) {
+      s.curve.preimage = elevated, d = de, s.residual = res, s.reducible = true;
+      s.quintic_control_points = control_points(PhCurve{s.curve.origin, *q});
+    }
   }
+  s.control_points = control_points(s.curve);
+  s.energy = adaptive_energy(d.data(), 6, kind, 1e-10).energy;
+  for (double p : phi) s.phases.push_back(wrap(p));
   return s;
 }
 
@@ -317,8 +370,13 @@ std::vector<Root> sweep_roots(const Elimination& e, int N) {
           if (f1 < f2) b = x2, x2 = x1, f2 = f1, x1 = b - r * (b - a), f1 = val(x1);
           else a = x1, x1 = x2, f1 = f2, x2 = a + r * (b - a), f2 = val(x2);
         }
-        if (std::min(f1, f2) > 0.0) continue;
         const double dip = f1 < f2 ? x1 : x2;
+        if (std::min(f1, f2) > 0.0) {
+          // touching zero without crossing: a double root (a degree-elevated quintic is one). Offer the
+          // dip itself; Newton on F accepts it only if it is a root.
+          if (std::min(f1, f2) <= 1e-6 * std::max(std::abs(gp), std::abs(gn))) roots.push_back({dip, s});
+          continue;
+        }
         const double lo = i > 0 ? ph[prev] : ph[prev] - 2.0 * kPi, hi = angle_after(i);
         roots.push_back({bisect_branch(e, s, lo, gp, dip), s});
         roots.push_back({bisect_branch(e, s, hi, gn, dip), s});
@@ -490,7 +548,7 @@ void restore(const Normalized& n, SepticSolution& s) {
   for (Quat& a : s.curve.preimage) a = std::sqrt(n.scale) * a;
   s.control_points = control_points(s.curve);
   s.energy /= n.scale;  // 1 / length
-  if (s.reducible) s.quintic_control_points = control_points(PhCurve{n.origin, *reduce_cubic_preimage(s.curve.preimage, 1e-7)});
+  if (s.reducible) s.quintic_control_points = control_points(PhCurve{n.origin, *reduce_cubic_preimage(s.curve.preimage, 1e-7)});  // exact elevation: reduces exactly
 }
 
 Result<GlInverse> gl_inverse_unit(const std::vector<Vec3>& r, const GlInverseOptions& o);
@@ -559,7 +617,7 @@ Result<GlInverse> gl_inverse_unit(const std::vector<Vec3>& r, const GlInverseOpt
       for (const Elimination& el : {e, swapped(e)})
         for (const Root& root : sweep_roots(el, samples)) {
           std::array<double, kNodes> phi = phases_of_root(el, root);
-          if (known(phases, phi, 1e-5)) continue;  // the other sweep's root, already polished
+          if (known(phases, phi, 1e-6)) continue;  // the other sweep's root, already polished
           if (solve_phases(n, phi, 8) <= 1e-13) add_unique(phases, phi);
         }
       if (!phases.empty() && phases.size() % 2 == 0) break;  // none found: also look closer

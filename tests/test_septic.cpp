@@ -68,8 +68,7 @@ TEST(Septic, RoundTripOfFiveHundredRandomSeptics) {
   EXPECT_EQ(counts[0] + counts[1] + counts[3] + counts[5] + counts[7], 0);
 }
 
-// The IKM's quintic, degree-elevated, has a GL polygon whose inverse gives that quintic back. It is a
-// double root of the phase equations, resolved to ~sqrt(eps) relative: hence 1e-7 L.
+// The IKM's quintic, degree-elevated, has a GL polygon whose inverse gives that quintic back.
 TEST(Septic, DegreeElevatedQuinticComesBackAsThatQuintic) {
   IkmProblem p;
   p.base = {{0, 0, 0}, {0, 0, 1}};
@@ -85,9 +84,35 @@ TEST(Septic, DegreeElevatedQuinticComesBackAsThatQuintic) {
     ASSERT_EQ(s.quintic_control_points.size(), 6u);
     double d = 0.0;
     for (int k = 0; k < 6; ++k) d = std::max(d, (s.quintic_control_points[k] - q.control_points[k]).norm());
-    if (d < 1e-7 * p.length) ++found;
+    if (d < 1e-12 * p.length) ++found;
   }
   EXPECT_EQ(found, 1);
+}
+
+// Random degree-elevated quintics: every one the inverse finds is marked reducible, and its quintic is
+// the original to round-off (it is polished on the quadratic's own equations, which are regular there,
+// while the septic's have a double root). Some are still not found: docs/gl.md, known defects.
+TEST(Septic, FoundQuinticsAreMarkedReducibleAndExact) {
+  std::mt19937_64 rng(66);
+  int found = 0;
+  for (int t = 0; t < 200; ++t) {
+    PhCurve q;
+    q.origin = test::random_unit(rng);
+    for (int j = 0; j < 3; ++j) q.preimage.push_back(test::random_quat(rng));
+    const PhCurve s{q.origin, elevate_preimage(q.preimage)};
+    const std::vector<Vec3> qcp = control_points(q);
+    const Result<GlInverse> inv = gl_inverse(gauss_lobatto_polygon(s, 5));
+    ASSERT_TRUE(inv.ok());
+    for (const SepticSolution& x : inv->solutions) {
+      if (preimage_distance(x.curve.preimage, s.preimage) > 1e-6 * size_of(s.preimage)) continue;
+      ++found;
+      ASSERT_TRUE(x.reducible) << t;
+      double d = 0.0;
+      for (int k = 0; k < 6; ++k) d = std::max(d, (x.quintic_control_points[k] - qcp[k]).norm());
+      EXPECT_LT(d, 1e-12 * arc_length(q)) << t;
+    }
+  }
+  EXPECT_GT(found, 150);
 }
 
 // Points of a curve at arc length s (bisection on the exact, polynomial arc length).
