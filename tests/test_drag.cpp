@@ -16,9 +16,7 @@ struct Start {
 };
 
 Start random_start(std::mt19937_64& rng) {
-  PhCurve c;
-  c.origin = test::random_unit(rng);
-  for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
+  const PhCurve c = test::random_curve(rng, 3);
   return {gauss_lobatto_polygon(c, 5), c.preimage};
 }
 
@@ -45,9 +43,13 @@ void check_drag(const Start& s, int index, const Vec3& target, DragMode mode, in
   const Vec3 applied = s.polygon[index] + r->fraction * (target - s.polygon[index]);
   EXPECT_LE((q[index] - applied).norm(), (s.polygon[index] - applied).norm() + 1e-12 * L0) << what;
   // points other than the dragged one (and, for r_1, r_2; for the tip, the chain) stay put
-  if (mode == DragMode::free || (index >= 2 && index <= 4))
-    for (int k = 1; k <= 5; ++k)
-      if (k != index) EXPECT_EQ(q[k], s.polygon[k]) << what << " point " << k;
+  if (mode == DragMode::free || (index >= 2 && index <= 4)) {
+    for (int k = 1; k <= 5; ++k) {
+      if (k != index) {
+        EXPECT_EQ(q[k], s.polygon[k]) << what << " point " << k;
+      }
+    }
+  }
   if (r->at_boundary) {
     ++boundaries;
     EXPECT_LT(r->fraction, 1.0) << what;
@@ -81,9 +83,7 @@ TEST(Drag, DragStepsStayOnTheirBranch) {
   std::mt19937_64 rng(72);
   int compared = 0;
   for (int t = 0; t < 60; ++t) {
-    PhCurve c;
-    c.origin = test::random_unit(rng);
-    for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
+    const PhCurve c = test::random_curve(rng, 3);
     std::vector<Vec3> poly = gauss_lobatto_polygon(c, 5);
     std::vector<Quat> pre = c.preimage;
     const double L = polygon_length(poly);

@@ -48,13 +48,6 @@ TEST(GaussLobatto, IsExactToDegreeTwoMMinusThree) {
   }
 }
 
-PhCurve random_curve(std::mt19937_64& rng, int n) {
-  PhCurve c;
-  c.origin = test::random_unit(rng);
-  for (int j = 0; j <= n; ++j) c.preimage.push_back(test::random_quat(rng));
-  return c;
-}
-
 // [Prop. 3.3.1-3.3.3]: for degree 2n + 1 and m >= n + 2 the polygon interpolates both ends, its end
 // edges follow the end tangents and its length is the arc length.
 TEST(GaussLobatto, PolygonOfAPhCurveIsRectifying) {
@@ -62,7 +55,7 @@ TEST(GaussLobatto, PolygonOfAPhCurveIsRectifying) {
   for (int n = 1; n <= 4; ++n)
     for (int m = n + 2; m <= n + 4; ++m)
       for (int t = 0; t < 20; ++t) {
-        const PhCurve c = random_curve(rng, n);
+        const PhCurve c = test::random_curve(rng, n);
         const std::vector<Vec3> r = gauss_lobatto_polygon(c, m);
         ASSERT_EQ(r.size(), static_cast<std::size_t>(m + 1));
         const double L = arc_length(c);
@@ -78,7 +71,7 @@ TEST(GaussLobatto, PolygonOfAPhCurveIsRectifying) {
 // rectifying: the properties above are real constraints, not identities.
 TEST(GaussLobatto, TooFewNodesAreNotRectifying) {
   std::mt19937_64 rng(52);
-  const PhCurve c = random_curve(rng, 3);
+  const PhCurve c = test::random_curve(rng, 3);
   const std::vector<Vec3> r = gauss_lobatto_polygon(c, 4);
   EXPECT_GT(std::abs(polygon_length(r) - arc_length(c)), 1e-6);
 }

@@ -13,13 +13,6 @@ namespace {
 
 constexpr double kEps = 2.220446049250313e-16;
 
-PhCurve random_curve(std::mt19937_64& rng, int n) {
-  PhCurve c;
-  c.origin = test::random_unit(rng);
-  for (int j = 0; j <= n; ++j) c.preimage.push_back(test::random_quat(rng));
-  return c;
-}
-
 // Derivatives of the Bezier curve through its control points: the independent reference.
 struct BezierDerivs {
   Vec3 d1, d2, d3;
@@ -43,7 +36,7 @@ TEST(PhCurve, HodographCoefficientsReproduceAiAstar) {  // [3.4]
   std::mt19937_64 rng(11);
   for (int n = 0; n <= 4; ++n)
     for (int t = 0; t < 20; ++t) {
-      const PhCurve c = random_curve(rng, n);
+      const PhCurve c = test::random_curve(rng, n);
       const std::vector<Vec3> d = hodograph_coefficients(c.preimage);
       ASSERT_EQ(d.size(), static_cast<std::size_t>(2 * n + 1));
       for (double xi : {0.0, 0.25, 0.5, 0.9, 1.0}) {
@@ -56,7 +49,7 @@ TEST(PhCurve, HodographCoefficientsReproduceAiAstar) {  // [3.4]
 
 TEST(PhCurve, QuinticControlPointsAreThesisFormula) {  // [3.26]
   std::mt19937_64 rng(12);
-  const PhCurve c = random_curve(rng, 2);
+  const PhCurve c = test::random_curve(rng, 2);
   const Quat& A0 = c.preimage[0];
   const Quat& A1 = c.preimage[1];
   const Quat& A2 = c.preimage[2];
@@ -77,7 +70,7 @@ TEST(PhCurve, QuinticControlPointsAreThesisFormula) {  // [3.26]
 TEST(PhCurve, ControlPointsIntegrateTheHodograph) {
   std::mt19937_64 rng(13);
   for (int n = 0; n <= 4; ++n) {
-    const PhCurve c = random_curve(rng, n);
+    const PhCurve c = test::random_curve(rng, n);
     const std::vector<Vec3> cp = control_points(c);
     ASSERT_EQ(cp.size(), static_cast<std::size_t>(2 * n + 2));
     EXPECT_EQ((cp[0] - c.origin).norm(), 0.0);
@@ -93,7 +86,7 @@ TEST(PhCurve, SpeedIsThePreimageNormSquaredAndArcLengthIsExact) {  // [3.9, A.5]
   std::mt19937_64 rng(14);
   for (int n = 0; n <= 4; ++n)
     for (int t = 0; t < 10; ++t) {
-      const PhCurve c = random_curve(rng, n);
+      const PhCurve c = test::random_curve(rng, n);
       const std::vector<double> s = speed_coefficients(c.preimage);
       const std::vector<Vec3> cp = control_points(c);
       for (double xi : {0.0, 0.3, 0.7, 1.0}) {
@@ -113,7 +106,7 @@ TEST(PhCurve, DerivativesAndCurvatureMatchTheBezierReference) {  // [3.27, 3.29]
   std::mt19937_64 rng(15);
   for (int n = 1; n <= 4; ++n)
     for (int t = 0; t < 10; ++t) {
-      const PhCurve c = random_curve(rng, n);
+      const PhCurve c = test::random_curve(rng, n);
       const std::vector<Vec3> cp = control_points(c);
       for (double xi : {0.05, 0.4, 0.95}) {
         const Derivatives d = derivatives(c, xi);
@@ -133,7 +126,7 @@ TEST(PhCurve, SpatialPhCubicsAreHelices) {
   // kappa / tau is constant along it. A check of the torsion that shares nothing with its code.
   std::mt19937_64 rng(16);
   for (int t = 0; t < 50; ++t) {
-    const PhCurve c = random_curve(rng, 1);
+    const PhCurve c = test::random_curve(rng, 1);
     const double r0 = curvature(c, 0.1) / torsion(c, 0.1);
     for (double xi : {0.3, 0.5, 0.8, 0.99}) EXPECT_NEAR(curvature(c, xi) / torsion(c, xi), r0, 1e-9 * (1 + std::abs(r0)));
   }
@@ -178,7 +171,7 @@ TEST(PhCurve, EnergyMatchesIndependentQuadrature) {  // E = 1/2 int kappa^2 sigm
   std::mt19937_64 rng(17);
   for (int n = 1; n <= 3; ++n)
     for (int t = 0; t < 10; ++t) {
-      PhCurve c = random_curve(rng, n);
+      PhCurve c = test::random_curve(rng, n);
       for (Quat& a : c.preimage) a = a + Quat{3, 0, 0, 0};  // keep the speed away from 0
       const std::vector<Vec3> cp = control_points(c);
       const auto integrand = [&](double xi, bool darboux) {
@@ -203,7 +196,7 @@ TEST(PhCurve, EnergyMatchesIndependentQuadrature) {  // E = 1/2 int kappa^2 sigm
 
 TEST(PhCurve, GaugeLeavesTheCurveUnchanged) {  // math-spec 1: A Q(theta) is the same curve
   std::mt19937_64 rng(18);
-  const PhCurve c = random_curve(rng, 3);
+  const PhCurve c = test::random_curve(rng, 3);
   PhCurve g = c;
   for (Quat& a : g.preimage) a = a * phase(1.234);
   const auto p = control_points(c), q = control_points(g);

@@ -12,13 +12,6 @@
 namespace ph {
 namespace {
 
-PhCurve random_septic(std::mt19937_64& rng) {
-  PhCurve c;
-  c.origin = test::random_unit(rng);
-  for (int j = 0; j < 4; ++j) c.preimage.push_back(test::random_quat(rng));
-  return c;
-}
-
 double size_of(const std::vector<Quat>& a) {
   double s = 0.0;
   for (const Quat& q : a) s = std::max(s, norm(q));
@@ -28,9 +21,7 @@ double size_of(const std::vector<Quat>& a) {
 TEST(Septic, DegreeElevationKeepsTheCurveAndReductionUndoesIt) {
   std::mt19937_64 rng(61);
   for (int t = 0; t < 50; ++t) {
-    PhCurve q;
-    q.origin = test::random_unit(rng);
-    for (int j = 0; j < 3; ++j) q.preimage.push_back(test::random_quat(rng));
+    const PhCurve q = test::random_curve(rng, 2);
     const PhCurve s{q.origin, elevate_preimage(q.preimage)};
     ASSERT_EQ(s.preimage.size(), 4u);
     for (double xi : {0.0, 0.3, 0.77, 1.0}) EXPECT_LT((point(s, xi) - point(q, xi)).norm(), 1e-13);
@@ -39,7 +30,7 @@ TEST(Septic, DegreeElevationKeepsTheCurveAndReductionUndoesIt) {
     for (int j = 0; j < 3; ++j) EXPECT_LT(test::quat_distance((*back)[j], q.preimage[j]), 1e-14);
   }
   // a generic cubic preimage is not a quintic
-  for (int t = 0; t < 50; ++t) EXPECT_FALSE(reduce_cubic_preimage(random_septic(rng).preimage).has_value());
+  for (int t = 0; t < 50; ++t) EXPECT_FALSE(reduce_cubic_preimage(test::random_curve(rng, 3).preimage).has_value());
 }
 
 // Every returned solution reproduces the polygon, and the curve it came from is among them.
@@ -47,7 +38,7 @@ TEST(Septic, RoundTripOfFiveHundredRandomSeptics) {
   std::mt19937_64 rng(62);
   int counts[8] = {0};
   for (int t = 0; t < 500; ++t) {
-    const PhCurve c = random_septic(rng);
+    const PhCurve c = test::random_curve(rng, 3);
     const std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
     const Result<GlInverse> inv = gl_inverse(r);
     ASSERT_TRUE(inv.ok()) << inv.error().message();
@@ -96,9 +87,7 @@ TEST(Septic, FoundQuinticsAreMarkedReducibleAndExact) {
   std::mt19937_64 rng(66);
   int found = 0;
   for (int t = 0; t < 200; ++t) {
-    PhCurve q;
-    q.origin = test::random_unit(rng);
-    for (int j = 0; j < 3; ++j) q.preimage.push_back(test::random_quat(rng));
+    const PhCurve q = test::random_curve(rng, 2);
     const PhCurve s{q.origin, elevate_preimage(q.preimage)};
     const std::vector<Vec3> qcp = control_points(q);
     const Result<GlInverse> inv = gl_inverse(gauss_lobatto_polygon(s, 5));
@@ -222,7 +211,7 @@ TEST(Septic, ParallelPolygonWithoutARealCubicSpeedIsStillAStraightArm) {
 // Polygons from 1e-100 to 1e100 m: solved in a unit frame, so energies neither over- nor underflow.
 TEST(Septic, ExtremeScalesAreSolvedInAUnitFrame) {
   std::mt19937_64 rng(65);
-  const PhCurve c = random_septic(rng);
+  const PhCurve c = test::random_curve(rng, 3);
   const std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
   const GlInverse unit = gl_inverse(r).value();
   for (double k : {1e-100, 1e-70, 1e80, 1e100}) {
@@ -253,7 +242,7 @@ TEST(Septic, ValidationNamesThePoint) {
 // Dragging one GL point in 1 mm steps: each frame continues from the previous preimage.
 TEST(Septic, ContinuationFollowsADrag) {
   std::mt19937_64 rng(64);
-  const PhCurve c = random_septic(rng);
+  const PhCurve c = test::random_curve(rng, 3);
   std::vector<Vec3> r = gauss_lobatto_polygon(c, 5);
   std::vector<Quat> prev = c.preimage;
   const Vec3 dir = test::random_unit(rng);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/ph_curve.hpp"
 #include "core/quaternion.hpp"
 
 namespace ph::test {
@@ -26,5 +27,13 @@ inline double log_uniform(std::mt19937_64& rng, double lo, double hi) {
 }
 
 inline double quat_distance(const Quat& a, const Quat& b) { return norm(a - b); }
+
+// A PH curve with a random origin and preimage of degree n (normal coefficients).
+inline PhCurve random_curve(std::mt19937_64& rng, int n) {
+  PhCurve c;
+  c.origin = random_unit(rng);
+  for (int j = 0; j <= n; ++j) c.preimage.push_back(random_quat(rng));
+  return c;
+}
 
 }  // namespace ph::test
