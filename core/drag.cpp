@@ -122,29 +122,33 @@ Result<DragResult> drag_gl_point(const DragRequest& req, const GlInverseOptions&
     return Error{"index", std::to_string(req.index), "must be 1 to 5 (r_0 is the clamped base)"};
   for (int c = 0; c < 3; ++c)
     if (!std::isfinite(req.target[c])) return Error{"target", format_vec(req.target), "must be finite"};
-  const auto attempt = [&](double f, DragResult& out) {
+  // Path following along the drag: each trial continues from the last accepted solution (not from the
+  // request's), the step doubling after a success and halving after a failure; the drag stops where
+  // the step falls below 2^-30 of the move (the realizable boundary, or a fold of the branch).
+  const auto attempt = [&](double f, const std::vector<Quat>& from, DragResult& out) {
     const Vec3 t = req.polygon[req.index] + f * (req.target - req.polygon[req.index]);
     const std::vector<Vec3> q = constrained_polygon(req.polygon, req.index, t, req.mode);
     if (validate_gl_polygon(q)) return false;
-    const Result<GlContinuation> g = gl_inverse_continue(q, req.preimage, o);
-    // only the solution continued from the previous frame counts: where it vanishes (two solutions
+    const Result<GlContinuation> g = gl_inverse_continue(q, from, o);
+    // only the solution continued from the previous step counts: where it vanishes (two solutions
     // merge at a fold) the drag stops, rather than letting the curve jump to another branch
     if (!g.ok() || !g->solution || !g->continued) return false;
     out.polygon = q, out.solution = *g->solution, out.length = length_of(q), out.fraction = f;
     return true;
   };
   DragResult best;
-  if (attempt(1.0, best)) return best;
-  // bisection along the drag for the realizable boundary
-  double lo = 0.0, hi = 1.0;
-  if (!attempt(0.0, best)) return Error{"polygon", "", "the starting polygon is not realizable"};
-  for (int it = 0; it < 30; ++it) {
-    const double mid = 0.5 * (lo + hi);
+  if (!attempt(0.0, req.preimage, best)) return Error{"polygon", "", "the starting polygon is not realizable"};
+  double f = 0.0, step = 1.0;
+  while (f < 1.0 && step > 0x1p-30) {
     DragResult r;
-    if (attempt(mid, r)) lo = mid, best = r;
-    else hi = mid;
+    const double next = std::min(1.0, f + step);
+    if (attempt(next, best.solution.curve.preimage, r)) {
+      f = next, best = r, step = std::min(1.0, 2.0 * step);
+    } else {
+      step *= 0.5;
+    }
   }
-  best.at_boundary = true;
+  best.at_boundary = f < 1.0;
   return best;
 }
 

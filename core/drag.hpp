@@ -39,8 +39,9 @@ struct DragResult {
 //  free: the point goes to the target (index 1 stays on the base ray).
 std::vector<Vec3> constrained_polygon(const std::vector<Vec3>& polygon, int index, const Vec3& target, DragMode mode);
 
-// The drag: the constrained polygon for the move, solved by continuation; if it is not realizable,
-// the largest realizable fraction of the move (bisection along the drag), marked at_boundary.
+// The drag: the constrained polygon for the move, solved by continuation along the drag (adaptive
+// steps, each continued from the last); if the end is not reached, the largest fraction that was,
+// marked at_boundary.
 Result<DragResult> drag_gl_point(const DragRequest& request, const GlInverseOptions& options = {});
 
 }  // namespace ph
