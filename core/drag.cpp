@@ -79,15 +79,13 @@ std::vector<Vec3> fabrik_to(const std::vector<Vec3>& r, const Vec3& target) {
   return q;
 }
 
-double length_of(const std::vector<Vec3>& r) { return polygon_length(r); }
-
 }  // namespace
 
 std::vector<Vec3> constrained_polygon(const std::vector<Vec3>& r, int k, const Vec3& target, DragMode mode) {
   std::vector<Vec3> q = r;
   const Vec3 dir = (r[1] - r[0]).normalized();
   if (mode == DragMode::free) {  // r_1 stays on the clamped base ray
-    q[k] = k == 1 ? Vec3(r[0] + std::max((target - r[0]).dot(dir), 1e-9 * length_of(r)) * dir) : target;
+    q[k] = k == 1 ? Vec3(r[0] + std::max((target - r[0]).dot(dir), 1e-9 * polygon_length(r)) * dir) : target;
     return q;
   }
   if (k == 5) return fabrik_to(r, target);
@@ -133,7 +131,7 @@ Result<DragResult> drag_gl_point(const DragRequest& req, const GlInverseOptions&
     // only the solution continued from the previous step counts: where it vanishes (two solutions
     // merge at a fold) the drag stops, rather than letting the curve jump to another branch
     if (!g.ok() || !g->solution || !g->continued) return false;
-    out.polygon = q, out.solution = *g->solution, out.length = length_of(q), out.fraction = f;
+    out.polygon = q, out.solution = *g->solution, out.length = polygon_length(q), out.fraction = f;
     return true;
   };
   DragResult best;

@@ -441,8 +441,9 @@ std::array<double, kNodes> least_squares_phases(const Nodes& n) {
 // rho_k = lambda_k sqrt|c_k|: a single complex equation, hence a two-parameter family of exact
 // solutions. Every member is straight (A(xi) = S alpha(xi) with alpha a complex cubic, so
 // p' = |alpha|^2 S i S*): they differ only in how the speed varies along the arm. With z_1, z_2 free, rho_3 z_3 + rho_4 z_4 = w = -(rho_0 + rho_1 z_1 + rho_2 z_2) gives z_4 on
-// two branches (|w - rho_4 z_4| = |rho_3|) and then z_3. The least energy over the family: a grid over
-// (phi_1, phi_2) on both branches, then a compass search.
+// two branches (|w - rho_4 z_4| = |rho_3|) and then z_3. The least energy over the family (a grid over
+// (phi_1, phi_2) on both branches, then a compass search) picks the member whose curve is straight to
+// round-off, ~1e-31, where an arbitrary member's round-off energy is ~1e-17.
 std::optional<std::array<double, kNodes>> least_energy_of_parallel_family(const Nodes& n, EnergyKind kind) {
   std::array<double, kNodes> rho{};
   for (int k = 0; k < kNodes; ++k) rho[k] = setup().lambda[k] * norm(n.S[k]);
@@ -584,7 +585,6 @@ Result<GlContinuation> gl_inverse_continue(const std::vector<Vec3>& r, const std
 namespace {
 
 Result<GlInverse> gl_inverse_unit(const std::vector<Vec3>& r, const GlInverseOptions& o) {
-  if (auto e = validate_gl_polygon(r)) return *e;
   const bool parallel = all_edges_parallel(r);
   const Nodes n = node_data(r, parallel);
   GlInverse out;
