@@ -12,6 +12,7 @@
 
 #include "core/gl_json.hpp"
 #include "core/ikm_json.hpp"
+#include "core/rod_json.hpp"
 #include "core/scene_json.hpp"
 
 namespace ph::cli {
@@ -209,6 +210,47 @@ int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostrea
   return kOk;
 }
 
+// "segments": "PATH" takes the segments (and, unless given, the line density) of an actuator preset
+// file such as assets/actuators/cbha.json, read relative to the current directory.
+bool resolve_actuator(Json& j, std::ostream& err, int& code) {
+  if (!j.is_object() || !j.contains("segments") || !j["segments"].is_string()) return true;
+  const std::string path = j["segments"].get<std::string>();
+  Json preset;
+  std::istringstream none;
+  std::ostringstream why;
+  if (!read_input({path}, none, preset, why, code)) {
+    const std::string line = why.str().substr(0, why.str().find('\n'));
+    code = invalid(err, "segments: the actuator preset cannot be used: " + line.substr(line.rfind("phstudio: ", 0) == 0 ? 10 : 0));
+    return false;
+  }
+  if (!preset.is_object() || !preset.contains("segments") || !preset["segments"].is_array()) {
+    code = invalid(err, "segments: the actuator preset '" + path + "' has no \"segments\" array");
+    return false;
+  }
+  j["segments"] = preset["segments"];
+  if (!j.contains("line_density") && preset.contains("line_density")) j["line_density"] = preset["line_density"];
+  return true;
+}
+
+int mechanics_command(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err,
+                      Result<OrderedJson> (*answer)(const Json&)) {
+  Json j;
+  int code = kOk;
+  if (!read_input(args, in, j, err, code)) return code;
+  if (!resolve_actuator(j, err, code)) return code;
+  Result<OrderedJson> result = answer(j);
+  if (!result) return invalid(err, result.error().message());
+  return emit(*result, out, err);
+}
+
+int run_eb_forward(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  return mechanics_command(args, in, out, err, eb_forward_json);
+}
+
+int run_eb_inverse(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  return mechanics_command(args, in, out, err, eb_inverse_json);
+}
+
 const Subcommand kSubcommands[] = {
     {"ikm", "length-constrained PH quintic through two poses (inverse kinematics, thesis 3.2)",
      "usage: phstudio ikm [FILE]\n"
@@ -233,6 +275,19 @@ const Subcommand kSubcommands[] = {
      "  and a last line {\"summary\": {reached, stalled, steps, final_tip_error, min_clearance, safety}}.\n"
      "  --steps N caps the steps (default: the scene's planner.max_steps).\n",
      run_plan},
+    {"eb-forward", "Euler-Bernoulli rod under chamber pressures and loads, and its PH model (thesis 4.2-4.3)",
+     "usage: phstudio eb-forward [FILE]\n"
+     "  Reads {\"segments\": [{\"length\", \"E\", \"I\", \"moment_arm\", \"pressure\"} or a preset path],\n"
+     "         \"tip_force\", \"tip_moment\", \"line_density\", \"gravity\", \"moment_model\"} (SI units; base at\n"
+     "  the origin along +x) and writes {\"backbone\", \"tip\", \"control_points\" (the PH quintic of the\n"
+     "  rod's tip pose and length), \"ph_error\", ...}. See docs/mechanics.md.\n",
+     run_eb_forward},
+    {"eb-inverse", "chamber pressures that give a desired PH shape (inverse Euler-Bernoulli, thesis 4.3.2)",
+     "usage: phstudio eb-inverse [FILE]\n"
+     "  Reads {\"control_points\": [[x,y,z], ...], \"segments\": [...] or a preset path, loads as for\n"
+     "  eb-forward, \"compensate_load\": bool, \"moment_model\"} and writes {\"equivalent_curvature\",\n"
+     "  \"pressures\", \"achievable\", \"messages\", \"segments\", \"predicted\"}. See docs/mechanics.md.\n",
+     run_eb_inverse},
 };
 
 void print_help(std::ostream& out) {

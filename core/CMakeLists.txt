@@ -11,6 +11,9 @@ add_library(phcore STATIC
   planner.cpp
   actuation.cpp
   rod.cpp
+  rod_json.cpp
+  eb_inverse.cpp
+  shape_error.cpp
   scene_json.cpp
   ph_curve.cpp
   ikm.cpp

@@ -24,8 +24,8 @@ TEST(Actuation, ClosedForms) {
 TEST(Rod, PureEndMomentGivesACircularArc) {
   const double L = 0.33, EI = 1e6 * 1e-10, M = 2e-4, k = M / EI;
   RodLoads loads;
-  loads.tip_moment = M;
-  const RodSolution r = solve_planar_rod({{L, 1e6, 1e-10, 0.0, 0.0}}, loads).value();
+  loads.tip_moment = Vec3(0, 0, M);
+  const RodSolution r = solve_planar_rod({passive_segment(L, 1e6, 1e-10)}, loads).value();
   for (std::size_t i = 0; i < r.s.size(); ++i) {
     const double s = r.s[i];
     EXPECT_NEAR(r.points[i].x(), std::sin(k * s) / k, 1e-9 * L);
@@ -40,7 +40,7 @@ TEST(Rod, SmallTipLoadMatchesTheLinearCantilever) {
   const double L = 0.2, EI = 0.05, P = 1e-4 * EI / (L * L);
   RodLoads loads;
   loads.tip_force = Vec3(0, -P, 0);
-  const RodSolution r = solve_planar_rod({{L, 5e8, 1e-10, 0.0, 0.0}}, loads).value();
+  const RodSolution r = solve_planar_rod({passive_segment(L, 5e8, 1e-10)}, loads).value();
   EXPECT_NEAR(-r.points.back().y(), P * L * L * L / (3 * EI), 1e-6 * P * L * L * L / (3 * EI));
 }
 
@@ -58,7 +58,7 @@ TEST(Rod, LargeTipLoadsMatchBisshoppDrucker) {
   for (const auto& row : table) {
     RodLoads loads;
     loads.tip_force = Vec3(0, -row.alpha, 0);
-    const RodSolution r = solve_planar_rod({{1.0, 1.0, 1.0, 0.0, 0.0}}, loads).value();
+    const RodSolution r = solve_planar_rod({passive_segment(1.0, 1.0, 1.0)}, loads).value();
     EXPECT_NEAR(r.points.back().x(), row.x, 5e-5) << row.alpha;
     EXPECT_NEAR(-r.points.back().y(), row.y, 5e-5) << row.alpha;
   }
@@ -68,7 +68,7 @@ TEST(Rod, LargeTipLoadsMatchBisshoppDrucker) {
 // chamber when Psi > 0 puts the chamber on the -y side), and in the local model the other segment stays
 // straight; in the thesis's cumulative model the distal moment also bends the proximal segment.
 TEST(Rod, ChamberBendsItsOwnSegmentInTheLocalModel) {
-  const RodSegment proximal{0.057, 1e6, 1e-10, 2e-9, 0.0}, distal{0.063, 1e6, 1e-10, 2e-9, 5e4};
+  const RodSegment proximal = single_chamber_segment(0.057, 1e6, 1e-10, 2e-9, 0.0), distal = single_chamber_segment(0.063, 1e6, 1e-10, 2e-9, 5e4);
   const RodSolution local = solve_planar_rod({proximal, distal}, {}).value();
   const double k = 2e-9 * 5e4 / ((1e6 + 5e4) * 1e-10);
   const std::size_t joint = 200;  // steps_per_segment
@@ -80,10 +80,86 @@ TEST(Rod, ChamberBendsItsOwnSegmentInTheLocalModel) {
   EXPECT_NEAR(cum.theta[joint], 2e-9 * 5e4 / (1e6 * 1e-10) * 0.057, 1e-12);
 }
 
+// The spatial rod under a pure end moment M (no force): m(s) = M is constant, and for equal bending
+// stiffness about d2 and d3 the tangent precesses about M at the rate |M| / EI whatever G J is
+// (t' = (M x t) / EI), so the backbone is the helix
+//   r(s) = sin(W s)/W e + (1 - cos(W s))/W (M^ x e) + (s - sin(W s)/W)(M^ . e) M^,  W = |M| / EI,
+// with the twist u_1 = (M . t) / G J = (M . e) / G J (constant). RK4 at 200 steps: ~1e-12 L.
+TEST(Rod, SpatialPureEndMomentGivesTheHelix) {
+  const double L = 0.3, E = 2e6, I = 1e-9, nu = 0.45, EI = E * I;
+  const Vec3 M(1.5e-3, -2e-3, 2.5e-3), e = Vec3::UnitX(), n = M.normalized();
+  const double W = M.norm() / EI;
+  RodLoads loads;
+  loads.tip_moment = M;
+  RodSegment seg = passive_segment(L, E, I);
+  seg.poisson = nu;
+  const RodSolution r = solve_spatial_rod({seg}, loads).value();
+  ASSERT_EQ(r.points.size(), 201u);
+  for (std::size_t i = 0; i < r.s.size(); ++i) {
+    const double s = r.s[i];
+    const Vec3 expect = std::sin(W * s) / W * e + (1 - std::cos(W * s)) / W * n.cross(e) + (s - std::sin(W * s) / W) * n.dot(e) * n;
+    EXPECT_LT((r.points[i] - expect).norm(), 1e-10 * L) << s;
+  }
+  EXPECT_NEAR(r.segment_curvature[0].x(), M.dot(e) * (1 + nu) / EI, 1e-9 * W);
+}
+
+// The planar and spatial solvers on the same planar problem (two chambers, tip force, self-weight, both
+// moment models): the same backbone. Both integrate with RK4 at h = l / 200, so they differ by their
+// discretisation errors, O((h kappa)^4) L ~ 1e-10 L here.
+TEST(Rod, PlanarAndSpatialAgreeOnPlanarLoads) {
+  const std::vector<RodSegment> finger{single_chamber_segment(0.057, 4e5, 6.7e-9, 1.28e-6, 3e4),
+                                       single_chamber_segment(0.063, 4e5, 6.7e-9, 1.28e-6, 6e4)};
+  RodLoads loads;
+  loads.tip_force = Vec3(0.05, -0.2, 0);
+  loads.line_density = 0.14;
+  loads.gravity = Vec3(0, -9.81, 0);
+  for (MomentModel model : {MomentModel::local, MomentModel::cumulative}) {
+    RodOptions o;
+    o.model = model;
+    const RodSolution a = solve_planar_rod(finger, loads, o).value(), b = solve_spatial_rod(finger, loads, o).value();
+    ASSERT_EQ(a.points.size(), b.points.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < a.points.size(); ++i) worst = std::max(worst, (a.points[i] - b.points[i]).norm());
+    EXPECT_LT(worst, 1e-9 * 0.12) << moment_model_name(model);
+    EXPECT_GT(std::abs(a.points.back().y()), 0.02);  // a strongly bent finger, not a trivial case
+    for (std::size_t k = 0; k < 2; ++k) EXPECT_NEAR(a.segment_curvature[k].z(), b.segment_curvature[k].z(), 1e-8);
+  }
+}
+
+// Bisshopp-Drucker again, with the load along -z: the spatial solver bends in the xz-plane.
+TEST(Rod, SpatialLargeTipLoadsMatchBisshoppDrucker) {
+  const struct {
+    double alpha, x, y;
+  } table[] = {{1, 0.9436, 0.3017}, {2, 0.8394, 0.4935}, {5, 0.6124, 0.7138}, {10, 0.4450, 0.8106}};
+  for (const auto& row : table) {
+    RodLoads loads;
+    loads.tip_force = Vec3(0, 0, -row.alpha);
+    const RodSolution r = solve_spatial_rod({passive_segment(1.0, 1.0, 1.0)}, loads).value();
+    EXPECT_NEAR(r.points.back().x(), row.x, 5e-5) << row.alpha;
+    EXPECT_NEAR(-r.points.back().z(), row.y, 5e-5) << row.alpha;
+    EXPECT_NEAR(r.points.back().y(), 0.0, 1e-12) << row.alpha;
+  }
+}
+
+// A three-chamber section (chambers at 90, 210 and 330 degrees), one chamber pressurized: a circular arc
+// of curvature Psi p / ((E + p / 3) I) bending away from the chamber, here the +z side, so toward -z.
+TEST(Rod, OneOfThreeChambersBendsAwayFromIt) {
+  const double l = 0.185, E = 1.1e9, I = 2.5e-10, Psi = 9e-6, p = 2e5;
+  RodSegment sec = passive_segment(l, E, I);
+  for (double deg : {90.0, 210.0, 330.0}) sec.chambers.push_back(Chamber{deg * kPi / 180, Psi, deg == 90.0 ? p : 0.0});
+  const RodSolution r = solve_spatial_rod({sec}, {}).value();
+  const double k = Psi * p / ((E + p / 3) * I);
+  EXPECT_NEAR(r.segment_curvature[0].y(), k, 1e-12 * k);  // about +d2: turns +x toward -z
+  EXPECT_NEAR(r.segment_curvature[0].z(), 0.0, 1e-12 * k);
+  EXPECT_NEAR(r.points.back().x(), std::sin(k * l) / k, 1e-10 * l);
+  EXPECT_NEAR(r.points.back().z(), -(1 - std::cos(k * l)) / k, 1e-10 * l);
+  EXPECT_NEAR(r.points.back().y(), 0.0, 1e-12 * l);
+}
+
 TEST(Rod, InvalidSegmentsAreRefused) {
   EXPECT_EQ(solve_planar_rod({}, {}).error().message(), "segments: must hold at least one segment, got []");
-  EXPECT_EQ(solve_planar_rod({{-0.1, 1e6, 1e-10, 0, 0}}, {}).error().message(), "segments[0].length: must be > 0, got -0.1");
-  EXPECT_EQ(solve_planar_rod({{0.1, 0, 1e-10, 0, 0}}, {}).error().message(), "segments[0].E: must be > 0, got 0");
+  EXPECT_EQ(solve_planar_rod({passive_segment(-0.1, 1e6, 1e-10)}, {}).error().message(), "segments[0].length: must be a finite length > 0 (m), got -0.1");
+  EXPECT_EQ(solve_planar_rod({passive_segment(0.1, 0, 1e-10)}, {}).error().message(), "segments[0].E: must be a finite Young's modulus > 0 (Pa), got 0");
 }
 
 }  // namespace
