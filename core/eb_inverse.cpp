@@ -52,6 +52,21 @@ class Bezier {
     return t;
   }
 
+  // t > t0 with int_{t0}^{t} speed = ds, for a short step (a sixth of the 12-node rule's work: the
+  // 6-node rule over a step of ~1/100 of the curve is exact to round-off for these polynomials).
+  double advance(double t0, double ds) const {
+    const QuadratureRule& r = gauss_legendre_cached(6);
+    double t = t0 + ds / std::max(speed(t0), 1e-300);
+    for (int it = 0; it < 30; ++it) {
+      double sum = 0.0;
+      for (std::size_t i = 0; i < r.nodes.size(); ++i) sum += r.weights[i] * speed(t0 + (t - t0) * r.nodes[i]);
+      const double f = (t - t0) * sum - ds, v = speed(t);
+      if (std::abs(f) <= 1e-15 * length() || !(v > 0.0)) break;
+      t -= f / v;
+    }
+    return std::clamp(t, t0, 1.0);
+  }
+
  private:
   double integral(double a, double b) const {
     double sum = 0.0;
@@ -98,7 +113,7 @@ std::vector<Sample> sample_shape(const Bezier& c, const std::vector<RodSegment>&
     begin.push_back(out.empty() ? 0 : out.size() - 1);
     for (int k = out.empty() ? 0 : 1; k <= n; ++k) {
       const double s = s0 + g.length * k / n;
-      u = c.param(s);
+      u = k == 0 ? 0.0 : c.advance(u, s - out.back().s);
       out.push_back(sample_at(c, s, u));
     }
     s0 += g.length;
@@ -146,10 +161,10 @@ std::vector<Vec2> load_moments(const std::vector<Sample>& x, const std::vector<s
   return out;
 }
 
-std::string pa(double p) { return format_number(p) + " Pa (" + format_number(std::round(p / 1e5 * 1e4) / 1e4) + " bar)"; }
+std::string pa(double p) { return format_rounded(p, 6) + " Pa (" + format_rounded(p / 1e5, 4) + " bar)"; }
 std::string curv(const Vec2& k, bool planar) {  // append, not operator+: GCC 12's -Wrestrict false positive (PR 105329)
-  if (planar) return format_number(k.y()).append(" 1/m");
-  return std::string(1, '(').append(format_number(k.x())).append(", ").append(format_number(k.y())).append(") 1/m");
+  if (planar) return format_rounded(k.y(), 6).append(" 1/m");
+  return std::string(1, '(').append(format_rounded(k.x(), 6)).append(", ").append(format_rounded(k.y(), 6)).append(") 1/m");
 }
 
 // The forward balance at pressures p: kappa = (M_active + m) / ((E + mean p) I).
@@ -185,9 +200,9 @@ void solve_one(const RodSegment& g, const Vec2& k, const Vec2& m, SegmentInverse
   if (out.reachable) return;
   std::string why;
   if (bent_off_axis)
-    why = "its curvature " + curv(k, false) + " has a component " + format_number(off) + " 1/m off the chamber's bending axis, which one chamber cannot produce";
+    why = "its curvature " + curv(k, false) + " has a component " + format_rounded(off, 6) + " 1/m off the chamber's bending axis, which one chamber cannot produce";
   else if (D <= 0.0)
-    why = "curvature " + curv(k, c.planar) + " is beyond what any pressure reaches (Psi / I = " + format_number(ch.moment_arm / g.I) + " 1/m as p grows)";
+    why = "curvature " + curv(k, c.planar) + " is beyond what any pressure reaches (Psi / I = " + format_rounded(ch.moment_arm / g.I, 6) + " 1/m as p grows)";
   else
     why = "curvature " + curv(k, c.planar) + " needs " + pa(p) + ", " + (p < g.pressure_min ? "below the lower limit " + pa(g.pressure_min) : "above the limit " + pa(g.pressure_max));
   msg.push_back(c.name + ": " + why + "; achievable: " + curv(out.achievable_curvature, c.planar) + " at " + pa(pc));
@@ -261,13 +276,13 @@ std::optional<Error> check_shape(const std::vector<Vec3>& P, const Bezier& c, do
   if (P.size() < 2) return Error{"control_points", std::to_string(P.size()) + " points", "must hold at least 2 points"};
   for (std::size_t i = 0; i < P.size(); ++i)
     if (!P[i].allFinite()) return Error{"control_points[" + std::to_string(i) + "]", "", "must be finite"};
-  if (P[0].norm() > 1e-9 * L) return Error{"control_points[0]", format_number(P[0].norm()) + " m from the origin", "must be the rod's base, the origin"};
+  if (P[0].norm() > 1e-9 * L) return Error{"control_points[0]", format_rounded(P[0].norm()) + " m from the origin", "must be the rod's base, the origin"};
   const Vec3 d = P[1] - P[0];
   if (!(d.norm() > 0.0) || d.normalized().dot(Vec3::UnitX()) < 1.0 - 5e-13)
     return Error{"control_points[1]", "", "must lie on the +x axis from the base (the clamp's tangent is +x)"};
   if (std::abs(c.length() - L) > 1e-6 * L)
-    return Error{"control_points", "arc length " + format_number(c.length()) + " m",
-                 "must equal the segments' total length " + format_number(L) + " m (to 1e-6)"};
+    return Error{"control_points", "arc length " + format_rounded(c.length()) + " m",
+                 "must equal the segments' total length " + format_rounded(L) + " m (to 1e-6)"};
   return std::nullopt;
 }
 
@@ -367,7 +382,7 @@ void compensate_along_the_rod(const std::vector<RodSegment>& seg, const RodLoads
   if (!failure.empty() && !ok) {
     sol.messages.push_back("load compensation: the forward model failed (" + failure + "); the pressures compensate the load along the best shape found");
   } else if (!sol.load_converged) {
-    sol.messages.push_back("load compensation: the rod's load moment did not settle (residual " + format_number(f.lpNorm<Eigen::Infinity>()) +
+    sol.messages.push_back("load compensation: the rod's load moment did not settle (residual " + format_rounded(f.lpNorm<Eigen::Infinity>()) +
                            " N m after " + std::to_string(sol.load_iterations) + " forward solves); the best iterate is used");
   }
 }

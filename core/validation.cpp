@@ -21,6 +21,13 @@ std::string format_number(double x) {
   return buf;
 }
 
+std::string format_rounded(double x, int digits) {
+  if (!std::isfinite(x)) return format_number(x);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return format_number(std::strtod(buf, nullptr));
+}
+
 std::string format_vec(const Vec3& v) {
   return "[" + format_number(v.x()) + ", " + format_number(v.y()) + ", " + format_number(v.z()) + "]";
 }

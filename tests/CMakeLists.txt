@@ -14,6 +14,8 @@ add_executable(phstudio_tests
   test_drag.cpp
   test_planner.cpp
   test_rod.cpp
+  test_eb_inverse.cpp
+  test_mechanics_cases.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

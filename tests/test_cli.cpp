@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -251,6 +252,116 @@ TEST(Cli, PlanRefusesBadScenesAndOptions) {
                  "extra: unknown field (expected version, robot, target, obstacles, planner)");
   expect_refused(phstudio("plan --steps 0", "{}"), "--steps: must be an integer from 1 to 1000000, got '0'");
   expect_refused(phstudio("plan --fast", "{}"), "unknown option '--fast' (phstudio plan --help)");
+}
+
+// `phstudio eb-forward`: one pressurized chamber, no load, is the arc of curvature
+// k = Psi p / ((E + p) I); the output carries the documented fields and its PH model.
+TEST(Cli, EbForwardGivesTheChamberArc) {
+  const Outcome r = phstudio("eb-forward", R"({"segments": [{"length": 0.087, "E": 400000, "I": 6.72e-9,
+      "moment_arm": 1.28e-6, "pressure": 50000}]})");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const double k = 1.28e-6 * 5e4 / (4.5e5 * 6.72e-9), L = 0.087;
+  EXPECT_EQ(j["solver"], "planar");
+  const auto& tip = j["tip"]["point"];
+  EXPECT_NEAR(tip[0].get<double>(), std::sin(k * L) / k, 1e-9 * L);
+  EXPECT_NEAR(tip[1].get<double>(), (1 - std::cos(k * L)) / k, 1e-9 * L);
+  EXPECT_NEAR(j["tip"]["direction"][0].get<double>(), std::cos(k * L), 1e-12);
+  EXPECT_EQ(j["backbone"].size(), 201u);
+  ASSERT_EQ(j["control_points"].size(), 6u);
+  EXPECT_NEAR(j["control_points"][5][0].get<double>(), tip[0].get<double>(), 1e-12);
+  EXPECT_GT(j["ph_error"].get<double>(), 0.0);    // a PH quintic is not a circle...
+  EXPECT_LT(j["ph_error"].get<double>(), 1e-3 * L);  // ...but close to one
+  EXPECT_NEAR(j["segment_curvature"][0][2].get<double>(), k, 1e-9 * k);
+}
+
+// A preset by path, and the CBHA's three-chamber sections: the spatial solver.
+TEST(Cli, EbForwardTakesAnActuatorPreset) {
+  const std::string preset = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/actuators/cbha.json";
+  const Outcome r = phstudio("eb-forward", R"({"segments": ")" + preset + R"(", "gravity": [-9.81, 0, 0]})");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["solver"], "spatial");
+  EXPECT_NEAR(j["length"].get<double>(), 0.33, 1e-12);
+  EXPECT_EQ(j["segment_curvature"].size(), 2u);
+  const Outcome direct = phstudio("eb-forward " + preset, "");  // a preset is itself an eb-forward input
+  ASSERT_EQ(direct.code, 0) << direct.err;
+}
+
+// `phstudio eb-inverse` of the IKM curve to an arc's tip pose: one segment's equivalent curvature is
+// the tangent's whole turn over its length, theta / L (exact, whatever the curve in between), and the
+// pressure the closed form E I k / (Psi - I k) [4.24].
+TEST(Cli, EbInverseGivesTheClosedFormPressure) {
+  const double L = 0.087, theta = 1.2;
+  const nlohmann::json ikm_in = {{"base", {{"point", {0, 0, 0}}, {"direction", {1, 0, 0}}}},
+                                 {"tip", {{"point", {std::sin(theta) / theta * L, (1 - std::cos(theta)) / theta * L, 0}},
+                                          {"direction", {std::cos(theta), std::sin(theta), 0}}}},
+                                 {"length", L}};
+  const Outcome ikm = phstudio("ikm", ikm_in.dump());
+  ASSERT_EQ(ikm.code, 0) << ikm.err;
+  const nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
+                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, 1.5e5}}}}}};
+  const Outcome r = phstudio("eb-inverse", in.dump());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const double k = theta / L;
+  EXPECT_NEAR(j["equivalent_curvature"][0].get<double>(), k, 1e-9 * k);
+  EXPECT_NEAR(j["pressures"][0][0].get<double>(), 4e5 * 6.72e-9 * k / (1.28e-6 - 6.72e-9 * k), 1e-6);
+  EXPECT_TRUE(j["achievable"].get<bool>());
+  EXPECT_TRUE(j["messages"].empty());
+  EXPECT_LT(j["predicted"]["max_error"].get<double>(), 1e-3 * L);  // the arc against the PH curve
+}
+
+TEST(Cli, EbInverseReportsAnUnreachableShape) {
+  const double L = 0.087, theta = 4.5;  // 52 1/m at 1.5 bar is the most: 51.7 1/m is asked... then more
+  const nlohmann::json ikm_in = {{"base", {{"point", {0, 0, 0}}, {"direction", {1, 0, 0}}}},
+                                 {"tip", {{"point", {std::sin(theta) / theta * L, (1 - std::cos(theta)) / theta * L, 0}},
+                                          {"direction", {std::cos(theta), std::sin(theta), 0}}}},
+                                 {"length", L}};
+  const Outcome ikm = phstudio("ikm", ikm_in.dump());
+  ASSERT_EQ(ikm.code, 0) << ikm.err;
+  const nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
+                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, 1e5}}}}}};
+  const Outcome r = phstudio("eb-inverse", in.dump());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["achievable"].get<bool>());
+  EXPECT_EQ(j["pressures"][0][0].get<double>(), 1e5);
+  EXPECT_GT(j["segments"][0]["required_pressures"][0].get<double>(), 1e5);
+  ASSERT_EQ(j["messages"].size(), 1u);
+  EXPECT_NE(j["messages"][0].get<std::string>().find("above the limit 100000 Pa (1 bar); achievable: "), std::string::npos) << j["messages"][0];
+}
+
+TEST(Cli, MechanicsCommandsRefuseBadInput) {
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": -0.1, "E": 1e6, "I": 1e-9}]})"),
+                 "segments[0].length: must be above 0 and at most 100 m, got -0.1");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 0, "I": 1e-9}]})"),
+                 "segments[0].E: must be above 0 and at most 1000000000000 Pa, got 0");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6}]})"),
+                 "segments[0]: needs exactly one of I (m^4) or cross_section");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "pressure": 1e4}]})"),
+                 "segments[0]: has a pressure but no chamber (moment_arm, chamber or chambers)");
+  expect_refused(phstudio("eb-forward", R"({"segments": []})"), "segments: must be an array of 1 to 16 segments, got []");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "moment_model": "sum"})"),
+                 "moment_model: must be \"local\" (a chamber bends its own segment) or \"cumulative\" (thesis [4.24]), got \"sum\"");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "chambers": [{"angle": 0, "moment_arm": 1e-7}],
+      "pressures": [1, 2]}]})"),
+                 "segments[0].pressures: must be an array of 1 pressures (Pa), one per chamber, got [1,2]");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "tip_force": [0, 1e300, 0]})"),
+                 "tip_force: must have components within ±1000000 N, got [0, 1e+300, 0]");
+  expect_refused(phstudio("eb-forward", R"({"segments": "/nonexistent/preset.json"})"),
+                 "segments: the actuator preset cannot be used: cannot read input file '/nonexistent/preset.json'");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "tip_force": [0, -1e4, 0]})"),
+                 "loads: the shooting on the base moment did not converge (the load may be beyond what this rod carries)");
+  expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0.05,0,0],[0.1,0,0]],
+      "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}], "compensate_load": "yes"})"),
+                 "compensate_load: must be true or false, got \"yes\"");
+  expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0.05,0,0],[0.12,0,0]],
+      "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}]})"),
+                 "control_points: must equal the segments' total length 0.1 m (to 1e-6), got arc length 0.12 m");
+  expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0,0.05,0],[0,0.1,0]],
+      "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}]})"),
+                 "control_points[1]: must lie on the +x axis from the base (the clamp's tangent is +x)");
 }
 
 }  // namespace

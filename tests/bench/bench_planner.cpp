@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "core/planner.hpp"
-#include "core/rod.hpp"
 #include "core/scene_json.hpp"
 
 namespace {
@@ -28,21 +27,5 @@ void BM_PlannerStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PlannerStep)->Unit(benchmark::kMicrosecond);
-
-}  // namespace
-
-namespace {
-
-// The planar rod of a two-phalange finger (57 + 63 mm, EI = 1e-4 N m^2), both chambers pressurized, a
-// tip load of state.range(0) grams: one full shooting solve (200 RK4 steps per segment). 10 g gives
-// P L^2 / EI ~ 1.4, a strongly bent finger; 50 g ~ 7, far beyond what such a finger carries.
-void BM_RodForwardPlanar(benchmark::State& state) {
-  const std::vector<ph::RodSegment> finger{ph::single_chamber_segment(0.057, 1e6, 1e-10, 2e-9, 3e4),
-                                          ph::single_chamber_segment(0.063, 1e6, 1e-10, 2e-9, 5e4)};
-  ph::RodLoads loads;
-  loads.tip_force = ph::Vec3(0, -1e-3 * state.range(0) * 9.81, 0);
-  for (auto _ : state) benchmark::DoNotOptimize(ph::solve_planar_rod(finger, loads));
-}
-BENCHMARK(BM_RodForwardPlanar)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
