@@ -215,6 +215,11 @@ int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostrea
 bool resolve_actuator(Json& j, std::ostream& err, int& code) {
   if (!j.is_object() || !j.contains("segments") || !j["segments"].is_string()) return true;
   const std::string path = j["segments"].get<std::string>();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    code = invalid(err, "segments: the actuator preset '" + path + "' is not a readable file");
+    return false;
+  }
   Json preset;
   std::istringstream none;
   std::ostringstream why;
@@ -225,6 +230,11 @@ bool resolve_actuator(Json& j, std::ostream& err, int& code) {
   }
   if (!preset.is_object() || !preset.contains("segments") || !preset["segments"].is_array()) {
     code = invalid(err, "segments: the actuator preset '" + path + "' has no \"segments\" array");
+    return false;
+  }
+  if (auto e = check_fields(preset, path, {"name", "description", "segments", "line_density", "tip_force", "tip_moment", "gravity", "moment_model",
+                                           "steps_per_segment", "solver"}, {"segments"})) {
+    code = invalid(err, "segments: the actuator preset: " + e->message());
     return false;
   }
   j["segments"] = preset["segments"];

@@ -1,6 +1,7 @@
 #include "core/eb_inverse.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/LU>
@@ -195,12 +196,17 @@ void solve_one(const RodSegment& g, const Vec2& k, const Vec2& m, SegmentInverse
   out.pressures = {pc};
   out.achievable_curvature = forward_curvature(g, out.pressures, m);
   const double off = k.dot(perp) - m.dot(perp) / ((g.E + pc) * g.I);  // what the chamber cannot bend
-  const bool bent_off_axis = std::abs(off) > 1e-9 * (k.norm() + 1.0 / c.L);
-  out.reachable = D > 0.0 && pc == p && !bent_off_axis;
+  // Tolerances: the sampled equivalent curvature is good to ~2e-8 relative (docs/mechanics.md), so an
+  // off-axis part below 1e-6 (|kappa| + 1/L) is round-off; a pressure within 1e-9 of the range's span
+  // outside it is on the limit.
+  const bool bent_off_axis = std::abs(off) > 1e-6 * (k.norm() + 1.0 / c.L);
+  const bool in_range = std::abs(p - pc) <= 1e-9 * (g.pressure_max - g.pressure_min);
+  out.reachable = D > 0.0 && in_range && !bent_off_axis;
   if (out.reachable) return;
   std::string why;
   if (bent_off_axis)
-    why = "its curvature " + curv(k, false) + " has a component " + format_rounded(off, 6) + " 1/m off the chamber's bending axis, which one chamber cannot produce";
+    why = "its curvature " + curv(k, false) + " has a component " + format_rounded(k.dot(perp), 6) +
+          " 1/m about the axis perpendicular to the chamber's bending axis, which one chamber cannot produce";
   else if (D <= 0.0)
     why = "curvature " + curv(k, c.planar) + " is beyond what any pressure reaches (Psi / I = " + format_rounded(ch.moment_arm / g.I, 6) + " 1/m as p grows)";
   else
@@ -208,9 +214,11 @@ void solve_one(const RodSegment& g, const Vec2& k, const Vec2& m, SegmentInverse
   msg.push_back(c.name + ": " + why + "; achievable: " + curv(out.achievable_curvature, c.planar) + " at " + pa(pc));
 }
 
-// Three chambers: (A - I kappa 1^T / 3) p = E I kappa - m, two equations; the null vector nu sets the
-// common mode, chosen so that the smallest pressure sits at the lower limit. Empty when nu is not
-// positive (chambers that do not surround the axis have no common mode).
+// Three chambers: (A - I kappa 1^T / 3) p = E I kappa - m, two equations in three pressures. The
+// solutions are p* + c nu (nu the null vector). The common mode c is the smallest that keeps every
+// pressure at or above the lower limit, so the smallest sits at it: c >= (p_min - p*_j) / nu_j where
+// nu_j > 0, c <= that where nu_j < 0 (a layout whose chambers do not all rise together), and a chamber
+// with nu_j = 0 is fixed by the equations. Empty when no c keeps them all above the lower limit.
 std::vector<double> three_chamber_pressures(const RodSegment& g, const Vec2& k, const Vec2& m) {
   Eigen::Matrix<double, 2, 3> M;
   for (int j = 0; j < 3; ++j) {
@@ -219,50 +227,63 @@ std::vector<double> three_chamber_pressures(const RodSegment& g, const Vec2& k, 
   }
   const Vec2 b = g.E * g.I * k - m;
   Vec3 nu = Vec3(M.row(0).transpose()).cross(Vec3(M.row(1).transpose()));
+  if (!(nu.norm() > 0.0)) return {};
+  nu.normalize();
   if (nu.sum() < 0.0) nu = -nu;
-  if (!(nu.minCoeff() > 0.0)) return {};
   const Eigen::Matrix2d MMt = M * M.transpose();
   const Vec3 p0 = M.transpose() * MMt.ldlt().solve(b);  // least-norm particular solution
-  double c = -INFINITY;
-  for (int j = 0; j < 3; ++j) c = std::max(c, (g.pressure_min - p0[j]) / nu[j]);
-  const Vec3 p = p0 + c * nu;
+  const double span = std::max(1.0, g.pressure_max - g.pressure_min), tiny = 1e-12;
+  double lo = -INFINITY, hi = INFINITY;
+  for (int j = 0; j < 3; ++j) {
+    const double bound = (g.pressure_min - p0[j]) / nu[j];
+    if (nu[j] > tiny) lo = std::max(lo, bound);
+    else if (nu[j] < -tiny) hi = std::min(hi, bound);
+    else if (p0[j] < g.pressure_min - 1e-9 * span) return {};
+  }
+  if (!(lo <= hi + 1e-9 * span) || !std::isfinite(lo)) return {};
+  const Vec3 p = p0 + lo * nu;
   return {p[0], p[1], p[2]};
 }
 
 void solve_three(const RodSegment& g, const Vec2& k, const Vec2& m, SegmentInverse& out, std::vector<std::string>& msg, const SolveContext& c) {
   const auto maxp = [](const std::vector<double>& p) { return *std::max_element(p.begin(), p.end()); };
+  const double tol = 1e-9 * (g.pressure_max - g.pressure_min);
+  const auto clamp_all = [&](std::vector<double> p) {
+    for (double& x : p) x = std::clamp(x, g.pressure_min, g.pressure_max);
+    return p;
+  };
   out.required = three_chamber_pressures(g, k, m);
-  if (out.required.empty()) {
-    out.reachable = false;
-    out.pressures = {g.pressure_min, g.pressure_min, g.pressure_min};
-    out.achievable_curvature = forward_curvature(g, out.pressures, m);
-    msg.push_back(c.name + ": the chambers do not surround the axis, so no common-mode pressure exists; left at the lower limit");
-    return;
-  }
-  if (maxp(out.required) <= g.pressure_max) {
-    out.pressures = out.required;
+  if (!out.required.empty() && maxp(out.required) <= g.pressure_max + tol) {
+    out.pressures = clamp_all(out.required);
     out.achievable_curvature = k;
     return;
   }
-  // The largest fraction t of the curvature (same direction) within the range, by bisection.
-  double lo = 0.0, hi = 1.0;
+  // The largest fraction t of the curvature (same direction) that the range allows, by bisection.
   std::vector<double> best = three_chamber_pressures(g, Vec2::Zero(), m);
-  if (best.empty() || maxp(best) > g.pressure_max) {
-    best = {g.pressure_max, g.pressure_max, g.pressure_max};
+  if (best.empty() && m.norm() == 0.0) {
+    out.reachable = false;
+    out.pressures = {g.pressure_min, g.pressure_min, g.pressure_min};
+    out.achievable_curvature = forward_curvature(g, out.pressures, m);
+    msg.push_back(c.name + ": no pressures within the range hold even the straight shape with this chamber layout; left at the lower limit");
+    return;
+  }
+  double lo = 0.0, hi = 1.0;
+  if (best.empty() || maxp(best) > g.pressure_max + tol) {
+    best = {g.pressure_min, g.pressure_min, g.pressure_min};
     hi = 0.0;
   }
   for (int it = 0; it < 60 && hi > 0.0; ++it) {
     const double t = 0.5 * (lo + hi);
     const std::vector<double> p = three_chamber_pressures(g, t * k, m);
-    if (!p.empty() && maxp(p) <= g.pressure_max) lo = t, best = p;
+    if (!p.empty() && maxp(p) <= g.pressure_max + tol) lo = t, best = p;
     else hi = t;
   }
-  for (double& p : best) p = std::clamp(p, g.pressure_min, g.pressure_max);
   out.reachable = false;
-  out.pressures = best;
-  out.achievable_curvature = forward_curvature(g, best, m);
-  msg.push_back(c.name + ": curvature " + curv(k, false) + " needs up to " + pa(maxp(out.required)) + ", above the limit " +
-                pa(g.pressure_max) + "; achievable: " + curv(out.achievable_curvature, false));
+  out.pressures = clamp_all(best);
+  out.achievable_curvature = forward_curvature(g, out.pressures, m);
+  const std::string need = out.required.empty() ? "is beyond what the chambers reach within their range"
+                                                : "needs up to " + pa(maxp(out.required)) + ", above the limit " + pa(g.pressure_max);
+  msg.push_back(c.name + ": curvature " + curv(k, false) + " " + need + "; achievable: " + curv(out.achievable_curvature, false));
 }
 
 void solve_passive(const RodSegment& g, const Vec2& k, const Vec2& m, SegmentInverse& out, std::vector<std::string>& msg, const SolveContext& c) {
@@ -276,13 +297,32 @@ std::optional<Error> check_shape(const std::vector<Vec3>& P, const Bezier& c, do
   if (P.size() < 2) return Error{"control_points", std::to_string(P.size()) + " points", "must hold at least 2 points"};
   for (std::size_t i = 0; i < P.size(); ++i)
     if (!P[i].allFinite()) return Error{"control_points[" + std::to_string(i) + "]", "", "must be finite"};
-  if (P[0].norm() > 1e-9 * L) return Error{"control_points[0]", format_rounded(P[0].norm()) + " m from the origin", "must be the rod's base, the origin"};
+  if (P[0].norm() > 1e-9 * L) return Error{"control_points[0]", format_vec(P[0]), "must be the rod's base, the origin"};
+  if (!(c.length() > 0.0)) return Error{"control_points", "", "describe a single point (a curve of zero length)"};
   const Vec3 d = P[1] - P[0];
   if (!(d.norm() > 0.0) || d.normalized().dot(Vec3::UnitX()) < 1.0 - 5e-13)
-    return Error{"control_points[1]", "", "must lie on the +x axis from the base (the clamp's tangent is +x)"};
+    return Error{"control_points[1]", format_vec(P[1]), "must lie on the +x axis beyond the base (the clamp's tangent is +x)"};
+  // no cusp or stationary point: the speed's minimum stays positive. Sampled, then each sampled local
+  // minimum refined by golden section (a cusp between samples is a sharp dip that sampling alone misses).
+  constexpr int n = 32;
+  std::array<double, n + 1> v;
+  for (int k = 0; k <= n; ++k) v[k] = c.speed(double(k) / n);
+  const double vmax = *std::max_element(v.begin(), v.end());
+  for (int k = 0; k <= n; ++k) {
+    if ((k > 0 && v[k] > v[k - 1]) || (k < n && v[k] > v[k + 1]) || v[k] > 0.25 * vmax) continue;  // a deep dip only
+    double a = std::max(0.0, double(k - 1) / n), b = std::min(1.0, double(k + 1) / n), vmin = v[k], at = double(k) / n;
+    for (int it = 0; it < 30; ++it) {
+      const double x1 = b - 0.618033988749895 * (b - a), x2 = a + 0.618033988749895 * (b - a), f1 = c.speed(x1), f2 = c.speed(x2);
+      if (f1 < f2) b = x2;
+      else a = x1;
+      if (std::min(f1, f2) < vmin) vmin = std::min(f1, f2), at = f1 < f2 ? x1 : x2;
+    }
+    if (vmin <= 1e-6 * vmax)
+      return Error{"control_points", "zero speed near t = " + format_rounded(at, 3), "must describe a regular curve (no cusp or stationary point)"};
+  }
   if (std::abs(c.length() - L) > 1e-6 * L)
     return Error{"control_points", "arc length " + format_rounded(c.length()) + " m",
-                 "must equal the segments' total length " + format_rounded(L) + " m (to 1e-6)"};
+                 "must equal the segments' total length " + format_rounded(L) + " m (to 1e-6 relative)"};
   return std::nullopt;
 }
 
@@ -333,11 +373,16 @@ void compensate_along_the_rod(const std::vector<RodSegment>& seg, const RodLoads
   const auto F = [&](const Eigen::VectorXd& x, Eigen::VectorXd& f) {
     set(x);
     ++sol.load_iterations;
-    const Result<RodSolution> rod = solve_rod(with_pressures(seg, sol), loads, fo);
+    Result<RodSolution> rod = solve_rod(with_pressures(seg, sol), loads, fo);
+    if (!rod && fo.initial_base_moment) {  // the warm start missed: from scratch
+      fo.initial_base_moment.reset();
+      rod = solve_rod(with_pressures(seg, sol), loads, fo);
+    }
     if (!rod) {
       failure = rod.error().message();
       return false;
     }
+    fo.initial_base_moment = rod->base_moment;  // the next solves are small perturbations of this one
     f.resize(n);
     for (std::size_t i = 0; i < seg.size(); ++i) {
       const Vec3& m = rod->segment_load_moment[i];
@@ -410,8 +455,12 @@ Result<InverseSolution> inverse_pressures(const std::vector<Vec3>& P, const std:
   sol.segments.resize(seg.size());
   bool planar = true;
   for (const Vec3& p : P) planar = planar && std::abs(p.z()) <= 1e-12 * L;
-  sol.planar = planar;
   const bool loaded = o.compensate_load && (loads.tip_force.norm() > 0 || loads.tip_moment.norm() > 0 || loads.line_density * loads.gravity.norm() > 0);
+  const Vec3 w = loads.line_density * loads.gravity;
+  const bool in_plane_loads = loads.tip_force.z() == 0.0 && w.z() == 0.0 && loads.tip_moment.x() == 0.0 && loads.tip_moment.y() == 0.0;
+  // A planar problem: the shape in the xy-plane and (when they count) the loads too; only then is every
+  // curvature and load moment about z alone.
+  sol.planar = planar && (!loaded || in_plane_loads);
   if (planar && !loaded) {  // exact: the mean signed curvature is the tangent's turn over the arc
     double s0 = 0.0, u0 = 0.0;
     for (std::size_t i = 0; i < seg.size(); ++i) {
@@ -432,7 +481,10 @@ Result<InverseSolution> inverse_pressures(const std::vector<Vec3>& P, const std:
     }
   }
   solve_pressures(seg, o.model, L, sol);
-  if (loaded && o.load_iterations > 0) compensate_along_the_rod(seg, loads, o, L, sol);
+  if (loaded && o.load_iterations > 0) {
+    compensate_along_the_rod(seg, loads, o, L, sol);
+    if (!sol.load_converged) sol.achievable = false;  // the pressures do not give the shape under the loads
+  }
   return sol;
 }
 

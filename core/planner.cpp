@@ -10,23 +10,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Vec3 world_direction(const Scene& s, double heading) {
-  const Vec3 d = s.robot.base_direction.normalized();
-  const double c = std::cos(heading), sn = std::sin(heading);
-  return {c * d.x() - sn * d.y(), sn * d.x() + c * d.y(), d.z()};
-}
-
-PotentialField field_at(const Scene& s, double t) {
-  PotentialField f;
-  f.target = s.target.point + t * s.target.velocity;
-  f.gains = {s.planner.k_att, s.planner.k_rep};
-  for (Obstacle o : s.obstacles) {
-    o.center = o.center_at(t);
-    f.obstacles.push_back(o);
-  }
-  return f;
-}
-
 double wrap(double a) {
   double r = std::fmod(a + kPi, 2.0 * kPi);
   if (r < 0.0) r += 2.0 * kPi;
@@ -45,6 +28,23 @@ double polyline_distance(const Vec3& x, const std::vector<Vec3>& pts) {
 }
 
 }  // namespace
+
+Vec3 world_direction(const Scene& s, double heading) {
+  const Vec3 d = s.robot.base_direction.normalized();
+  const double c = std::cos(heading), sn = std::sin(heading);
+  return {c * d.x() - sn * d.y(), sn * d.x() + c * d.y(), d.z()};
+}
+
+PotentialField field_at(const Scene& s, double t) {
+  PotentialField f;
+  f.target = s.target.point + t * s.target.velocity;
+  f.gains = {s.planner.k_att, s.planner.k_rep};
+  for (Obstacle o : s.obstacles) {
+    o.center = o.center_at(t);
+    f.obstacles.push_back(o);
+  }
+  return f;
+}
 
 PlannerState initial_state(const Scene& s) {
   PlannerState st;

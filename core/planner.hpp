@@ -8,6 +8,7 @@
 
 #include "core/backbone.hpp"
 #include "core/potential.hpp"
+#include "core/rod.hpp"
 
 namespace ph {
 
@@ -29,6 +30,13 @@ struct Scene {
     Vec3 point = Vec3::Zero(), velocity = Vec3::Zero();
   } target;
   std::vector<Obstacle> obstacles;
+  // The arm's actuators (math-spec 6): what the studio's pressure panel solves for; optional.
+  struct Actuator {
+    std::string name;
+    std::vector<RodSegment> segments;  // their lengths add up to robot.length
+  };
+  std::optional<Actuator> actuator;
+  std::string name;  // a title for the studio and the figures (optional)
   struct Planner {
     double k_att = 2.0, k_rep = 2.0, dt = 0.05;
     int max_steps = 2000;
@@ -52,6 +60,10 @@ struct PlannerState {
 };
 
 PlannerState initial_state(const Scene& scene);
+// The arm's clamped base direction in the world at a heading: R_z(heading) robot.base.direction.
+Vec3 world_direction(const Scene& scene, double heading);
+// The field at time t: the target and the obstacles moved by their velocities.
+PotentialField field_at(const Scene& scene, double t);
 
 struct PlanStep {
   double t = 0.0;

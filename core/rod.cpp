@@ -45,11 +45,12 @@ std::optional<Error> validate_segments(const std::vector<RodSegment>& seg) {
   for (std::size_t i = 0; i < seg.size(); ++i) {
     const RodSegment& g = seg[i];
     const std::string path = "segments[" + std::to_string(i) + "]";
-    if (!(g.length > 0.0) || !std::isfinite(g.length)) return Error{path + ".length", format_number(g.length), "must be a finite length > 0 (m)"};
+    if (!(g.length >= 1e-6) || !std::isfinite(g.length)) return Error{path + ".length", format_number(g.length), "must be a finite length of at least 1e-6 m"};
     if (!(g.E > 0.0) || !std::isfinite(g.E)) return Error{path + ".E", format_number(g.E), "must be a finite Young's modulus > 0 (Pa)"};
     if (!(g.I > 0.0) || !std::isfinite(g.I)) return Error{path + ".I", format_number(g.I), "must be a finite second moment > 0 (m^4)"};
     if (!(g.poisson > -1.0 && g.poisson < 0.5)) return Error{path + ".poisson", format_number(g.poisson), "must lie in (-1, 0.5)"};
-    if (!std::isfinite(g.pressure_min)) return Error{path + ".pressure_range[0]", format_number(g.pressure_min), "must be finite (Pa)"};
+    if (!std::isfinite(g.pressure_min) || !(g.E + g.pressure_min > 0.0))
+      return Error{path + ".pressure_range[0]", format_number(g.pressure_min), "must be finite and above -E = " + format_number(-g.E) + " Pa (the stiffness (E + p) I must stay positive)"};
     if (!(g.pressure_max > g.pressure_min) || !std::isfinite(g.pressure_max))
       return Error{path + ".pressure_range[1]", format_number(g.pressure_max), "must be finite and above the lower limit " + format_number(g.pressure_min) + " (Pa)"};
     for (std::size_t j = 0; j < g.chambers.size(); ++j) {
@@ -60,7 +61,8 @@ std::optional<Error> validate_segments(const std::vector<RodSegment>& seg) {
       if (!std::isfinite(c.pressure)) return Error{cp + ".pressure", format_number(c.pressure), "must be finite (Pa)"};
     }
     if (!(g.E + mean_pressure(g) > 0.0))
-      return Error{path + ".pressure", format_number(mean_pressure(g)), "must be above -E (the stiffness (E + p) I must stay positive)"};
+      return Error{path + (g.chambers.size() > 1 ? ".pressures" : ".pressure"), format_number(mean_pressure(g)) + (g.chambers.size() > 1 ? " (their mean)" : ""),
+                   "must be above -E = " + format_number(-g.E) + " Pa (the stiffness (E + p) I must stay positive)"};
   }
   return std::nullopt;
 }
@@ -77,7 +79,7 @@ std::optional<Error> validate_loads(const RodLoads& l) {
 
 namespace {
 
-const Error kNoConvergence{"loads", "", "the shooting on the base moment did not converge (the load may be beyond what this rod carries)"};
+const Error kNoConvergence{"loads", "", "the shooting on the base moment did not converge (the loads or pressures may be beyond what this rod carries)"};
 
 // Active moment of every segment on (d2, d3), by model.
 std::vector<Eigen::Vector2d> active_moments(const std::vector<RodSegment>& seg, MomentModel model) {
@@ -170,12 +172,12 @@ double integrate_planar(const PlanarProblem& p, double m0, int steps, double& sl
 
 // Damped Newton on a scalar shooting residual: halve the step until |r| falls.
 template <class F>
-std::optional<double> newton_1d(const F& residual, double x, double tol, int& iterations) {
+std::optional<double> newton_1d(const F& residual, double x, double tol, int& iterations, double max_step = INFINITY) {
   double slope = 0.0, r = residual(x, slope);
   for (iterations = 0; iterations < 100; ++iterations) {
     if (std::abs(r) <= tol) return x;
     if (!(slope != 0.0) || !std::isfinite(slope) || !std::isfinite(r)) return std::nullopt;
-    double step = -r / slope, trial_slope = 0.0, trial = residual(x + step, trial_slope);
+    double step = std::clamp(-r / slope, -max_step, max_step), trial_slope = 0.0, trial = residual(x + step, trial_slope);
     for (int halvings = 0; !(std::abs(trial) < std::abs(r)) && halvings < 30; ++halvings) {
       step *= 0.5;
       trial = residual(x + step, trial_slope);
@@ -192,6 +194,106 @@ bool about_z(const Eigen::Vector2d& a) { return std::abs(a.x()) <= 1e-12 * a.nor
 // Steps of the coarse pre-solve: the fine Newton then starts within the coarse grid's discretisation
 // error (O(h^4)) of its root and needs one or two iterations.
 int coarse_steps(int fine) { return std::max(8, fine / 8); }
+
+// Under a large load the curvature concentrates near the base (kappa ~ |m(0)| / EI); the coarse grid
+// must still turn the tangent by at most 0.2 rad per step there or its shooting finds another branch.
+int coarse_for_moment(const std::vector<RodSegment>& seg, const std::vector<double>& active_abs, double m0_abs, int coarse, int fine) {
+  double need = coarse;
+  for (std::size_t i = 0; i < seg.size(); ++i) need = std::max(need, std::ceil((m0_abs + active_abs[i]) / bending_stiffness(seg[i]) * seg[i].length / 0.2));
+  return static_cast<int>(std::min<double>(need, fine));
+}
+
+double magnitude(double x) { return std::abs(x); }
+double magnitude(const Vec3& x) { return x.norm(); }
+
+// Load continuation: the coarse shooting is solved at growing load factors lambda, from the dimensionless
+// load alpha = (moment scale) L / min EI. Up to alpha = 8 one solve from the straight rod (plain Newton
+// from there holds the stable branch up to about 10); beyond, it starts at alpha = 8 and each stage starts from the secant through the last two roots, with Newton
+// steps capped at the predicted change and the root refused if it strays from the prediction by more
+// than half the predicted change (then the
+// load step is halved). The step grows while the prediction is good. Plain Newton from the straight
+// rod lands on looped, unstable equilibria above alpha ~ 11 (review of issue 5).
+// `stage(lambda, guess, cap)` runs the coarse Newton at load factor lambda.
+template <class X, class Stage, class Straight>
+std::optional<X> continue_load(double alpha, double scale, const X& zero, const Stage& stage, const Straight& straight_guess) {
+  X m0 = zero, m_prev = zero;
+  double done = 0.0, done_prev = 0.0, lambda = alpha > 8.0 ? 8.0 / alpha : 1.0, growth = 2.0;
+  for (int failures = 0;;) {
+    const X guess = done > 0.0 ? X(m0 + (m0 - m_prev) * ((lambda - done) / (done - done_prev))) : straight_guess(lambda);
+    const double predicted = done > 0.0 ? magnitude(guess - m0) : INFINITY;
+    std::optional<X> root = stage(lambda, guess, done > 0.0 ? std::max(predicted, 1e-6 * scale) : INFINITY);
+    if (root && done > 0.0 && magnitude(*root - guess) > 0.5 * predicted + 1e-9 * scale) root.reset();
+    if (!root) {
+      if (++failures > 40) return std::nullopt;
+      lambda = done + 0.5 * (lambda - done);
+      growth = 1.25;
+      continue;
+    }
+    const double miss = done > 0.0 ? magnitude(*root - guess) / std::max(predicted, 1e-300) : 0.0;
+    m_prev = m0, done_prev = done, m0 = *root, done = lambda;
+    if (done >= 1.0) return m0;
+    growth = miss < 0.05 ? std::min(1.5 * growth, 4.0) : miss < 0.2 ? growth : std::max(1.25, growth / 1.5);
+    lambda = std::min(1.0, done * growth);
+  }
+}
+
+double load_parameter(const std::vector<RodSegment>& seg, const RodLoads& l, double L) {
+  double ei = INFINITY;
+  for (const RodSegment& g : seg) ei = std::min(ei, bending_stiffness(g));
+  const Vec3 w = l.line_density * l.gravity;
+  return (l.tip_moment.norm() + L * l.tip_force.norm() + 0.5 * L * L * w.norm()) * L / ei;
+}
+
+// The force part of the load parameter, (L |F| + L^2 |w| / 2) L / min EI: single shooting keeps the
+// stable branch up to about 66 (a unit cantilever under a tip load, checked against an independent
+// continuation); beyond, the branches' base moments differ by less than the shooting resolves.
+constexpr double kMaxForceParameter = 50.0;
+double force_parameter(const std::vector<RodSegment>& seg, const RodLoads& l, double L) {
+  double ei = INFINITY;
+  for (const RodSegment& g : seg) ei = std::min(ei, bending_stiffness(g));
+  const Vec3 w = l.line_density * l.gravity;
+  return (L * l.tip_force.norm() + 0.5 * L * L * w.norm()) * L / ei;
+}
+std::optional<Error> beyond_validated_range(const std::vector<RodSegment>& seg, const RodLoads& l, double L) {
+  const double a = force_parameter(seg, l, L);
+  if (a <= kMaxForceParameter) return std::nullopt;
+  return Error{"loads", "(L |F| + L^2 |w| / 2) L / EI = " + format_rounded(a, 4),
+               "bend the rod beyond the solver's validated range (at most " + format_number(kMaxForceParameter) +
+                   "): beyond it the shooting can no longer tell the stable equilibrium from looped ones"};
+}
+
+// The largest turn of the tangent over one step of the solution (rad).
+double max_turn_per_step(const RodSolution& r) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k + 1 < r.frames.size(); ++k) {
+    const Vec3 a = rotate(r.frames[k], Vec3::UnitX()), b = rotate(r.frames[k + 1], Vec3::UnitX());
+    worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)));
+  }
+  return worst;
+}
+
+constexpr double kMaxTurn = 0.05;          // rad per RK4 step: (h kappa)^4 / 120 ~ 5e-8 relative per step
+constexpr int kMaxStepsPerSegment = 20000;
+
+// Runs `solve(steps)` and refines the grid until no step turns the tangent by more than kMaxTurn.
+template <class Solve>
+Result<RodSolution> resolved(const Solve& solve, int steps) {
+  for (;;) {
+    Result<RodSolution> r = solve(steps);
+    if (!r && steps < kMaxStepsPerSegment) {  // a boundary layer the coarse grid misses: refine and retry
+      steps = std::min(kMaxStepsPerSegment, 4 * steps);
+      continue;
+    }
+    if (!r) return r;
+    const double turn = max_turn_per_step(*r);
+    if (turn <= kMaxTurn) return r;
+    const double factor = std::ceil(1.25 * turn / kMaxTurn);
+    if (steps >= kMaxStepsPerSegment || !std::isfinite(turn))
+      return Error{"segments", "", "bend more than the solver resolves (" + format_rounded(turn, 3) + " rad per step at " + std::to_string(steps) +
+                                       " RK4 steps per segment): the curvature is beyond this model's range"};
+    steps = static_cast<int>(std::min<double>(kMaxStepsPerSegment, steps * factor));
+  }
+}
 
 }  // namespace
 
@@ -212,30 +314,57 @@ Result<RodSolution> solve_planar_rod(const std::vector<RodSegment>& seg, const R
   const Vec3 w = loads.line_density * loads.gravity;
   if (loads.tip_force.z() != 0.0 || w.z() != 0.0 || loads.tip_moment.x() != 0.0 || loads.tip_moment.y() != 0.0)
     return Error{"loads", "", "have out-of-plane components: use the spatial solver"};
+  if (auto e = beyond_validated_range(seg, loads, total_length(seg))) return *e;
   PlanarProblem p{seg, {}, {}, total_length(seg), loads.tip_force, w, loads.tip_moment.z()};
   for (const Eigen::Vector2d& a : active_moments(seg, o.model)) p.active.push_back(a.y());
   for (const RodSegment& g : seg) p.EI.push_back(bending_stiffness(g));
   const double scale = moment_scale(loads, p.L);
-  // From the moment the loads would have about the base on a straight rod; coarse, then fine.
-  double m0 = loads.tip_moment.z() + p.L * p.F.y() + 0.5 * p.L * p.L * w.y();
-  int iterations = 0;
-  const int coarse = coarse_steps(o.steps_per_segment);
-  if (coarse < o.steps_per_segment) {
-    const auto r_coarse = [&](double m, double& slope) { return integrate_planar(p, m, coarse, slope, nullptr); };
-    if (auto root = newton_1d(r_coarse, m0, 1e-9 * scale, iterations)) m0 = *root;
-  }
-  RodSolution sol;
-  const auto r_fine = [&](double m, double& slope) { return integrate_planar(p, m, o.steps_per_segment, slope, &sol); };
-  const auto root = newton_1d(r_fine, m0, 1e-12 * scale, iterations);
-  if (!root) return kNoConvergence;
-  if (sol.s.empty() || sol.base_moment.z() != *root) {  // newton_1d ends on its root; kept as a guard
-    double slope = 0.0;
-    integrate_planar(p, *root, o.steps_per_segment, slope, &sol);
-  }
-  sol.iterations = iterations;
-  sol.frames.reserve(sol.theta.size());
-  for (double t : sol.theta) sol.frames.push_back(Quat{std::cos(0.5 * t), 0.0, 0.0, std::sin(0.5 * t)});
-  return sol;
+  const double alpha = load_parameter(seg, loads, p.L);
+  const auto solve = [&](int steps) -> Result<RodSolution> {
+    // coarse continuation in the load factor, then the fine grid
+    int iterations = 0, coarse = coarse_steps(steps);
+    std::vector<double> active_abs;
+    for (double a : p.active) active_abs.push_back(std::abs(a));
+    const auto stage = [&](double lambda, double guess, double cap) {
+      PlanarProblem q = p;
+      q.F *= lambda, q.w *= lambda, q.M_tip *= lambda;
+      coarse = coarse_for_moment(seg, active_abs, std::abs(guess), coarse, steps);
+      const auto r = [&](double m, double& slope) { return integrate_planar(q, m, coarse, slope, nullptr); };
+      return newton_1d(r, guess, 1e-9 * scale * lambda, iterations, cap);
+    };
+    // first guess: the loads' base moment on the shape the pressures give without them (exact for small loads)
+    double unloaded = p.M_tip;
+    {
+      PlanarProblem q = p;
+      q.F = Vec3::Zero(), q.w = Vec3::Zero(), q.M_tip = 0.0;
+      RodSolution shape;
+      double slope = 0.0;
+      integrate_planar(q, 0.0, coarse, slope, &shape);
+      for (std::size_t k = 0; k + 1 < shape.points.size(); ++k) {  // m(0) = M + int t x N ds, midpoint rule
+        const double s_mid = 0.5 * (shape.s[k] + shape.s[k + 1]);
+        const Vec3 t = shape.points[k + 1] - shape.points[k], N = p.F + (p.L - s_mid) * p.w;
+        unloaded += t.x() * N.y() - t.y() * N.x();
+      }
+    }
+    const auto straight = [&](double lambda) { return lambda * unloaded; };
+    const std::optional<double> start = o.initial_base_moment ? std::optional<double>(o.initial_base_moment->z())
+                                                              : continue_load(alpha, scale, 0.0, stage, straight);
+    if (!start) return kNoConvergence;
+    const double m0 = *start;
+    RodSolution sol;
+    const auto r_fine = [&](double m, double& slope) { return integrate_planar(p, m, steps, slope, &sol); };
+    const auto root = newton_1d(r_fine, m0, 1e-12 * scale, iterations);
+    if (!root) return kNoConvergence;
+    if (sol.s.empty() || sol.base_moment.z() != *root) {  // newton_1d ends on its root; kept as a guard
+      double slope = 0.0;
+      integrate_planar(p, *root, steps, slope, &sol);
+    }
+    sol.iterations = iterations;
+    sol.frames.reserve(sol.theta.size());
+    for (double t : sol.theta) sol.frames.push_back(Quat{std::cos(0.5 * t), 0.0, 0.0, std::sin(0.5 * t)});
+    return sol;
+  };
+  return resolved(solve, o.steps_per_segment);
 }
 
 namespace {
@@ -244,12 +373,13 @@ namespace {
 
 using Mat3 = Eigen::Matrix3d;
 
+// The rotation of q / |q| (RK4's stage quaternions are not unit: no stretch of r' = R d1 from them).
 Mat3 rotation_matrix(const Quat& q) {
-  const double w = q.w, x = q.x, y = q.y, z = q.z;
+  const double w = q.w, x = q.x, y = q.y, z = q.z, k = 2.0 / norm2(q);
   Mat3 R;
-  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-       2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-       2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
+  R << 1 - k * (y * y + z * z), k * (x * y - w * z), k * (x * z + w * y),
+       k * (x * y + w * z), 1 - k * (x * x + z * z), k * (y * z - w * x),
+       k * (x * z - w * y), k * (y * z + w * x), 1 - k * (x * x + y * y);
   return R;
 }
 Mat3 hat(const Vec3& v) {
@@ -336,7 +466,7 @@ Vec3 integrate_spatial(const SpatialProblem& p, const Vec3& m0, int steps, Mat3&
 
 // Damped Newton on the 3-vector shooting residual.
 template <class F>
-std::optional<Vec3> newton_3d(const F& residual, Vec3 x, double tol, int& iterations) {
+std::optional<Vec3> newton_3d(const F& residual, Vec3 x, double tol, int& iterations, double max_step = INFINITY) {
   Mat3 J, trial_J;
   Vec3 r = residual(x, J);
   for (iterations = 0; iterations < 100; ++iterations) {
@@ -344,7 +474,9 @@ std::optional<Vec3> newton_3d(const F& residual, Vec3 x, double tol, int& iterat
     if (!r.allFinite() || !J.allFinite()) return std::nullopt;
     const Eigen::FullPivLU<Mat3> lu(J);
     if (!lu.isInvertible()) return std::nullopt;
-    Vec3 step = -lu.solve(r), trial = residual(x + step, trial_J);
+    Vec3 step = -lu.solve(r);
+    if (step.norm() > max_step) step *= max_step / step.norm();
+    Vec3 trial = residual(x + step, trial_J);
     for (int halvings = 0; !(trial.norm() < r.norm()) && halvings < 30; ++halvings) {
       step *= 0.5;
       trial = residual(x + step, trial_J);
@@ -361,30 +493,54 @@ Result<RodSolution> solve_spatial_rod(const std::vector<RodSegment>& seg, const 
   if (auto e = validate_segments(seg)) return *e;
   if (auto e = validate_loads(loads)) return *e;
   if (o.steps_per_segment < 1) return Error{"steps_per_segment", std::to_string(o.steps_per_segment), "must be >= 1"};
+  if (auto e = beyond_validated_range(seg, loads, total_length(seg))) return *e;
   SpatialProblem p{seg, active_moments(seg, o.model), {}, total_length(seg), loads.tip_force, loads.line_density * loads.gravity, loads.tip_moment};
   for (const RodSegment& g : seg) {
     const double EI = bending_stiffness(g);
     p.Kinv.push_back(Vec3((1.0 + g.poisson) / EI, 1.0 / EI, 1.0 / EI));  // G J = E I / (1 + nu)
   }
   const double scale = moment_scale(loads, p.L);
-  const Vec3 t0 = Vec3::UnitX();
-  Vec3 m0 = loads.tip_moment + t0.cross(p.L * p.F + 0.5 * p.L * p.L * p.w);  // straight-rod moments
-  int iterations = 0;
-  const int coarse = coarse_steps(o.steps_per_segment);
-  if (coarse < o.steps_per_segment) {
-    const auto r_coarse = [&](const Vec3& m, Mat3& J) { return integrate_spatial(p, m, coarse, J, nullptr); };
-    if (auto root = newton_3d(r_coarse, m0, 1e-9 * scale, iterations)) m0 = *root;
-  }
-  RodSolution sol;
-  const auto r_fine = [&](const Vec3& m, Mat3& J) { return integrate_spatial(p, m, o.steps_per_segment, J, &sol); };
-  const auto root = newton_3d(r_fine, m0, 1e-12 * scale, iterations);
-  if (!root) return kNoConvergence;
-  if (sol.s.empty() || sol.base_moment != *root) {  // newton_3d ends on its root; kept as a guard
-    Mat3 J;
-    integrate_spatial(p, *root, o.steps_per_segment, J, &sol);
-  }
-  sol.iterations = iterations;
-  return sol;
+  const double alpha = load_parameter(seg, loads, p.L);
+  const auto solve = [&](int steps) -> Result<RodSolution> {
+    int iterations = 0, coarse = coarse_steps(steps);
+    std::vector<double> active_abs;
+    for (const Eigen::Vector2d& a : p.active) active_abs.push_back(a.norm());
+    const auto stage = [&](double lambda, const Vec3& guess, double cap) {
+      SpatialProblem q = p;
+      q.F *= lambda, q.w *= lambda, q.M_tip *= lambda;
+      coarse = coarse_for_moment(seg, active_abs, guess.norm(), coarse, steps);
+      const auto r = [&](const Vec3& m, Mat3& J) { return integrate_spatial(q, m, coarse, J, nullptr); };
+      return newton_3d(r, guess, 1e-9 * scale * lambda, iterations, cap);
+    };
+    // first guess: the loads' base moment on the shape the pressures give without them (exact for small loads)
+    Vec3 unloaded = p.M_tip;
+    {
+      SpatialProblem q = p;
+      q.F = Vec3::Zero(), q.w = Vec3::Zero(), q.M_tip = Vec3::Zero();
+      RodSolution shape;
+      Mat3 J;
+      integrate_spatial(q, Vec3::Zero(), coarse, J, &shape);
+      for (std::size_t k = 0; k + 1 < shape.points.size(); ++k) {
+        const double s_mid = 0.5 * (shape.s[k] + shape.s[k + 1]);
+        unloaded += (shape.points[k + 1] - shape.points[k]).cross(p.F + (p.L - s_mid) * p.w);
+      }
+    }
+    const auto straight = [&](double lambda) { return Vec3(lambda * unloaded); };
+    const std::optional<Vec3> start = o.initial_base_moment ? o.initial_base_moment : continue_load(alpha, scale, Vec3(Vec3::Zero()), stage, straight);
+    if (!start) return kNoConvergence;
+    const Vec3 m0 = *start;
+    RodSolution sol;
+    const auto r_fine = [&](const Vec3& m, Mat3& J) { return integrate_spatial(p, m, steps, J, &sol); };
+    const auto root = newton_3d(r_fine, m0, 1e-12 * scale, iterations);
+    if (!root) return kNoConvergence;
+    if (sol.s.empty() || sol.base_moment != *root) {  // newton_3d ends on its root; kept as a guard
+      Mat3 J;
+      integrate_spatial(p, *root, steps, J, &sol);
+    }
+    sol.iterations = iterations;
+    return sol;
+  };
+  return resolved(solve, o.steps_per_segment);
 }
 
 Result<RodSolution> solve_rod(const std::vector<RodSegment>& seg, const RodLoads& loads, const RodOptions& o) {

@@ -65,6 +65,9 @@ struct RodLoads {
 struct RodOptions {
   int steps_per_segment = 200;  // RK4 steps of the final integration
   MomentModel model = MomentModel::local;
+  // A base moment known to lie near the wanted equilibrium (a solution of a nearby problem): the
+  // shooting starts from it instead of the load continuation from the straight rod.
+  std::optional<Vec3> initial_base_moment;
 };
 
 struct RodSolution {

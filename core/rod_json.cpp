@@ -19,7 +19,7 @@ Result<double> ranged(const Json& j, const std::string& path, double lo, double 
   if ((open_lo ? *r <= lo : *r < lo) || *r > hi)
     return Error{path, format_number(*r),
                  std::string("must be ") + (open_lo ? "above " : "from ") + format_number(lo) + (open_lo ? " and at most " : " to ") +
-                     format_number(hi) + " " + unit};
+                     format_number(hi) + (*unit ? std::string(" ") + unit : std::string())};
   return r;
 }
 
@@ -29,6 +29,7 @@ Result<double> length_field(const Json& j, const std::string& path) { return ran
 struct ChamberGeometry {
   double moment_arm = 0.0, void_I = 0.0;
   bool has_void = false;
+  double width = 0.0, top = 0.0, bottom = 0.0;  // the void's extent across and above the neutral layer
 };
 
 Result<ChamberGeometry> chamber_geometry(const Json& j, const std::string& path) {
@@ -51,6 +52,7 @@ Result<ChamberGeometry> chamber_geometry(const Json& j, const std::string& path)
     Result<double> d = ranged(j["edge_distance"], path + ".edge_distance", 0.0, 1.0, "m");
     if (!d) return d.error();
     g.moment_arm = moment_arm_circular(*r, *d);  // [4.1]
+    g.width = 2 * *r, g.bottom = *d, g.top = *d + 2 * *r;
     const double A = kPi * *r * *r;
     g.void_I = parallel_axis(0.25 * kPi * std::pow(*r, 4), A, *d + *r);  // [4.5]
   } else if (shape == "rectangular") {
@@ -62,6 +64,7 @@ Result<ChamberGeometry> chamber_geometry(const Json& j, const std::string& path)
     Result<double> e = ranged(j["offset"], path + ".offset", 0.0, 1.0, "m");
     if (!e) return e.error();
     g.moment_arm = moment_arm_rectangular(*a, *H, *e);  // [5.4]
+    g.width = *a, g.bottom = *e, g.top = *e + *H;
     g.void_I = parallel_axis(*a * std::pow(*H, 3) / 12.0, *a * *H, *e + 0.5 * *H);  // [4.5]
   } else {
     return Error{path + ".shape", show(j["shape"]), "must be \"circular\" or \"rectangular\""};
@@ -78,13 +81,18 @@ Result<double> young_modulus(const Json& j, const std::string& path, double& nu)
   const Json& m = j["material"];
   const std::string mp = path + ".material";
   if (auto e = check_fields(m, mp, {"name", "note", "E", "yeoh_C1", "nu"}, {})) return *e;
+  for (const char* key : {"name", "note"})
+    if (m.contains(key) && !m[key].is_string()) return Error{mp + "." + key, show(m[key]), "must be a string"};
   if (m.contains("nu")) {
+    if (j.contains("nu")) return Error{mp + ".nu", "", "is given twice (also as " + path + ".nu): give one"};
     Result<double> n = ranged(m["nu"], mp + ".nu", -0.99, 0.4999, "");
     if (!n) return n.error();
     nu = *n;
   }
+  if (m.contains("E") && m.contains("yeoh_C1")) return Error{mp, "", "give E or yeoh_C1 (with nu), not both"};
   if (m.contains("E")) return ranged(m["E"], mp + ".E", 0.0, 1e12, "Pa", true);
   if (!m.contains("yeoh_C1")) return Error{mp, "", "needs E (Pa) or yeoh_C1 (Pa) with nu"};
+  if (!m.contains("nu") && !j.contains("nu")) return Error{mp + ".nu", "", "is required with yeoh_C1 (E = 4 C1 (1 + nu))"};
   Result<double> c1 = ranged(m["yeoh_C1"], mp + ".yeoh_C1", 0.0, 1e11, "Pa", true);
   if (!c1) return c1.error();
   return young_from_yeoh(*c1, nu);  // [5.1-5.3]
@@ -95,8 +103,9 @@ Result<RodSegment> segment_from_json(const Json& j, const std::string& path) {
                                       "chambers", "pressures", "pressure_range"},
                             {"length"}))
     return *e;
+  if (j.contains("name") && !j["name"].is_string()) return Error{path + ".name", show(j["name"]), "must be a string"};
   RodSegment s;
-  Result<double> L = ranged(j["length"], path + ".length", 0.0, 100.0, "m", true);
+  Result<double> L = ranged(j["length"], path + ".length", 1e-6, 100.0, "m");
   if (!L) return L.error();
   s.length = *L;
   if (j.contains("nu")) {
@@ -181,7 +190,19 @@ Result<RodSegment> segment_from_json(const Json& j, const std::string& path) {
     Result<double> h = length_field(x["height"], xp + ".height");
     if (!h) return h.error();
     double I = parallel_axis(*b * std::pow(*h, 3) / 12.0, *b * *h, 0.5 * *h);  // b h^3 / 3 about the bottom layer [4.5]
-    for (const ChamberGeometry& g : geometry) I -= g.void_I;
+    // The chamber must lie inside the section, above the inextensible bottom layer, on the side
+    // opposite the bending (angle pi): the finger layout the void subtraction assumes.
+    for (std::size_t k = 0; k < geometry.size(); ++k) {
+      const ChamberGeometry& g = geometry[k];
+      const std::string cp = j.contains("chamber") ? path + ".chamber" : path + ".chambers[" + std::to_string(k) + "]";
+      if (!g.has_void) return Error{cp, "", "needs its shape (not only moment_arm) with cross_section, to subtract its void"};
+      if (s.chambers[k].angle != kPi && std::abs(s.chambers[k].angle - kPi) > 1e-12)
+        return Error{cp + ".angle", format_number(s.chambers[k].angle), "must be pi with cross_section (the chamber above the inextensible layer)"};
+      if (!(g.width < *b)) return Error{cp, "width " + format_number(g.width) + " m", "must be narrower than the section's width " + format_number(*b) + " m"};
+      if (!(g.bottom > 0.0)) return Error{cp, "offset " + format_number(g.bottom) + " m", "must leave an inextensible layer below it (offset > 0)"};
+      if (!(g.top < *h)) return Error{cp, "top at " + format_number(g.top) + " m", "must stay below the section's height " + format_number(*h) + " m"};
+      I -= g.void_I;
+    }
     if (!(I > 0.0)) return Error{xp, format_number(I) + " m^4 after the chamber voids", "leaves no material: the chambers do not fit the section"};
     s.I = I;
   }
@@ -243,6 +264,29 @@ Result<std::vector<RodSegment>> segments_from_json(const Json& j, const std::str
   return out;
 }
 
+OrderedJson segments_to_json(const std::vector<RodSegment>& segments) {
+  OrderedJson a = OrderedJson::array();
+  for (const RodSegment& g : segments) {
+    OrderedJson s;
+    s["length"] = g.length;
+    s["E"] = g.E;
+    s["nu"] = g.poisson;
+    s["I"] = g.I;
+    if (!g.chambers.empty()) {
+      OrderedJson cs = OrderedJson::array(), ps = OrderedJson::array();
+      for (const Chamber& c : g.chambers) {
+        cs.push_back({{"angle", c.angle}, {"moment_arm", c.moment_arm}});
+        ps.push_back(c.pressure);
+      }
+      s["chambers"] = cs;
+      s["pressures"] = ps;
+    }
+    s["pressure_range"] = {g.pressure_min, g.pressure_max};
+    a.push_back(s);
+  }
+  return a;
+}
+
 Result<RodLoads> loads_from_json(const Json& j) {
   RodLoads l;
   const auto vec = [&](const char* key, double bound, const char* unit, Vec3& out) -> std::optional<Error> {
@@ -262,6 +306,8 @@ Result<RodLoads> loads_from_json(const Json& j) {
     if (!d) return d.error();
     l.line_density = *d;
   }
+  if (l.gravity.norm() > 0.0 && !(l.line_density > 0.0))
+    return Error{"gravity", format_vec(l.gravity), "weighs nothing without line_density (kg/m): give it, or leave gravity out"};
   return l;
 }
 
@@ -273,8 +319,15 @@ Result<MomentModel> moment_model_from_json(const Json& j) {
   return Error{"moment_model", show(m), "must be \"local\" (a chamber bends its own segment) or \"cumulative\" (thesis [4.24])"};
 }
 
+std::optional<Error> text_fields(const Json& j) {
+  for (const char* key : {"name", "description"})
+    if (j.contains(key) && !j[key].is_string()) return Error{key, show(j[key]), "must be a string"};
+  return std::nullopt;
+}
+
 Result<OrderedJson> eb_forward_json(const Json& j) {
   if (auto e = check_fields(j, "", fields({"name", "description", "segments", "moment_model", "steps_per_segment", "solver"}), {"segments"})) return *e;
+  if (auto e = text_fields(j)) return *e;
   Result<std::vector<RodSegment>> seg = segments_from_json(j["segments"]);
   if (!seg) return seg.error();
   Result<RodLoads> loads = loads_from_json(j);
@@ -294,8 +347,22 @@ Result<OrderedJson> eb_forward_json(const Json& j) {
   Result<RodSolution> rod = planar ? solve_planar_rod(*seg, *loads, o) : solve_spatial_rod(*seg, *loads, o);
   if (!rod) return rod.error();
   Result<RodPhModel> ph = ph_model_of_rod(*rod);
-  if (!ph) return ph.error();
   const double L = rod->s.back();
+  std::vector<std::string> warnings;
+  for (std::size_t i = 0; i < seg->size(); ++i)
+    for (std::size_t k = 0; k < (*seg)[i].chambers.size(); ++k) {
+      const double p = (*seg)[i].chambers[k].pressure;
+      if (p < (*seg)[i].pressure_min || p > (*seg)[i].pressure_max)
+        warnings.push_back("segments[" + std::to_string(i) + "]: pressure " + format_number(p) + " Pa lies outside its pressure_range");
+    }
+  {  // an axial compression beyond Euler's load: the solution may be an unstable (straight) equilibrium
+    double ei = INFINITY;
+    for (const RodSegment& g : *seg) ei = std::min(ei, bending_stiffness(g));
+    const double compression = -loads->tip_force.dot(rotate(rod->frames.back(), Vec3::UnitX()));
+    if (compression > kPi * kPi * ei / (4.0 * L * L))
+      warnings.push_back("the tip force compresses the rod beyond Euler's buckling load pi^2 EI / 4 L^2 = " + format_rounded(kPi * kPi * ei / (4.0 * L * L), 4) +
+                         " N: this equilibrium may be unstable");
+  }
   OrderedJson out;
   out["solver"] = planar ? "planar" : "spatial";
   out["moment_model"] = moment_model_name(*model);
@@ -304,12 +371,20 @@ Result<OrderedJson> eb_forward_json(const Json& j) {
   out["tip"] = {{"point", vec_json(rod->points.back())}, {"direction", vec_json(rotate(rod->frames.back(), Vec3::UnitX()))}};
   out["base_moment"] = vec_json(rod->base_moment);
   out["segment_curvature"] = points_json(rod->segment_curvature);
-  out["control_points"] = points_json(ph->control_points);
-  out["ph_error"] = ph->error.max;
-  out["ph_error_mean"] = ph->error.mean;
-  out["ph_error_tip"] = ph->error.tip;
-  out["ph_error_percent"] = 100.0 * ph->error.max / L;
+  if (ph) {
+    out["control_points"] = points_json(ph->control_points);
+    out["ph_error"] = ph->error.max;
+    out["ph_error_mean"] = ph->error.mean;
+    out["ph_error_tip"] = ph->error.tip;
+    out["ph_error_percent"] = 100.0 * ph->error.max / L;
+  } else {  // e.g. a rod closed into a full circle: no PH quintic has its tip pose and length
+    out["control_points"] = nullptr;
+    out["ph_error"] = nullptr;
+    warnings.push_back("no PH model: " + ph.error().message());
+  }
+  out["steps_per_segment"] = static_cast<int>((rod->s.size() - 1) / seg->size());
   out["iterations"] = rod->iterations;
+  out["warnings"] = warnings;
   return out;
 }
 
@@ -317,6 +392,7 @@ Result<OrderedJson> eb_inverse_json(const Json& j) {
   if (auto e = check_fields(j, "", fields({"name", "description", "control_points", "segments", "moment_model", "compensate_load", "samples_per_segment"}),
                             {"control_points", "segments"}))
     return *e;
+  if (auto e = text_fields(j)) return *e;
   Result<std::vector<Vec3>> P = read_points(j["control_points"], "control_points");
   if (!P) return P.error();
   if (P->size() < 2 || P->size() > 32) return Error{"control_points", std::to_string(P->size()) + " points", "must hold 2 to 32 points (a Bezier curve)"};
@@ -367,6 +443,8 @@ Result<OrderedJson> eb_inverse_json(const Json& j) {
     out["predicted"] = {{"mean_error", e.mean}, {"max_error", e.max}, {"tip_error", e.tip}, {"backbone", points_json(rod->points)}};
   } else {
     out["predicted"] = {{"failed", rod.error().message()}};
+    out["achievable"] = false;
+    out["messages"].push_back("the forward model cannot check these pressures: " + rod.error().message());
   }
   return out;
 }

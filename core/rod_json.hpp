@@ -19,6 +19,9 @@ namespace ph {
 //   Psi from {"shape": "circular", "radius": r, "edge_distance": d} (pi r^2 (d + r) [4.1]) or
 //   {"shape": "rectangular", "width": a, "height": H, "offset": e} (a H (H/2 + e) [5.4]).
 Result<std::vector<RodSegment>> segments_from_json(const Json& j, const std::string& path = "segments");
+// The segments in the raw form (length, E, nu, I, chambers with angle and moment_arm, pressures,
+// pressure_range): reads back with segments_from_json to the same values.
+OrderedJson segments_to_json(const std::vector<RodSegment>& segments);
 Result<RodLoads> loads_from_json(const Json& j);  // tip_force, tip_moment, line_density, gravity (all optional)
 Result<MomentModel> moment_model_from_json(const Json& j);  // "moment_model": "local" (default) | "cumulative"
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/rod_json.hpp"
 #include "core/validation.hpp"
 
 namespace ph {
@@ -132,13 +133,34 @@ Result<Obstacle> read_obstacle(const Json& j, const std::string& path) {
 }  // namespace
 
 Result<Scene> scene_from_json(const Json& j) {
-  PH_TRY(check_fields(j, "", {"version", "robot", "target", "obstacles", "planner"}, {"version", "robot", "target"}));
+  PH_TRY(check_fields(j, "", {"version", "name", "robot", "target", "obstacles", "planner", "actuator"}, {"version", "robot", "target"}));
   if (!(j["version"].is_number_integer() && j["version"] == 1))
     return Error{"version", show(j["version"]), "must be 1 (the only scene format version)"};
   Scene s;
+  if (j.contains("name")) {
+    if (!j["name"].is_string() || j["name"].get<std::string>().size() > 200) return Error{"name", show(j["name"]), "must be a string of at most 200 characters"};
+    s.name = j["name"].get<std::string>();
+  }
   Result<Scene::Robot> r = read_robot(j["robot"]);
   if (!r) return r.error();
   s.robot = *r;
+  if (j.contains("actuator")) {
+    const Json& a = j["actuator"];
+    PH_TRY(check_fields(a, "actuator", {"name", "segments"}, {"segments"}));
+    Scene::Actuator act;
+    if (a.contains("name")) {
+      if (!a["name"].is_string() || a["name"].get<std::string>().size() > 200) return Error{"actuator.name", show(a["name"]), "must be a string of at most 200 characters"};
+      act.name = a["name"].get<std::string>();
+    }
+    Result<std::vector<RodSegment>> seg = segments_from_json(a["segments"], "actuator.segments");
+    if (!seg) return seg.error();
+    act.segments = *seg;
+    double L = 0.0;
+    for (const RodSegment& g : act.segments) L += g.length;
+    if (std::abs(L - s.robot.length) > 1e-9 * s.robot.length)
+      return Error{"actuator.segments", "total length " + format_rounded(L) + " m", "must equal robot.length " + format_rounded(s.robot.length) + " m"};
+    s.actuator = act;
+  }
   const Json& t = j["target"];
   PH_TRY(check_fields(t, "target", {"point", "velocity"}, {"point"}));
   PH_TRY(vec(t, "target", "point", s.target.point));
@@ -180,6 +202,7 @@ Result<Scene> scene_from_json(const Json& j) {
 OrderedJson scene_to_json(const Scene& s) {
   OrderedJson j;
   j["version"] = 1;
+  if (!s.name.empty()) j["name"] = s.name;
   OrderedJson r;
   r["kind"] = s.robot.kind == RobotKind::mobile ? "mobile" : "fixed";
   r["length"] = s.robot.length;
@@ -215,6 +238,10 @@ OrderedJson scene_to_json(const Scene& s) {
   p["approach"] = s.planner.approach;
   p["stall_time"] = s.planner.stall_time;
   j["planner"] = p;
+  if (s.actuator) {
+    j["actuator"]["name"] = s.actuator->name;
+    j["actuator"]["segments"] = segments_to_json(s.actuator->segments);
+  }
   return j;
 }
 

@@ -45,7 +45,7 @@ Result<RodPhModel> ph_model_of_rod(const RodSolution& rod) {
     p.base.direction = p.tip.direction = tip.normalized();
   }
   Result<IkmSolution> s = solve_ikm(p);
-  if (!s) return Error{"ph_model", "", "the IKM of the rod's tip pose failed: " + s.error().message()};
+  if (!s) return Error{"", "", "no length-constrained PH quintic has the rod's tip pose and length (" + s.error().message() + ")"};
   m.control_points = s->control_points;
   m.curve = s->curve;
   std::vector<double> at = rod.s;

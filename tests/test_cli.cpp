@@ -124,7 +124,7 @@ TEST(Cli, InvalidProblemsNameTheField) {
 
 TEST(Cli, UsageErrorsExitTwo) {
   expect_refused(phstudio("frobnicate", ""), "unknown command 'frobnicate' (phstudio --help lists the commands)");
-  expect_refused(phstudio("", ""), "no command given (phstudio --help lists the commands)");
+  expect_refused(phstudio("--frobnicate", ""), "unknown option '--frobnicate' (phstudio --help)");  // a studio option
   expect_refused(phstudio("ikm /tmp", ""), "cannot read input file '/tmp': it is a directory");
 }
 
@@ -249,7 +249,7 @@ TEST(Cli, PlanRefusesBadScenesAndOptions) {
     "obstacles": [{"center": [0,0,0], "radius": -1, "influence": 0.05}]})"),
                  "obstacles[0].radius: must be > 0, got -1");
   expect_refused(phstudio("plan", R"({"version": 1, "robot": {}, "target": {}, "extra": 1})"),
-                 "extra: unknown field (expected version, robot, target, obstacles, planner)");
+                 "extra: unknown field (expected version, name, robot, target, obstacles, planner, actuator)");
   expect_refused(phstudio("plan --steps 0", "{}"), "--steps: must be an integer from 1 to 1000000, got '0'");
   expect_refused(phstudio("plan --fast", "{}"), "unknown option '--fast' (phstudio plan --help)");
 }
@@ -272,7 +272,22 @@ TEST(Cli, EbForwardGivesTheChamberArc) {
   EXPECT_NEAR(j["control_points"][5][0].get<double>(), tip[0].get<double>(), 1e-12);
   EXPECT_GT(j["ph_error"].get<double>(), 0.0);    // a PH quintic is not a circle...
   EXPECT_LT(j["ph_error"].get<double>(), 1e-3 * L);  // ...but close to one
+  EXPECT_TRUE(j["warnings"].empty());
   EXPECT_NEAR(j["segment_curvature"][0][2].get<double>(), k, 1e-9 * k);
+}
+
+// A rod curled into a full circle has no PH quintic of its tip pose and length: the rod is still the
+// answer (exit 0), with no PH model and a warning saying why.
+TEST(Cli, EbForwardOfAClosedCircleHasNoPhModel) {
+  const double p = 2 * 3.14159265358979323846 * 4e5 * 6.72e-9 / (0.087 * 1.28e-6 - 2 * 3.14159265358979323846 * 6.72e-9);  // k L = 2 pi
+  const Outcome r = phstudio("eb-forward", R"({"segments": [{"length": 0.087, "E": 400000, "I": 6.72e-9, "moment_arm": 1.28e-6, "pressure": )" +
+                                               std::to_string(p) + "}]}");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["control_points"].is_null());
+  EXPECT_NEAR(j["tip"]["point"][0].get<double>(), 0.0, 1e-6);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_EQ(j["warnings"][0].get<std::string>().rfind("no PH model: ", 0), 0u) << j["warnings"][0];
 }
 
 // A preset by path, and the CBHA's three-chamber sections: the spatial solver.
@@ -334,7 +349,7 @@ TEST(Cli, EbInverseReportsAnUnreachableShape) {
 
 TEST(Cli, MechanicsCommandsRefuseBadInput) {
   expect_refused(phstudio("eb-forward", R"({"segments": [{"length": -0.1, "E": 1e6, "I": 1e-9}]})"),
-                 "segments[0].length: must be above 0 and at most 100 m, got -0.1");
+                 "segments[0].length: must be from 1e-06 to 100 m, got -0.1");
   expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 0, "I": 1e-9}]})"),
                  "segments[0].E: must be above 0 and at most 1000000000000 Pa, got 0");
   expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6}]})"),
@@ -350,18 +365,32 @@ TEST(Cli, MechanicsCommandsRefuseBadInput) {
   expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "tip_force": [0, 1e300, 0]})"),
                  "tip_force: must have components within ±1000000 N, got [0, 1e+300, 0]");
   expect_refused(phstudio("eb-forward", R"({"segments": "/nonexistent/preset.json"})"),
-                 "segments: the actuator preset cannot be used: cannot read input file '/nonexistent/preset.json'");
+                 "segments: the actuator preset '/nonexistent/preset.json' is not a readable file");
   expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "tip_force": [0, -1e4, 0]})"),
-                 "loads: the shooting on the base moment did not converge (the load may be beyond what this rod carries)");
+                 "loads: bend the rod beyond the solver's validated range (at most 50): beyond it the shooting can no longer tell the "
+                 "stable equilibrium from looped ones, got (L |F| + L^2 |w| / 2) L / EI = 100000");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "I": 1e-9}], "gravity": [0, 0, -9.81]})"),
+                 "gravity: weighs nothing without line_density (kg/m): give it, or leave gravity out, got [0, 0, -9.81]");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "material": {"E": 1e6, "yeoh_C1": 1e5, "nu": 0.45}, "I": 1e-9}]})"),
+                 "segments[0].material: give E or yeoh_C1 (with nu), not both");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "cross_section": {"width": 0.02, "height": 0.014},
+      "chamber": {"shape": "rectangular", "width": 0.03, "height": 0.002, "offset": 0.003}}]})"),
+                 "segments[0].chamber: must be narrower than the section's width 0.02 m, got width 0.03 m");
+  expect_refused(phstudio("eb-forward", R"({"segments": [{"length": 0.1, "E": 1e6, "cross_section": {"width": 0.02, "height": 0.014},
+      "chamber": {"shape": "rectangular", "width": 0.01, "height": 0.012, "offset": 0.003}}]})"),
+                 "segments[0].chamber: must stay below the section's height 0.014 m, got top at 0.015 m");
+  expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0.05,0,0],[0.1,0,0]],
+      "segments": [{"length": 0.1, "E": 4e5, "I": 1e-9, "moment_arm": 1e-7, "pressure_range": [-4e5, 1e5]}]})"),
+                 "segments[0].pressure_range[0]: must be finite and above -E = -400000 Pa (the stiffness (E + p) I must stay positive), got -400000");
   expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0.05,0,0],[0.1,0,0]],
       "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}], "compensate_load": "yes"})"),
                  "compensate_load: must be true or false, got \"yes\"");
   expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0.05,0,0],[0.12,0,0]],
       "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}]})"),
-                 "control_points: must equal the segments' total length 0.1 m (to 1e-6), got arc length 0.12 m");
+                 "control_points: must equal the segments' total length 0.1 m (to 1e-6 relative), got arc length 0.12 m");
   expect_refused(phstudio("eb-inverse", R"({"control_points": [[0,0,0],[0,0.05,0],[0,0.1,0]],
       "segments": [{"length": 0.1, "E": 1e6, "I": 1e-9, "moment_arm": 1e-7}]})"),
-                 "control_points[1]: must lie on the +x axis from the base (the clamp's tangent is +x)");
+                 "control_points[1]: must lie on the +x axis beyond the base (the clamp's tangent is +x), got [0, 0.05, 0]");
 }
 
 }  // namespace

@@ -227,9 +227,7 @@ TEST(EbInverse, UnreachableCurvaturesAreReportedWithTheAchievableOne) {
     EXPECT_EQ(inv.segments[0].achievable_curvature.y(), 0.0);
     EXPECT_NE(inv.messages[0].find("below the lower limit"), std::string::npos) << inv.messages[0];
   }
-  {  // beyond Psi / I = 190 1/m
-    std::vector<RodSegment> g = f;
-    g[0].pressure_max = 1e8;
+  {  // beyond Psi / I = 190 1/m (the default range)
     const InverseSolution inv = inverse_pressures(arc(200, 0.02).control_points, {single_chamber_segment(0.02, 4e5, 6.72e-9, 1.28e-6, 0.0)}, {}).value();
     EXPECT_FALSE(inv.achievable);
     EXPECT_TRUE(inv.segments[0].required.empty());
@@ -241,7 +239,7 @@ TEST(EbInverse, OneChamberCannotBendOutOfItsPlane) {
   const IkmSolution s = shape(Vec3(0.05, 0.06, 0.03), Vec3(-0.2, 1, 0.4), 0.12);
   const InverseSolution inv = inverse_pressures(s.control_points, finger(), {}).value();
   EXPECT_FALSE(inv.achievable);
-  EXPECT_NE(inv.messages[0].find("off the chamber's bending axis"), std::string::npos) << inv.messages[0];
+  EXPECT_NE(inv.messages[0].find("perpendicular to the chamber's bending axis"), std::string::npos) << inv.messages[0];
 }
 
 // Load compensation on a trunk under its own weight and a 200 g tip mass (gravity along -x: the arm
@@ -268,6 +266,96 @@ TEST(EbInverse, LoadCompensationReachesTheCurvatureUnderLoad) {
   }
 }
 
+// A planar shape under an out-of-plane load (the CBHA lying on its side, its weight along -z): the
+// compensation solves both body components (a review found it kept only the in-plane one), and the
+// forward rod under the load then reproduces both equivalent curvatures.
+TEST(EbInverse, OutOfPlaneLoadOnAPlanarShapeIsCompensated) {
+  const IkmSolution s = shape(Vec3(0.25, 0.15, 0), Vec3(0.2, 1, 0), 0.33);
+  RodLoads loads;
+  loads.line_density = 3.0909;
+  loads.gravity = Vec3(0, 0, -9.81);
+  InverseOptions o;
+  o.compensate_load = true;
+  const InverseSolution inv = inverse_pressures(s.control_points, trunk(), loads, o).value();
+  ASSERT_TRUE(inv.load_converged);
+  EXPECT_FALSE(inv.planar);
+  RodOptions ro;
+  ro.steps_per_segment = o.forward_steps;
+  const RodSolution rod = solve_rod(with_pressures(trunk(), inv), loads, ro).value();
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector2d want = inv.segments[k].equivalent_curvature;
+    EXPECT_LT((rod.segment_curvature[k].tail<2>() - want).norm(), 1e-6 * want.norm()) << k;
+  }
+  // a single-chamber finger cannot hold its plane under that load: reported, not hidden
+  std::vector<RodSegment> f = finger();
+  RodLoads fl;
+  fl.tip_force = Vec3(0, 0, -0.1);
+  const IkmSolution fs = shape(Vec3(0.09, 0.07, 0), Vec3(0.8, 1, 0), 0.12);
+  const InverseSolution fi = inverse_pressures(fs.control_points, f, fl, o).value();
+  EXPECT_FALSE(fi.achievable);
+}
+
+// Chambers at 0, 90 and 180 degrees: an antagonistic pair about d3 and one chamber about +d2; the
+// common mode only moves the pair (nu has a zero component), and the smallest pressure still sits at
+// the lower limit. The shape bends about +d2 only (z mirrored), which this layout can do; about -d2
+// it cannot, and says so.
+TEST(EbInverse, GeneralThreeChamberLayout) {
+  std::vector<RodSegment> t = trunk();
+  for (RodSegment& g : t)
+    for (int j = 0; j < 3; ++j) g.chambers[j].angle = j * kPi / 2;
+  EXPECT_FALSE(inverse_pressures(shape(Vec3(0.3, 0.09, 0.07), Vec3(0.6, 0.6, 0.5), 0.33).control_points, t, {}).value().achievable);
+  const IkmSolution s = shape(Vec3(0.3, 0.09, -0.07), Vec3(0.6, 0.6, -0.5), 0.33);
+  const InverseSolution inv = inverse_pressures(s.control_points, t, {}).value();
+  ASSERT_TRUE(inv.achievable) << (inv.messages.empty() ? "" : inv.messages[0]);
+  const RodSolution rod = solve_rod(with_pressures(t, inv), {}).value();
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double>& p = inv.segments[k].pressures;
+    EXPECT_NEAR(*std::min_element(p.begin(), p.end()), 0.0, 1e-9 * 2.5e5);
+    const Eigen::Vector2d want = inv.segments[k].equivalent_curvature;
+    EXPECT_LT((rod.segment_curvature[k].tail<2>() - want).norm(), 1e-6 * want.norm());
+  }
+}
+
+// Round-off is not a verdict: a straight finger perturbed by 1e-12 m needs a pressure of ~-1e-6 Pa (on
+// the lower limit, to the range's 1e-9), and a 1 nm out-of-plane offset is below the off-axis tolerance.
+TEST(EbInverse, RoundOffIsReachable) {
+  std::vector<Vec3> straight;
+  for (int k = 0; k <= 5; ++k) straight.push_back(Vec3(0.12 * k / 5, 0, 0));
+  straight[3].y() -= 1e-12;
+  straight[5].x() = 0.12 + 0.0;
+  const InverseSolution a = inverse_pressures(straight, finger(), {}).value();
+  EXPECT_TRUE(a.achievable) << (a.messages.empty() ? "" : a.messages[0]);
+  for (const SegmentInverse& g : a.segments) EXPECT_LT(std::abs(g.pressures[0]), 1e-3);
+  std::vector<Vec3> lifted = shape(Vec3(0.09, 0.07, 0), Vec3(0.8, 1, 0), 0.12).control_points;
+  lifted[3].z() += 1e-9;
+  EXPECT_TRUE(inverse_pressures(lifted, finger(), {}).value().achievable);
+}
+
+TEST(EbInverse, CuspsAreRefused) {
+  std::vector<Vec3> cusp{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, -1, 0)};  // p'(1/2) = 0
+  double len = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const auto at = [&](double t) { return Vec3((1 - t) * (1 - t) * (1 - t) * cusp[0] + 3 * (1 - t) * (1 - t) * t * cusp[1] + 3 * (1 - t) * t * t * cusp[2] + t * t * t * cusp[3]); };
+    len += (at((k + 1) / 20000.0) - at(k / 20000.0)).norm();
+  }
+  for (Vec3& p : cusp) p *= 0.33 / len;
+  const Error e = inverse_pressures(cusp, trunk(), {}).error();
+  EXPECT_EQ(e.field, "control_points");
+  EXPECT_NE(e.reason.find("regular curve"), std::string::npos) << e.message();
+  // a cusp off the sample grid (t = 0.5 is a sample): the cubic with p'(0.37) = 0
+  const double t0 = 0.37;  // p'/3 = (1-t)^2 d0 + 2 (1-t) t d1 + t^2 d2, zero at t0 for this d1
+  const Vec3 d0(1, 0, 0), d2(0, 1, 0), d1 = -((1 - t0) * (1 - t0) * d0 + t0 * t0 * d2) / (2 * (1 - t0) * t0);
+  std::vector<Vec3> off{Vec3::Zero(), d0, d0 + d1, d0 + d1 + d2};
+  double lo = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const auto at = [&](double t) { return Vec3((1 - t) * (1 - t) * (1 - t) * off[0] + 3 * (1 - t) * (1 - t) * t * off[1] + 3 * (1 - t) * t * t * off[2] + t * t * t * off[3]); };
+    lo += (at((k + 1) / 20000.0) - at(k / 20000.0)).norm();
+  }
+  for (Vec3& p : off) p *= 0.33 / lo;
+  const Error e2 = inverse_pressures(off, trunk(), {}).error();
+  EXPECT_NE(e2.reason.find("regular curve"), std::string::npos) << e2.message();
+}
+
 TEST(EbInverse, InvalidShapesAndLayoutsAreRefused) {
   const IkmSolution s = shape(Vec3(0.05, 0.08, 0), Vec3(-0.5, 1, 0), 0.12);
   std::vector<Vec3> moved = s.control_points;
@@ -282,7 +370,7 @@ TEST(EbInverse, InvalidShapesAndLayoutsAreRefused) {
   std::vector<RodSegment> short_finger = finger();
   short_finger[1].length = 0.05;
   EXPECT_EQ(inverse_pressures(s.control_points, short_finger, {}).error().message(),
-            "control_points: must equal the segments' total length 0.107 m (to 1e-6), got arc length 0.12 m");
+            "control_points: must equal the segments' total length 0.107 m (to 1e-6 relative), got arc length 0.12 m");
   std::vector<RodSegment> two = finger();
   two[0].chambers.push_back(two[0].chambers[0]);
   EXPECT_EQ(inverse_pressures(s.control_points, two, {}).error().message(),

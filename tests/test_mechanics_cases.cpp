@@ -195,7 +195,7 @@ TEST(ThesisCases, PhModelOfTheRodKeepsItsEndsAndLength) {
     EXPECT_LT((m.control_points.front()).norm(), 1e-15) << a;
     EXPECT_LT((m.control_points.back() - rod.points.back()).norm(), 1e-12 * L) << a;
     EXPECT_LT(m.error.max, 0.02 * L) << a;
-    EXPECT_EQ(m.error.tip, m.error.tip);  // finite
+    EXPECT_TRUE(std::isfinite(m.error.max) && std::isfinite(m.error.mean)) << a;
     EXPECT_LT(m.error.tip, 1e-9 * L) << a;  // equal arc length at the tip: the same point
   }
 }

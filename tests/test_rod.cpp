@@ -156,9 +156,50 @@ TEST(Rod, OneOfThreeChambersBendsAwayFromIt) {
   EXPECT_NEAR(r.points.back().y(), 0.0, 1e-12 * l);
 }
 
+// Beyond Bisshopp and Drucker's table: PL^2/EI = 20 and 50, where plain Newton from the straight rod
+// lands on looped, unstable equilibria. Reference: the stable branch computed in this project's review
+// by an independent program (its own Kirchhoff integrator, a root scan in the base moment and load
+// continuation): tip (0.316, -0.869) and (0.200, -0.917), to the three places quoted. The stable
+// branch also has the base moment -P x_tip.
+TEST(Rod, VeryLargeTipLoadsStayOnTheStableBranch) {
+  const struct {
+    double alpha, x, y;
+  } table[] = {{20, 0.316, 0.869}, {50, 0.200, 0.917}};
+  for (const auto& row : table)
+    for (bool spatial : {false, true}) {
+      RodLoads loads;
+      loads.tip_force = Vec3(0, -row.alpha, 0);
+      const RodSolution r = (spatial ? solve_spatial_rod : solve_planar_rod)({passive_segment(1.0, 1.0, 1.0)}, loads, {}).value();
+      EXPECT_NEAR(r.points.back().x(), row.x, 5e-4) << row.alpha << " spatial " << spatial;
+      EXPECT_NEAR(-r.points.back().y(), row.y, 5e-4) << row.alpha << " spatial " << spatial;
+      EXPECT_NEAR(r.base_moment.z(), -row.alpha * r.points.back().x(), 1e-9 * row.alpha);
+    }
+  RodLoads too_much;
+  too_much.tip_force = Vec3(0, -60, 0);
+  EXPECT_EQ(solve_planar_rod({passive_segment(1.0, 1.0, 1.0)}, too_much).error().message(),
+            "loads: bend the rod beyond the solver's validated range (at most 50): beyond it the shooting can no longer tell the stable "
+            "equilibrium from looped ones, got (L |F| + L^2 |w| / 2) L / EI = 60");
+}
+
+// A curvature the default grid cannot resolve: the grid is refined until no RK4 step turns the tangent
+// by more than 0.05 rad, so the backbone keeps its length and the arc its curvature; beyond 20000 steps
+// per segment the solver refuses.
+TEST(Rod, StrongCurvatureRefinesTheGrid) {
+  const double L = 0.087, k = 1.28e-6 * 4e4 / (4.4e5 * 1e-10);  // ~1160 1/m: 100 rad over the rod
+  const RodSolution r = solve_planar_rod({single_chamber_segment(L, 4e5, 1e-10, 1.28e-6, 4e4)}, {}).value();
+  EXPECT_GE(r.s.size(), static_cast<std::size_t>(k * L / 0.05));
+  double length = 0;
+  for (std::size_t i = 0; i + 1 < r.points.size(); ++i) length += (r.points[i + 1] - r.points[i]).norm();
+  EXPECT_NEAR(length, L, 1e-3 * L);  // a chord polygon of a circle, 0.05 rad per chord: 1 - sinc(0.025) ~ 1e-4
+  EXPECT_NEAR(r.segment_curvature[0].z(), k, 1e-9 * k);
+  const Error e = solve_spatial_rod({single_chamber_segment(L, 4e5, 1e-12, 1.28e-6, 4e4)}, {}).error();  // 10000 rad
+  EXPECT_EQ(e.field, "segments");
+  EXPECT_NE(e.reason.find("bend more than the solver resolves"), std::string::npos) << e.reason;
+}
+
 TEST(Rod, InvalidSegmentsAreRefused) {
   EXPECT_EQ(solve_planar_rod({}, {}).error().message(), "segments: must hold at least one segment, got []");
-  EXPECT_EQ(solve_planar_rod({passive_segment(-0.1, 1e6, 1e-10)}, {}).error().message(), "segments[0].length: must be a finite length > 0 (m), got -0.1");
+  EXPECT_EQ(solve_planar_rod({passive_segment(-0.1, 1e6, 1e-10)}, {}).error().message(), "segments[0].length: must be a finite length of at least 1e-6 m, got -0.1");
   EXPECT_EQ(solve_planar_rod({passive_segment(0.1, 0, 1e-10)}, {}).error().message(), "segments[0].E: must be a finite Young's modulus > 0 (Pa), got 0");
 }
 

@@ -21,8 +21,9 @@ std::vector<ph::RodSegment> preset(const std::string& name) {
 }
 
 // The planar rod of a two-phalange finger (57 + 63 mm, EI = 1e-4 N m^2), both chambers pressurized, a
-// tip load of state.range(0) grams: one full shooting solve (200 RK4 steps per segment). 10 g gives
-// P L^2 / EI ~ 1.4, a strongly bent finger; 50 g ~ 7, far beyond what such a finger carries.
+// tip load of state.range(0) grams: one full shooting solve (200 RK4 steps per segment). 2 g gives
+// (P L^2 / EI ~ 2.8: one Newton solve from the unloaded shape); 10 g ~ 14 and 25 g ~ 35 take the load
+// continuation that keeps the stable branch (docs/mechanics.md).
 void BM_RodForwardPlanar(benchmark::State& state) {
   const std::vector<ph::RodSegment> finger{ph::single_chamber_segment(0.057, 1e6, 1e-10, 2e-9, 3e4),
                                           ph::single_chamber_segment(0.063, 1e6, 1e-10, 2e-9, 5e4)};
@@ -30,7 +31,7 @@ void BM_RodForwardPlanar(benchmark::State& state) {
   loads.tip_force = ph::Vec3(0, -1e-3 * state.range(0) * 9.81, 0);
   for (auto _ : state) benchmark::DoNotOptimize(ph::solve_planar_rod(finger, loads));
 }
-BENCHMARK(BM_RodForwardPlanar)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RodForwardPlanar)->Arg(2)->Arg(10)->Arg(25)->Unit(benchmark::kMicrosecond);
 
 
 // The CBHA preset (two sections of three chambers, its example pressures), its own weight and a 200 g

@@ -1,0 +1,404 @@
+// The studio's executable glue: options, the GLFW window or the EGL headless target (the platform
+// seam), the script player, --dump-state. Everything above the platform is ui/ and core/.
+#include "app/studio_main.hpp"
+
+#include "ui/gl.hpp"  // first: the GL prototypes
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/json_io.hpp"
+#include "core/scene_json.hpp"
+#include "ui/screenshot.hpp"
+#include "ui/script.hpp"
+#include "ui/studio_ui.hpp"
+
+namespace ph::studio {
+namespace {
+
+constexpr int kInvalid = 2, kFailed = 1;
+
+double now_us() {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// assets/ next to the working directory, else the source tree's.
+std::string asset_dir() {
+  std::error_code ec;
+  if (std::filesystem::is_directory("assets/scenes", ec)) return "assets";
+  return PHSTUDIO_ASSET_DIR;
+}
+
+std::vector<std::string> scene_presets() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(asset_dir() + "/scenes", ec))
+    if (e.path().extension() == ".json") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool read_json_file(const std::string& path, Json& j, std::string& why) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    why = "cannot read '" + path + "'";
+    return false;
+  }
+  std::stringstream ss;
+  ss << f.rdbuf();
+  Result<Json> r = parse_json_text(ss.str(), "'" + path + "'");
+  if (!r) {
+    why = r.error().message();
+    return false;
+  }
+  j = *r;
+  return true;
+}
+
+struct Options {
+  std::string scene, script, dump_state, screenshot;
+  int width = 1280, height = 800, frames = 3;
+  bool headless = false;
+};
+
+// "" or the usage error.
+std::string parse_options(const std::vector<std::string>& args, Options& o) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const auto value = [&](std::string& out) {
+      if (i + 1 == args.size()) return false;
+      out = args[++i];
+      return true;
+    };
+    if (a == "--script") {
+      if (!value(o.script)) return "--script: needs a file";
+    } else if (a == "--dump-state") {
+      if (!value(o.dump_state)) return "--dump-state: needs a file";
+    } else if (a == "--screenshot") {
+      if (!value(o.screenshot)) return "--screenshot: needs a file";
+    } else if (a == "--headless") {
+      o.headless = true;
+    } else if (a == "--size") {
+      std::string v;
+      if (!value(v)) return "--size: needs WxH";
+      int w = 0, h = 0;
+      char x = 0, rest = 0;
+      if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192)
+        return "--size: must be WxH with 64 <= W, H <= 8192, got '" + v + "'";
+      o.width = w, o.height = h;
+    } else if (a == "--frames") {
+      std::string v;
+      if (!value(v)) return "--frames: needs a number";
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end || n < 1 || n > 100000) return "--frames: must be an integer from 1 to 100000, got '" + v + "'";
+      o.frames = static_cast<int>(n);
+    } else if (!a.empty() && a[0] == '-') {
+      return "unknown option '" + a + "' (phstudio --help)";
+    } else if (o.scene.empty()) {
+      o.scene = a;
+    } else {
+      return "too many arguments (one scene file at most)";
+    }
+  }
+  return "";
+}
+
+// ------------------------------------------------------------------ platforms -------------------------
+
+// A frame source: make the context current, begin the backend frame, present.
+struct Platform {
+  virtual ~Platform() = default;
+  virtual bool open(int w, int h, std::string& why) = 0;
+  virtual bool alive() = 0;
+  virtual void begin_frame(int& fb_w, int& fb_h) = 0;
+  virtual void end_frame() = 0;
+  virtual bool gles() const { return false; }
+  virtual const char* name() const = 0;
+};
+
+struct GlfwPlatform : Platform {
+  GLFWwindow* window = nullptr;
+  bool open(int w, int h, std::string& why) override {
+    if (!glfwInit()) {
+      why = "GLFW cannot start (no display?)";
+      return false;
+    }
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    window = glfwCreateWindow(w, h, "PH Shape Studio", nullptr, nullptr);
+    if (!window) {
+      why = "cannot open an OpenGL 3.3 core window";
+      glfwTerminate();
+      return false;
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(1);
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330");
+    return true;
+  }
+  bool alive() override { return !glfwWindowShouldClose(window); }
+  void begin_frame(int& fb_w, int& fb_h) override {
+    glfwPollEvents();
+    glfwGetFramebufferSize(window, &fb_w, &fb_h);
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+  }
+  void end_frame() override { glfwSwapBuffers(window); }
+  const char* name() const override { return "glfw"; }
+  ~GlfwPlatform() override {
+    if (!window) return;
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    glfwDestroyWindow(window);
+    glfwTerminate();
+  }
+};
+
+// EGL surfaceless (Mesa), a framebuffer object of its own: no window system, no GPU needed.
+struct EglPlatform : Platform {
+  EGLDisplay dpy = EGL_NO_DISPLAY;
+  EGLContext ctx = EGL_NO_CONTEXT;
+  GLuint fbo = 0, color = 0, depth = 0;
+  int w = 0, h = 0;
+  bool open(int width, int height, std::string& why) override {
+    w = width, h = height;
+    auto get_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+    if (!get_display) {
+      why = "EGL has no eglGetPlatformDisplayEXT (install libegl-mesa0)";
+      return false;
+    }
+    dpy = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0, minor = 0;
+    if (dpy == EGL_NO_DISPLAY || !eglInitialize(dpy, &major, &minor)) {
+      why = "EGL surfaceless display unavailable (install libegl-mesa0 and libgl1-mesa-dri)";
+      return false;
+    }
+    const EGLint attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8,
+                              EGL_DEPTH_SIZE, 24, EGL_NONE};
+    EGLConfig config;
+    EGLint n = 0;
+    if (!eglChooseConfig(dpy, attribs, &config, 1, &n) || n < 1) {
+      why = "EGL has no OpenGL config";
+      return false;
+    }
+    eglBindAPI(EGL_OPENGL_API);
+    const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                  EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+    ctx = eglCreateContext(dpy, config, EGL_NO_CONTEXT, ctx_attribs);
+    if (ctx == EGL_NO_CONTEXT || !eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
+      why = "EGL cannot make an OpenGL 3.3 core context current";
+      return false;
+    }
+    glGenFramebuffers(1, &fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glGenRenderbuffers(1, &color);
+    glBindRenderbuffer(GL_RENDERBUFFER, color);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      why = "the offscreen framebuffer is incomplete";
+      return false;
+    }
+    ImGui_ImplOpenGL3_Init("#version 330");
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
+    io.DeltaTime = 1.0f / 60.0f;
+    return true;
+  }
+  bool alive() override { return true; }
+  void begin_frame(int& fb_w, int& fb_h) override {
+    fb_w = w, fb_h = h;
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    ImGui::GetIO().DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
+    ImGui_ImplOpenGL3_NewFrame();
+  }
+  void end_frame() override { glFinish(); }
+  const char* name() const override { return "egl-surfaceless"; }
+  ~EglPlatform() override {
+    if (ctx == EGL_NO_CONTEXT) return;
+    ImGui_ImplOpenGL3_Shutdown();
+    glDeleteFramebuffers(1, &fbo), glDeleteRenderbuffers(1, &color), glDeleteRenderbuffers(1, &depth);
+    eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglDestroyContext(dpy, ctx);
+    eglTerminate(dpy);
+  }
+};
+
+bool has_display() {
+  const char* d = std::getenv("DISPLAY");
+  const char* w = std::getenv("WAYLAND_DISPLAY");
+  return (d && *d) || (w && *w);
+}
+
+}  // namespace
+
+int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Options o;
+  if (std::string e = parse_options(args, o); !e.empty()) {
+    err << "phstudio: " << e << "\n";
+    return kInvalid;
+  }
+  const std::string scene_path = o.scene.empty() ? asset_dir() + "/scenes/three_obstacles.json" : o.scene;
+  Json sj;
+  std::string why;
+  if (!read_json_file(scene_path, sj, why)) {
+    err << "phstudio: " << why << "\n";
+    return kInvalid;
+  }
+  Result<Scene> scene = scene_from_json(sj);
+  if (!scene) {
+    err << "phstudio: " << scene_path << ": " << scene.error().message() << "\n";
+    return kInvalid;
+  }
+  std::deque<ui::ScriptAction> script;
+  if (!o.script.empty()) {
+    Json j;
+    if (!read_json_file(o.script, j, why)) {
+      err << "phstudio: --script: " << why << "\n";
+      return kInvalid;
+    }
+    Result<std::vector<ui::ScriptAction>> parsed = ui::parse_script(j);
+    if (!parsed) {
+      err << "phstudio: --script " << o.script << ": " << parsed.error().message() << "\n";
+      return kInvalid;
+    }
+    script.assign(parsed->begin(), parsed->end());
+  }
+  const bool headless = o.headless || !has_display();
+  auto app = std::make_unique<ui::StudioApp>();
+  app->studio = ui::make_studio(*scene);
+  app->studio.scene_path = scene_path;
+  app->view.camera = ui::frame_scene(app->studio, ui::PresetView::iso);
+  app->host.presets = scene_presets();
+  app->host.recent = {scene_path};
+  app->host.clock_us = now_us;
+  app->host.files = true;
+  app->host.key_f1 = GLFW_KEY_F1, app->host.key_f12 = GLFW_KEY_F12;
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // deterministic layout: no imgui.ini
+  ImGui::StyleColorsDark();
+  std::unique_ptr<Platform> platform;
+  if (headless) platform = std::make_unique<EglPlatform>();
+  else platform = std::make_unique<GlfwPlatform>();
+  if (!platform->open(o.width, o.height, why)) {
+    err << "phstudio: cannot start the studio (" << platform->name() << "): " << why << "\n";
+    platform.reset();
+    ImGui::DestroyContext();
+    return kFailed;
+  }
+  if (std::optional<std::string> e = app->renderer.init(platform->gles())) {
+    err << "phstudio: " << *e << "\n";
+    platform.reset();
+    ImGui::DestroyContext();
+    return kFailed;
+  }
+  std::vector<double> frame_ms;
+  int wait_frames = 0, headless_frames = o.frames;
+  std::string failure;
+  double last = now_us();
+  while (platform->alive() && !app->host.quit) {
+    // the script: one action per frame (model actions), or the view actions it names
+    if (wait_frames > 0) {
+      --wait_frames;
+    } else if (!script.empty()) {
+      const ui::ScriptAction a = script.front();
+      script.pop_front();
+      std::string message;
+      if (!ui::apply_model_action(app->studio, a, message)) {
+        if (a.action == "frames") wait_frames = a.count;
+        else if (a.action == "view") app->view.camera = ui::frame_scene(app->studio, a.view);
+        else if (a.action == "screenshot") app->host.screenshot_path = a.file;
+        else if (a.action == "save_scene") app->host.message = ui::save_scene(*app, a.file);
+        else if (a.action == "overlay") {
+          ui::Overlays& ov = app->view.overlays;
+          bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
+                     : a.name == "bezier_polygon" ? &ov.bezier_polygon : a.name == "gl_polygon" ? &ov.gl_polygon : a.name == "gl_nodes" ? &ov.gl_nodes
+                     : a.name == "hodograph" ? &ov.hodograph : a.name == "curvature_comb" ? &ov.curvature_comb
+                     : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "ghosts" ? &ov.ghosts : nullptr;
+          if (!flag) message = "overlay: no overlay named '" + a.name + "'";
+          else *flag = a.on;
+        }
+      }
+      if (!message.empty()) app->host.message = message;
+    }
+    int fw = 0, fh = 0;
+    platform->begin_frame(fw, fh);
+    ui::studio_frame(*app, fw, fh);
+    if (!app->host.screenshot_path.empty()) {
+      const std::string e = ui::write_png(app->host.screenshot_path, fw, fh, ui::read_pixels(fw, fh));
+      app->host.message = e.empty() ? "wrote " + app->host.screenshot_path : e;
+      if (!e.empty()) failure = e;
+      app->host.screenshot_path.clear();
+    }
+    platform->end_frame();
+    const double t = now_us();
+    app->host.frame_ms = (t - last) / 1000.0;
+    frame_ms.push_back(app->host.frame_ms);
+    last = t;
+    const bool scripted = !o.script.empty();
+    if (scripted && script.empty() && wait_frames == 0) break;
+    if (!scripted && headless && --headless_frames <= 0) break;
+  }
+  if (!o.screenshot.empty()) {  // the final frame, once more
+    int fw = 0, fh = 0;
+    platform->begin_frame(fw, fh);
+    ui::studio_frame(*app, fw, fh);
+    const std::string e = ui::write_png(o.screenshot, fw, fh, ui::read_pixels(fw, fh));
+    if (!e.empty()) failure = e;
+    platform->end_frame();
+  }
+  OrderedJson state = ui::state_json(app->studio);
+  std::vector<double> sorted = frame_ms;
+  std::sort(sorted.begin(), sorted.end());
+  state["platform"] = platform->name();
+  state["frames"] = frame_ms.size();
+  state["frame_ms_median"] = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+  state["message"] = app->host.message;
+  app->renderer.shutdown();
+  platform.reset();
+  ImGui::DestroyContext();
+  if (!o.dump_state.empty()) {
+    std::ofstream f(o.dump_state);
+    f << dump_pretty(state) << "\n";
+    if (!f) {
+      err << "phstudio: --dump-state: cannot write '" << o.dump_state << "'\n";
+      return kFailed;
+    }
+  }
+  if (headless && o.dump_state.empty()) {  // the summary (make run without a display)
+    OrderedJson sum;
+    for (const char* k : {"platform", "frames", "length", "prescribed_length", "energy", "tip_error", "planner", "pressures", "warnings"}) sum[k] = state[k];
+    sum["scene"] = scene_path;
+    if (!o.screenshot.empty()) sum["screenshot"] = o.screenshot;
+    out << dump_pretty(sum) << "\n";
+  }
+  if (!failure.empty()) {
+    err << "phstudio: " << failure << "\n";
+    return kFailed;
+  }
+  return 0;
+}
+
+}  // namespace ph::studio

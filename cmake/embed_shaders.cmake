@@ -1,0 +1,10 @@
+# Writes OUT: one `constexpr const char* <name>` per shader in DIR (mesh.vert -> mesh_vert), raw strings.
+set(text "#pragma once\n// Generated from shaders/ by cmake/embed_shaders.cmake: do not edit.\nnamespace ph::ui::shaders {\n")
+string(REPLACE "," ";" NAMES "${NAMES}")
+foreach(name ${NAMES})
+  file(READ ${DIR}/${name} body)
+  string(REPLACE "." "_" id ${name})
+  string(APPEND text "constexpr const char* ${id} = R\"GLSL(${body})GLSL\";\n")
+endforeach()
+string(APPEND text "}  // namespace ph::ui::shaders\n")
+file(WRITE ${OUT} "${text}")

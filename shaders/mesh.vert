@@ -1,0 +1,13 @@
+// Lit triangles: the arm's tube, spheres, the base box. Valid as GLSL 330 core and GLSL ES 300 after
+// the version line the renderer prepends.
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_color;
+uniform mat4 u_view_projection;
+out vec3 v_normal;
+out vec4 v_color;
+void main() {
+  v_normal = a_normal;
+  v_color = a_color;
+  gl_Position = u_view_projection * vec4(a_position, 1.0);
+}

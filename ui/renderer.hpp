@@ -1,0 +1,70 @@
+#pragma once
+// The viewport renderer: draws a studio (core scene + derived state) with OpenGL 3.3 core / ES 3.0
+// into the current framebuffer. Knows no window system: the desktop window, the EGL headless target and
+// the browser canvas all call the same draw().
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ui/camera.hpp"
+#include "ui/studio_model.hpp"
+
+namespace ph::ui {
+
+// The overlays, each one toggle away (View panel; their tooltips cite the thesis).
+struct Overlays {
+  bool grid = true, axes = true;
+  bool influence = true;        // obstacles' influence shells rho0 [3.47]
+  bool bezier_polygon = false;  // the septic's 8 Bezier control points [3.26]
+  bool gl_polygon = true;       // the Gauss-Lobatto polygon r_0..r_5 [3.32] (the handles)
+  bool gl_nodes = false;        // the GL nodes p(t_k) on the curve
+  bool hodograph = false;       // p'(xi) / 7, drawn from the base [3.4]
+  bool curvature_comb = false;  // -kappa N at the samples [3.29]
+  bool osculating_circle = false;  // radius 1/kappa at the sample under the cursor
+  bool backbone = false;        // the sliding-mode backbone [3.52-3.54] next to its PH model
+  bool ghosts = false;          // the other septics with this GL polygon, with their energies
+};
+
+// The view state: the only state the UI owns.
+struct ViewState {
+  Camera camera;
+  Overlays overlays;
+  std::optional<int> hovered_point, selected_point;  // GL points 1..5
+  std::optional<int> selected_obstacle;
+  bool target_selected = false;
+  std::optional<int> osculating_sample;  // sample index under the cursor
+  bool boundary_flash = false;           // the last drag stopped at the realizable boundary
+};
+
+// RGBA of the curvature colour map at kappa / kappa_max (0 blue, 0.5 green, 1 orange; above 1 magenta:
+// beyond the bound).
+std::array<float, 4> curvature_color(double ratio);
+
+// A camera that frames the scene (arm, target, obstacles).
+Camera frame_scene(const Studio& s, PresetView v);
+
+struct Vertex {
+  float p[3], n[3], c[4];
+};
+
+class Renderer {
+ public:
+  // Compiles the programs; `gles` selects the ES 3.0 version line. An error message on failure.
+  std::optional<std::string> init(bool gles);
+  void draw(const Studio& s, const ViewState& v, int width, int height);
+  void shutdown();
+  ~Renderer() = default;
+
+ private:
+  unsigned mesh_program_ = 0, line_program_ = 0, vao_ = 0, vbo_ = 0;
+  void upload(const std::vector<Vertex>& v);
+};
+
+// The geometry draw() sends, built on the CPU (exposed for tests: no GL needed).
+struct FrameGeometry {
+  std::vector<Vertex> opaque, transparent, lines, points;
+};
+FrameGeometry build_geometry(const Studio& s, const ViewState& v);
+
+}  // namespace ph::ui

@@ -1,0 +1,183 @@
+#include "ui/script.hpp"
+
+#include <cmath>
+
+#include "core/validation.hpp"
+
+namespace ph::ui {
+namespace {
+
+std::optional<Error> number_field(const Json& j, const std::string& path, const char* key, double lo, double hi, double& out) {
+  if (!j.contains(key)) return Error{path + "." + key, "", "is required"};
+  Result<double> r = read_number(j[key], path + "." + key);
+  if (!r) return r.error();
+  if (*r < lo || *r > hi) return Error{path + "." + key, format_number(*r), "must be from " + format_number(lo) + " to " + format_number(hi)};
+  out = *r;
+  return std::nullopt;
+}
+
+std::optional<Error> int_field(const Json& j, const std::string& path, const char* key, int lo, int hi, int& out, bool required = true) {
+  if (!j.contains(key)) return required ? std::optional<Error>(Error{path + "." + key, "", "is required"}) : std::nullopt;
+  double v = 0;
+  if (auto e = number_field(j, path, key, lo, hi, v)) return e;
+  if (v != std::floor(v)) return Error{path + "." + key, format_number(v), "must be an integer"};
+  out = static_cast<int>(v);
+  return std::nullopt;
+}
+
+std::optional<Error> point_field(const Json& j, const std::string& path, const char* key, Vec3& out) {
+  if (!j.contains(key)) return Error{path + "." + key, "", "is required"};
+  Result<Vec3> v = read_vec3(j[key], path + "." + key);
+  if (!v) return v.error();
+  if (v->cwiseAbs().maxCoeff() > 1e4) return Error{path + "." + key, format_vec(*v), "must lie within ±10000 m"};
+  out = *v;
+  return std::nullopt;
+}
+
+std::optional<Error> string_field(const Json& j, const std::string& path, const char* key, std::string& out) {
+  if (!j.contains(key)) return Error{path + "." + key, "", "is required"};
+  if (!j[key].is_string() || j[key].get<std::string>().empty()) return Error{path + "." + key, show(j[key]), "must be a non-empty string"};
+  out = j[key].get<std::string>();
+  return std::nullopt;
+}
+
+#define TRY(expr) \
+  if (auto e_ = (expr)) return *e_
+
+Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
+  if (!j.is_object() || !j.contains("action") || !j["action"].is_string())
+    return Error{path, show(j), "must be an object with an \"action\" string"};
+  ScriptAction a;
+  a.action = j["action"].get<std::string>();
+  const auto fields = [&](std::vector<std::string> allowed, std::vector<std::string> required) {
+    allowed.push_back("action");
+    return check_fields(j, path, allowed, required);
+  };
+  if (a.action == "drag") {
+    TRY(fields({"point", "to", "mode", "steps"}, {"point", "to"}));
+    TRY(int_field(j, path, "point", 1, 5, a.index));
+    TRY(point_field(j, path, "to", a.to));
+    a.count = 10;
+    TRY(int_field(j, path, "steps", 1, 10000, a.count, false));
+    if (j.contains("mode")) {
+      if (j["mode"] == "inextensible") a.mode = DragKind::inextensible;
+      else if (j["mode"] == "free") a.mode = DragKind::free;
+      else return Error{path + ".mode", show(j["mode"]), "must be \"inextensible\" or \"free\""};
+    }
+  } else if (a.action == "play") {
+    TRY(fields({"steps"}, {"steps"}));
+    TRY(int_field(j, path, "steps", 1, 1000000, a.count));
+  } else if (a.action == "step" || a.action == "reset" || a.action == "undo" || a.action == "redo") {
+    TRY(fields({}, {}));
+  } else if (a.action == "add_obstacle") {
+    TRY(fields({"center", "radius", "influence"}, {"center", "radius", "influence"}));
+    TRY(point_field(j, path, "center", a.obstacle.center));
+    TRY(number_field(j, path, "radius", 1e-4, 100.0, a.obstacle.radius));
+    TRY(number_field(j, path, "influence", 1e-4, 100.0, a.obstacle.influence));
+  } else if (a.action == "move_obstacle") {
+    TRY(fields({"index", "to"}, {"index", "to"}));
+    TRY(int_field(j, path, "index", 0, 999, a.index));
+    TRY(point_field(j, path, "to", a.to));
+  } else if (a.action == "resize_obstacle") {
+    TRY(fields({"index", "radius"}, {"index", "radius"}));
+    TRY(int_field(j, path, "index", 0, 999, a.index));
+    TRY(number_field(j, path, "radius", 1e-4, 100.0, a.radius));
+  } else if (a.action == "delete_obstacle" || a.action == "select_branch") {
+    TRY(fields({"index"}, {"index"}));
+    TRY(int_field(j, path, "index", 0, 999, a.index));
+  } else if (a.action == "target") {
+    TRY(fields({"to"}, {"to"}));
+    TRY(point_field(j, path, "to", a.to));
+  } else if (a.action == "view") {
+    TRY(fields({"preset"}, {"preset"}));
+    const Json& p = j["preset"];
+    if (p == "front") a.view = PresetView::front;
+    else if (p == "side") a.view = PresetView::side;
+    else if (p == "top") a.view = PresetView::top;
+    else if (p == "iso") a.view = PresetView::iso;
+    else return Error{path + ".preset", show(p), "must be \"front\", \"side\", \"top\" or \"iso\""};
+  } else if (a.action == "overlay") {
+    TRY(fields({"name", "on"}, {"name", "on"}));
+    TRY(string_field(j, path, "name", a.name));
+    if (!j["on"].is_boolean()) return Error{path + ".on", show(j["on"]), "must be true or false"};
+    a.on = j["on"].get<bool>();
+  } else if (a.action == "screenshot" || a.action == "save_scene") {
+    TRY(fields({"file"}, {"file"}));
+    TRY(string_field(j, path, "file", a.file));
+  } else if (a.action == "frames") {
+    TRY(fields({"count"}, {"count"}));
+    TRY(int_field(j, path, "count", 1, 100000, a.count));
+  } else {
+    return Error{path + ".action", show(j["action"]),
+                 "is not an action (drag, play, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
+                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene)"};
+  }
+  return a;
+}
+
+}  // namespace
+
+Result<std::vector<ScriptAction>> parse_script(const Json& j) {
+  if (!j.is_array()) return Error{"script", show(j), "must be a JSON array of actions"};
+  if (j.size() > 100000) return Error{"script", std::to_string(j.size()) + " actions", "must hold at most 100000 actions"};
+  std::vector<ScriptAction> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    Result<ScriptAction> a = parse_action(j[i], "script[" + std::to_string(i) + "]");
+    if (!a) return a.error();
+    out.push_back(*a);
+  }
+  return out;
+}
+
+bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) {
+  message.clear();
+  const int n_obstacles = static_cast<int>(s.doc.scene.obstacles.size());
+  const auto bad_index = [&] { message = a.action + ": no obstacle " + std::to_string(a.index) + " (the scene has " + std::to_string(n_obstacles) + ")"; };
+  if (a.action == "drag") {  // in `count` increments, as a mouse would, from the point's current position
+    begin_edit(s);
+    const Vec3 from = s.doc.shape.polygon[a.index];
+    for (int k = 1; k <= a.count; ++k) {
+      message = drag_point(s, a.index, from + (a.to - from) * (double(k) / a.count), a.mode);
+      if (!message.empty() || s.at_boundary) break;
+    }
+  } else if (a.action == "play") {
+    s.run.playing = true;
+    for (int k = 0; k < a.count && s.run.playing; ++k) planner_step(s);
+    s.run.playing = false;
+  } else if (a.action == "step") {
+    planner_step(s);
+  } else if (a.action == "reset") {
+    planner_reset(s);
+  } else if (a.action == "add_obstacle") {
+    begin_edit(s);
+    add_obstacle(s, a.obstacle);
+  } else if (a.action == "move_obstacle" || a.action == "resize_obstacle" || a.action == "delete_obstacle") {
+    if (a.index >= n_obstacles) {
+      bad_index();
+      return true;
+    }
+    begin_edit(s);
+    Obstacle o = s.doc.scene.obstacles[a.index];
+    if (a.action == "move_obstacle") o.center = a.to, set_obstacle(s, a.index, o);
+    else if (a.action == "resize_obstacle") o.radius = a.radius, set_obstacle(s, a.index, o);
+    else delete_obstacle(s, a.index);
+  } else if (a.action == "target") {
+    begin_edit(s);
+    set_target(s, a.to);
+  } else if (a.action == "undo") {
+    undo(s);
+  } else if (a.action == "redo") {
+    redo(s);
+  } else if (a.action == "select_branch") {
+    if (a.index >= static_cast<int>(s.derived.branches.size())) {
+      message = "select_branch: no branch " + std::to_string(a.index) + " (the polygon has " + std::to_string(s.derived.branches.size()) + ")";
+      return true;
+    }
+    select_branch(s, a.index);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace ph::ui

@@ -1,0 +1,47 @@
+#pragma once
+// `phstudio --script FILE`: a JSON list of UI actions replayed on the studio, so the GUI can be tested
+// and figures scripted without a person. Every action is what a mouse or key does in the studio.
+//
+//   [{"action": "drag", "point": 3, "to": [x, y, z], "mode": "inextensible", "steps": 10},
+//    {"action": "play", "steps": 200}, {"action": "step"}, {"action": "reset"},
+//    {"action": "add_obstacle", "center": [x, y, z], "radius": r, "influence": rho0},
+//    {"action": "move_obstacle", "index": i, "to": [x, y, z]}, {"action": "resize_obstacle", "index": i, "radius": r},
+//    {"action": "delete_obstacle", "index": i}, {"action": "target", "to": [x, y, z]},
+//    {"action": "undo"}, {"action": "redo"}, {"action": "select_branch", "index": i},
+//    {"action": "view", "preset": "front"|"side"|"top"|"iso"}, {"action": "overlay", "name": "ghosts", "on": true},
+//    {"action": "screenshot", "file": "out.png"}, {"action": "frames", "count": n},
+//    {"action": "save_scene", "file": "s.json"}]
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/json_io.hpp"
+#include "core/potential.hpp"
+#include "ui/camera.hpp"
+#include "ui/studio_model.hpp"
+
+namespace ph::ui {
+
+struct ScriptAction {
+  std::string action;
+  int index = 0;        // point / obstacle / branch
+  int count = 1;        // steps / frames
+  Vec3 to = Vec3::Zero();
+  double radius = 0.0;
+  Obstacle obstacle;
+  DragKind mode = DragKind::inextensible;
+  PresetView view = PresetView::iso;
+  std::string name, file;
+  bool on = true;
+};
+
+// Parses and validates the whole script first: nothing runs if any action is malformed. Errors name
+// the action's index and field ("script[2].to: ...").
+Result<std::vector<ScriptAction>> parse_script(const Json& j);
+
+// Runs one action on the model. `frames`, `view`, `overlay`, `screenshot` need the window and are left
+// to the caller (returns false for them); the others return true. An action that cannot be applied
+// (a point at the boundary, an index out of range) sets `message`.
+bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message);
+
+}  // namespace ph::ui

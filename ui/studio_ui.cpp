@@ -1,0 +1,658 @@
+#include "ui/studio_ui.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "core/json_io.hpp"
+#include "core/scene_json.hpp"
+#include "core/validation.hpp"
+#include "ui/gl.hpp"
+
+#include <backends/imgui_impl_opengl3.h>
+
+namespace ph::ui {
+
+const char* const kPlotNames[] = {"arc", "energy", "tip_error", "clearance", "control_points", "pressures"};
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void tip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+std::string read_file(const std::string& path, bool& ok) {
+  std::ifstream f(path, std::ios::binary);
+  ok = static_cast<bool>(f);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void remember(Host& h, const std::string& path) {
+  h.recent.erase(std::remove(h.recent.begin(), h.recent.end(), path), h.recent.end());
+  h.recent.insert(h.recent.begin(), path);
+  if (h.recent.size() > 8) h.recent.resize(8);
+}
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+// ------------------------------------------------------------------ plots (ImGui draw lists) -----------
+
+struct Series {
+  const std::vector<double>* y;
+  ImU32 color;
+  const char* name;
+};
+
+// A line plot of series against x, with its range, axis labels and a hover readout. Non-finite samples
+// are skipped (never drawn).
+void plot(const char* id, const std::vector<double>& x, const std::vector<Series>& series, const char* x_label, const char* y_label,
+          ImVec2 size, std::optional<double> limit = std::nullopt) {
+  ImGui::PushID(id);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("plot", size);
+  const bool hovered = ImGui::IsItemHovered();
+  const ImVec2 p1(p0.x + size.x, p0.y + size.y);
+  dl->AddRectFilled(p0, p1, IM_COL32(28, 30, 34, 255));
+  dl->AddRect(p0, p1, IM_COL32(90, 90, 100, 255));
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+  for (double v : x) xmin = std::min(xmin, v), xmax = std::max(xmax, v);
+  for (const Series& s : series)
+    for (double v : *s.y)
+      if (std::isfinite(v)) ymin = std::min(ymin, v), ymax = std::max(ymax, v);
+  if (limit) ymin = std::min(ymin, *limit), ymax = std::max(ymax, *limit);
+  if (!(xmax > xmin)) xmax = xmin + 1;
+  if (!(ymax > ymin)) ymax = ymin + (std::abs(ymin) > 0 ? std::abs(ymin) * 0.1 : 1.0), ymin -= 1e-12;
+  const float left = 48, bottom = 16;
+  const ImVec2 a(p0.x + left, p0.y + 4), b(p1.x - 4, p1.y - bottom);
+  const auto X = [&](double v) { return float(a.x + (v - xmin) / (xmax - xmin) * (b.x - a.x)); };
+  const auto Y = [&](double v) { return float(b.y - (v - ymin) / (ymax - ymin) * (b.y - a.y)); };
+  if (limit) dl->AddLine(ImVec2(a.x, Y(*limit)), ImVec2(b.x, Y(*limit)), IM_COL32(220, 80, 220, 160));
+  for (const Series& s : series) {
+    for (std::size_t i = 0; i + 1 < x.size() && i + 1 < s.y->size(); ++i) {
+      const double y0 = (*s.y)[i], y1 = (*s.y)[i + 1];
+      if (std::isfinite(y0) && std::isfinite(y1)) dl->AddLine(ImVec2(X(x[i]), Y(y0)), ImVec2(X(x[i + 1]), Y(y1)), s.color, 1.5f);
+    }
+  }
+  const ImU32 text = IM_COL32(190, 190, 200, 255);
+  dl->AddText(ImVec2(p0.x + 2, a.y), text, fmt(ymax).c_str());
+  dl->AddText(ImVec2(p0.x + 2, b.y - 14), text, fmt(ymin).c_str());
+  dl->AddText(ImVec2(a.x, b.y + 1), text, fmt(xmin).c_str());
+  const std::string xm = fmt(xmax);
+  dl->AddText(ImVec2(b.x - ImGui::CalcTextSize(xm.c_str()).x, b.y + 1), text, xm.c_str());
+  const std::string lab = std::string(y_label) + "  vs  " + x_label;
+  dl->AddText(ImVec2(0.5f * (a.x + b.x) - 0.5f * ImGui::CalcTextSize(lab.c_str()).x, b.y + 1), text, lab.c_str());
+  float lx = a.x + 4;
+  for (const Series& s : series) {
+    dl->AddText(ImVec2(lx, a.y), s.color, s.name);
+    lx += ImGui::CalcTextSize(s.name).x + 10;
+  }
+  if (hovered && !x.empty()) {
+    const double mx = xmin + (ImGui::GetIO().MousePos.x - a.x) / (b.x - a.x) * (xmax - xmin);
+    std::size_t i = 0;
+    while (i + 1 < x.size() && x[i + 1] < mx) ++i;
+    std::string t = std::string(x_label) + " = " + fmt(x[i]);
+    for (const Series& s : series)
+      if (i < s.y->size()) t += std::string("\n") + s.name + " = " + fmt((*s.y)[i]);
+    ImGui::SetTooltip("%s", t.c_str());
+    dl->AddLine(ImVec2(X(x[i]), a.y), ImVec2(X(x[i]), b.y), IM_COL32(255, 255, 255, 60));
+  }
+  ImGui::PopID();
+}
+
+// ------------------------------------------------------------------ viewport input --------------------
+
+Vec2 viewport_size(int w, int h) { return Vec2(std::max(w, 1), std::max(h, 1)); }
+
+int axis_lock_from_keys() {
+  if (ImGui::IsKeyDown('X')) return 0;
+  if (ImGui::IsKeyDown('Y')) return 1;
+  if (ImGui::IsKeyDown('Z')) return 2;
+  return -1;
+}
+
+void viewport_input(StudioApp& app, int w, int h) {
+  ImGuiIO& io = ImGui::GetIO();
+  Studio& s = app.studio;
+  ViewState& v = app.view;
+  // mouse position in framebuffer pixels (the platform sets the scale)
+  const Vec2 vp = viewport_size(w, h);
+  const Vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
+  const bool over_ui = io.WantCaptureMouse;
+  v.hovered_point.reset();
+  v.osculating_sample.reset();
+  if (!over_ui && app.dragging == StudioApp::Dragging::none && std::isfinite(mouse.x())) {
+    if (std::optional<int> k = pick_point(v.camera, s.doc.shape.polygon, mouse, vp, 14.0); k && *k > 0 && v.overlays.gl_polygon) v.hovered_point = k;
+    if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0)) v.osculating_sample = i;
+  }
+  if (!over_ui && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    std::vector<Vec3> centers;
+    for (const Obstacle& o : field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).obstacles) centers.push_back(o.center);
+    v.selected_point.reset(), v.target_selected = false;
+    if (v.hovered_point) {
+      v.selected_point = v.hovered_point;
+      app.dragging = StudioApp::Dragging::point;
+      app.drag_anchor = s.doc.shape.polygon[*v.hovered_point];
+      begin_edit(s);
+    } else if (std::optional<int> t = pick_point(v.camera, {s.doc.scene.target.point}, mouse, vp, 14.0)) {
+      (void)t;
+      v.target_selected = true, v.selected_obstacle.reset();
+      app.dragging = StudioApp::Dragging::target;
+      app.drag_anchor = s.doc.scene.target.point;
+      begin_edit(s);
+    } else if (std::optional<int> o = pick_point(v.camera, centers, mouse, vp, 18.0)) {
+      v.selected_obstacle = o;
+      app.dragging = StudioApp::Dragging::obstacle;
+      app.drag_anchor = s.doc.scene.obstacles[*o].center;
+      begin_edit(s);
+    } else {
+      v.selected_obstacle.reset();
+      app.dragging = StudioApp::Dragging::orbit;
+    }
+  }
+  if (!over_ui && (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsMouseClicked(ImGuiMouseButton_Middle)))
+    app.dragging = StudioApp::Dragging::pan;
+  const bool down = ImGui::IsMouseDown(ImGuiMouseButton_Left) || ImGui::IsMouseDown(ImGuiMouseButton_Right) || ImGui::IsMouseDown(ImGuiMouseButton_Middle);
+  if (!down) {
+    app.dragging = StudioApp::Dragging::none;
+    v.boundary_flash = false;
+  }
+  const Vec2 delta(io.MouseDelta.x * io.DisplayFramebufferScale.x, io.MouseDelta.y * io.DisplayFramebufferScale.y);
+  const int lock = axis_lock_from_keys();
+  switch (app.dragging) {
+    case StudioApp::Dragging::orbit: orbit(v.camera, delta.x(), delta.y()); break;
+    case StudioApp::Dragging::pan: pan(v.camera, delta.x(), delta.y(), vp.y()); break;
+    case StudioApp::Dragging::point:
+      if (delta.norm() > 0 && v.selected_point) {
+        if (std::optional<Vec3> to = drag_target(v.camera, s.doc.shape.polygon[*v.selected_point], mouse, vp, lock)) {
+          const bool inext = app.inextensible != io.KeyCtrl;
+          const double t0 = app.host.clock_us ? app.host.clock_us() : 0.0;
+          const std::string msg = drag_point(s, *v.selected_point, *to, inext ? DragKind::inextensible : DragKind::free);
+          if (app.host.clock_us) s.derived.solve_us = app.host.clock_us() - t0;
+          if (!msg.empty()) app.host.message = msg;
+          v.boundary_flash = s.at_boundary;
+        }
+      }
+      break;
+    case StudioApp::Dragging::obstacle:
+      if (delta.norm() > 0 && v.selected_obstacle && *v.selected_obstacle < static_cast<int>(s.doc.scene.obstacles.size())) {
+        Obstacle o = s.doc.scene.obstacles[*v.selected_obstacle];
+        if (std::optional<Vec3> to = drag_target(v.camera, o.center, mouse, vp, lock)) o.center = *to, set_obstacle(s, *v.selected_obstacle, o);
+      }
+      break;
+    case StudioApp::Dragging::target:
+      if (delta.norm() > 0)
+        if (std::optional<Vec3> to = drag_target(v.camera, s.doc.scene.target.point, mouse, vp, lock)) set_target(s, *to);
+      break;
+    case StudioApp::Dragging::none: break;
+  }
+  if (!over_ui && io.MouseWheel != 0.0f) zoom(v.camera, io.MouseWheel);
+}
+
+void keyboard(StudioApp& app) {
+  ImGuiIO& io = ImGui::GetIO();
+  Studio& s = app.studio;
+  if (app.host.key_f1 >= 0 && ImGui::IsKeyPressed(app.host.key_f1, false)) app.show_help = !app.show_help;
+  if (io.WantTextInput) return;
+  if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
+  if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
+  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) app.host.message = save_scene(app, s.scene_path.empty() ? "scene.json" : s.scene_path);
+  if (io.KeyCtrl) return;
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) s.run.playing = !s.run.playing;
+  if (ImGui::IsKeyPressed('N', false)) planner_step(s);
+  if (ImGui::IsKeyPressed('R', false)) planner_reset(s);
+  if (ImGui::IsKeyPressed('1', false)) app.view.camera = frame_scene(s, PresetView::front);
+  if (ImGui::IsKeyPressed('2', false)) app.view.camera = frame_scene(s, PresetView::side);
+  if (ImGui::IsKeyPressed('3', false)) app.view.camera = frame_scene(s, PresetView::top);
+  if (ImGui::IsKeyPressed('4', false)) app.view.camera = frame_scene(s, PresetView::iso);
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)) && app.view.selected_obstacle) {
+    begin_edit(s);
+    delete_obstacle(s, *app.view.selected_obstacle);
+    app.view.selected_obstacle.reset();
+  }
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) app.view.selected_obstacle.reset(), app.view.selected_point.reset(), app.view.target_selected = false;
+  if (app.host.key_f12 >= 0 && ImGui::IsKeyPressed(app.host.key_f12, false) && app.host.files) app.host.screenshot_path = "phstudio.png";
+}
+
+// ------------------------------------------------------------------ panels ----------------------------
+
+void menu_bar(StudioApp& app) {
+  Studio& s = app.studio;
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (app.host.files) {
+      ImGui::SetNextItemWidth(260);
+      static char open_buf[512] = "";
+      ImGui::InputTextWithHint("##open", "path/to/scene.json", open_buf, sizeof open_buf);
+      ImGui::SameLine();
+      if (ImGui::Button("Open")) app.host.message = open_scene(app, open_buf);
+      tip("Open a scene file (format v1, docs/scene-format.md)");
+      static char save_buf[512] = "scene.json";
+      ImGui::SetNextItemWidth(260);
+      ImGui::InputText("##save", save_buf, sizeof save_buf);
+      ImGui::SameLine();
+      if (ImGui::Button("Save as")) app.host.message = save_scene(app, save_buf);
+      tip("Write the scene (robot, target, obstacles, planner, actuator) as JSON; Ctrl+S saves to the current file");
+      if (ImGui::BeginMenu("Recent", !app.host.recent.empty())) {
+        for (const std::string& r : app.host.recent)
+          if (ImGui::MenuItem(r.c_str())) app.host.message = open_scene(app, r);
+        ImGui::EndMenu();
+      }
+      if (ImGui::MenuItem("Screenshot", "F12")) app.host.screenshot_path = "phstudio.png";
+      tip("Write the current frame to phstudio.png");
+      if (ImGui::BeginMenu("Export CSV")) {
+        for (const char* name : kPlotNames)
+          if (ImGui::MenuItem(name)) {
+            std::ofstream f(std::string("phstudio_") + name + ".csv");
+            f << plot_csv(s, name);
+            app.host.message = f ? std::string("wrote phstudio_") + name + ".csv" : std::string("cannot write phstudio_") + name + ".csv";
+          }
+        ImGui::EndMenu();
+      }
+    }
+    if (ImGui::BeginMenu("Presets")) {
+      for (const std::string& p : app.host.presets)
+        if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) app.host.message = open_scene(app, p);
+      ImGui::EndMenu();
+    }
+    if (app.host.can_quit && ImGui::MenuItem("Quit")) app.host.quit = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    if (ImGui::MenuItem("Undo", "Ctrl+Z", false, !s.history.undo.empty())) undo(s);
+    if (ImGui::MenuItem("Redo", "Ctrl+Y", false, !s.history.redo.empty())) redo(s);
+    ImGui::MenuItem("Inextensible drags", nullptr, &app.inextensible);
+    tip("On: a dragged GL point keeps the length exactly L (Ctrl while dragging: the other mode)");
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    if (ImGui::MenuItem("Front", "1")) app.view.camera = frame_scene(s, PresetView::front);
+    if (ImGui::MenuItem("Side", "2")) app.view.camera = frame_scene(s, PresetView::side);
+    if (ImGui::MenuItem("Top (plane view of planar fingers)", "3")) app.view.camera = frame_scene(s, PresetView::top);
+    if (ImGui::MenuItem("Perspective", "4")) app.view.camera = frame_scene(s, PresetView::iso);
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::MenuItem("Shortcuts and help", "F1", &app.show_help);
+    ImGui::EndMenu();
+  }
+  ImGui::EndMainMenuBar();
+}
+
+void overlays_panel(StudioApp& app) {
+  Overlays& o = app.view.overlays;
+  ImGui::Checkbox("Ground grid", &o.grid), tip("The ground plane z = 0, 10 cm or 5 cm squares by scene size");
+  ImGui::SameLine();
+  ImGui::Checkbox("Axes", &o.axes), tip("World axes x (red), y (green), z (blue, up)");
+  ImGui::Checkbox("Influence shells", &o.influence), tip("Each obstacle's influence range rho0: the repulsion [3.47] acts inside it");
+  ImGui::Checkbox("GL polygon", &o.gl_polygon), tip("The Gauss-Lobatto polygon r_0..r_5 [3.32]: its edges are (w_k/2) L T(s_k); drag its points");
+  ImGui::Checkbox("GL nodes", &o.gl_nodes), tip("The curve at the Gauss-Lobatto nodes t_k, where the polygon's edges are tangent [3.31]");
+  ImGui::Checkbox("Bezier polygon", &o.bezier_polygon), tip("The septic's 8 Bezier control points p_0..p_7 [3.26]");
+  ImGui::Checkbox("Hodograph", &o.hodograph), tip("p'(xi) = A(xi) i A*(xi) [3.4], scaled by 1/7 and drawn from the base");
+  ImGui::Checkbox("Curvature comb", &o.curvature_comb), tip("-kappa(s) N(s) at the samples [3.29]: longer teeth, tighter bending");
+  ImGui::Checkbox("Osculating circle", &o.osculating_circle), tip("The circle of radius 1/kappa at the curve point under the cursor");
+  ImGui::Checkbox("Sliding-mode backbone", &o.backbone), tip("The planner's backbone [3.52-3.54] (red) next to its PH reduced model (the tube)");
+  ImGui::Checkbox("Other branches", &o.ghosts), tip("Every other septic with the same GL polygon [3.3], as ghost curves; pick one in the Shape panel");
+}
+
+void shape_panel(StudioApp& app) {
+  Studio& s = app.studio;
+  const Derived& d = s.derived;
+  ImGui::Text("length %.4f m of L = %.4f m", d.length, d.prescribed_length), tip("Achieved arc length (exact for a PH curve [3.9]) against the prescribed L");
+  ImGui::Text("bending energy %.4g 1/m", d.energy), tip("E = 1/2 int kappa^2 ds [3.45]");
+  ImGui::Text("max curvature %.4g 1/m (kappa_max %.4g)", d.max_kappa, s.doc.scene.robot.kappa_max), tip("The bound of the sliding mode [3.46]");
+  ImGui::Text("tip error %.2f mm", 1e3 * d.tip_error), tip("|p(L) - p_d|, to the target where it is now");
+  if (d.clearance) ImGui::Text("clearance %.1f mm", 1e3 * *d.clearance), tip("Smallest distance from the arm to an obstacle's surface");
+  if (!d.branches.empty()) {
+    ImGui::Separator();
+    ImGui::Text("septics with this GL polygon: %zu", d.branches.size()), tip("The exact inverse of [3.32]: up to 6 curves share a polygon (docs/gl.md)");
+    for (std::size_t i = 0; i < d.branches.size(); ++i) {
+      ImGui::PushID(static_cast<int>(i));
+      const std::string label = (static_cast<int>(i) == d.branch ? "* " : "  ") + std::string("branch ") + std::to_string(i) + ": E = " + fmt(d.branches[i].energy);
+      if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == d.branch)) select_branch(s, static_cast<int>(i));
+      tip("Switch the arm to this curve (same GL polygon, same length, another energy)");
+      ImGui::PopID();
+    }
+  }
+}
+
+void planner_panel(StudioApp& app) {
+  Studio& s = app.studio;
+  if (ImGui::Button(s.run.playing ? "Pause" : "Play")) s.run.playing = !s.run.playing;
+  tip("Run the planner: APF on the base [3.50], sliding-mode arm [3.52-3.54] (Space)");
+  ImGui::SameLine();
+  if (ImGui::Button("Step")) planner_step(s);
+  tip("One planner step of dt (N)");
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) planner_reset(s);
+  tip("Back to the scene's start: base, heading, time 0 (R)");
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderInt("steps / frame", &s.run.steps_per_frame, 1, 20), tip("Playback speed: planner steps per displayed frame");
+  const PlannerState& p = s.run.planner;
+  ImGui::Text("t = %.2f s, step %d", p.step * s.doc.scene.planner.dt, p.step);
+  if (p.reached) ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1), "target reached (tolerance %.1f mm)", 1e3 * s.doc.scene.planner.tolerance);
+  if (p.stalled) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "STALL: no progress for %.1f s", s.doc.scene.planner.stall_time), tip("A local minimum of the potential: the planner stops and says so");
+  if (p.collided) ImGui::TextColored(ImVec4(1.0f, 0.3f, 0.3f, 1), "the arm touched an obstacle");
+}
+
+bool edit_double(const char* label, double& v, double lo, double hi, const char* format, const char* help) {
+  ImGui::SetNextItemWidth(120);
+  const bool changed = ImGui::InputDouble(label, &v, 0.0, 0.0, format, ImGuiInputTextFlags_EnterReturnsTrue);
+  tip(help);
+  v = std::clamp(v, lo, hi);
+  return changed;
+}
+
+bool edit_vec(const char* label, Vec3& v, const char* help) {
+  float f[3] = {float(v.x()), float(v.y()), float(v.z())};
+  ImGui::SetNextItemWidth(200);
+  const bool changed = ImGui::InputFloat3(label, f, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue);
+  tip(help);
+  if (changed) v = Vec3(f[0], f[1], f[2]);
+  return changed;
+}
+
+void scene_panel(StudioApp& app) {
+  Studio& s = app.studio;
+  Scene sc = s.doc.scene;
+  bool changed = false;
+  if (!sc.name.empty()) ImGui::TextWrapped("%s", sc.name.c_str());
+  if (ImGui::CollapsingHeader("Robot", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::Text("%s base", sc.robot.kind == RobotKind::mobile ? "mobile (Robotino-XT)" : "fixed");
+    changed |= edit_double("L (m)", sc.robot.length, 1e-3, 100.0, "%.4f", "The arm's inextensible length L [3.17]; the PH curve keeps it exactly");
+    double k = sc.robot.kappa_max;
+    if (edit_double("kappa_max (1/m)", k, 1e-3, 1e4, "%.3f", "The sliding mode's curvature bound [3.46]")) sc.robot.kappa_max = k, sc.robot.kappa_profile.clear(), changed = true;
+    if (sc.robot.kind == RobotKind::mobile)
+      changed |= edit_double("base speed (m/s)", sc.robot.base_speed, 1e-6, 100.0, "%.3f", "v_d of the mobile base [3.57]");
+    changed |= edit_double("k_att", sc.planner.k_att, 1e-9, 1e9, "%.3f", "Attraction gain of Phi_att [3.60] (Table 3.2: 2)");
+    changed |= edit_double("k_rep", sc.planner.k_rep, 0.0, 1e9, "%.3f", "Repulsion gain of Phi_rep [3.47] (Table 3.2: 2)");
+    changed |= edit_double("dt (s)", sc.planner.dt, 1e-6, 10.0, "%.3f", "The planner's time step");
+  }
+  if (ImGui::CollapsingHeader("Target", ImGuiTreeNodeFlags_DefaultOpen)) {
+    changed |= edit_vec("point (m)##target", sc.target.point, "p_d, the attractor [3.60]; drag the green sphere in the viewport");
+    changed |= edit_vec("velocity (m/s)##target", sc.target.velocity, "A moving target (a disturbance the planner follows)");
+  }
+  if (ImGui::CollapsingHeader("Obstacles", ImGuiTreeNodeFlags_DefaultOpen)) {
+    int remove = -1;
+    for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+      ImGui::PushID(static_cast<int>(i));
+      Obstacle& o = sc.obstacles[i];
+      const bool sel = app.view.selected_obstacle && *app.view.selected_obstacle == static_cast<int>(i);
+      if (ImGui::Selectable(("obstacle " + std::to_string(i)).c_str(), sel)) app.view.selected_obstacle = static_cast<int>(i);
+      changed |= edit_vec("centre (m)", o.center, "The sphere's centre; drag it in the viewport");
+      changed |= edit_double("radius (m)", o.radius, 1e-4, 100.0, "%.3f", "The sphere's radius R");
+      changed |= edit_double("influence (m)", o.influence, 1e-4, 100.0, "%.3f", "rho0: the repulsion acts within this distance of the surface [3.47]");
+      if (ImGui::SmallButton("delete")) remove = static_cast<int>(i);
+      tip("Remove this obstacle (Delete key on the selected one)");
+      ImGui::PopID();
+    }
+    if (remove >= 0) sc.obstacles.erase(sc.obstacles.begin() + remove), changed = true, app.view.selected_obstacle.reset();
+    if (ImGui::Button("Add obstacle")) {
+      Obstacle o;
+      o.center = 0.5 * (s.derived.tip + sc.target.point) + Vec3(0, 0.1 * sc.robot.length, 0);
+      o.radius = 0.1 * sc.robot.length, o.influence = 0.15 * sc.robot.length;
+      sc.obstacles.push_back(o), changed = true;
+    }
+    tip("A new sphere between the tip and the target; move it by dragging");
+  }
+  if (sc.actuator && ImGui::CollapsingHeader("Actuator")) {
+    ImGui::TextWrapped("%s", sc.actuator->name.c_str());
+    for (std::size_t i = 0; i < sc.actuator->segments.size(); ++i) {
+      RodSegment& g = sc.actuator->segments[i];
+      ImGui::PushID(static_cast<int>(i));
+      ImGui::Text("segment %zu: %.0f mm, %zu chamber(s)", i, 1e3 * g.length, g.chambers.size());
+      changed |= edit_double("E (Pa)", g.E, 1.0, 1e12, "%.4g", "Young's modulus (Yeoh: E = 4 C1 (1 + nu) [5.1-5.3])");
+      changed |= edit_double("I (m^4)", g.I, 1e-20, 1.0, "%.4g", "Second moment about the neutral layer (Huygens-Steiner [4.5])");
+      if (!g.chambers.empty()) {
+        double psi = g.chambers[0].moment_arm;
+        if (edit_double("Psi (m^3)", psi, 1e-15, 1.0, "%.4g", "Chamber moment arm: M = Psi p [4.2]; all chambers of the segment")) {
+          for (Chamber& c : g.chambers) c.moment_arm = psi;
+          changed = true;
+        }
+      }
+      double hi = g.pressure_max / 1e5;
+      if (edit_double("max (bar)", hi, 1e-3, 1000.0, "%.2f", "The actuator's upper pressure limit")) g.pressure_max = 1e5 * hi, changed = true;
+      ImGui::PopID();
+    }
+  }
+  if (changed) {
+    begin_edit(s);
+    if (std::optional<Error> e = set_scene(s, sc)) {
+      s.history.undo.pop_back();
+      app.host.message = e->message();
+    }
+  }
+}
+
+void pressures_panel(StudioApp& app) {
+  const Studio& s = app.studio;
+  const Derived& d = s.derived;
+  if (!d.pressures) {
+    ImGui::TextWrapped("%s", d.pressure_note.c_str());
+    return;
+  }
+  ImGui::TextWrapped("EB-computed pressures for the current shape (inverse model [4.24], %s)", d.pressures->achievable ? "all reachable" : "NOT all reachable");
+  tip("Equivalent curvature per segment (its arc-length mean), then p = (E I kappa - m) / (Psi - I kappa); three chambers: the smallest at the lower limit (docs/mechanics.md)");
+  const std::vector<RodSegment>& seg = s.doc.scene.actuator->segments;
+  for (std::size_t i = 0; i < d.pressures->segments.size(); ++i) {
+    const SegmentInverse& g = d.pressures->segments[i];
+    ImGui::Text("segment %zu: kappa_eq %.3g 1/m %s", i, d.pressures->planar ? g.equivalent_curvature.y() : g.equivalent_curvature.norm(), g.reachable ? "" : "(unreachable)");
+    for (std::size_t j = 0; j < g.pressures.size(); ++j) {
+      const double p = g.pressures[j] / 1e5, hi = seg[i].pressure_max / 1e5;
+      const float frac = static_cast<float>(std::clamp(p / hi, 0.0, 1.0));
+      const std::string label = fmt(p, "%.3f") + " / " + fmt(hi, "%.2f") + " bar";
+      ImGui::PushStyleColor(ImGuiCol_PlotHistogram, g.reachable ? ImVec4(0.3f, 0.7f, 0.4f, 1) : ImVec4(0.9f, 0.3f, 0.3f, 1));
+      ImGui::ProgressBar(frac, ImVec2(220, 0), label.c_str());
+      ImGui::PopStyleColor();
+      tip(g.reachable ? "Commanded pressure against the actuator's limit" : "The shape needs more than the range allows: this is the limit, the curvature is what it achieves");
+    }
+  }
+  for (const std::string& m : d.pressures->messages) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1), "%s", m.c_str());
+}
+
+void plots_panel(StudioApp& app) {
+  const Studio& s = app.studio;
+  const Derived& d = s.derived;
+  const float w = std::max(200.0f, ImGui::GetContentRegionAvail().x), h = 120;
+  plot("kappa", d.s, {{&d.kappa, IM_COL32(240, 160, 40, 255), "kappa"}}, "s (m)", "kappa (1/m)", ImVec2(w, h), s.doc.scene.robot.kappa_max);
+  tip("Curvature along the arc [3.29]; the magenta line is kappa_max [3.46]");
+  plot("tau", d.s, {{&d.tau, IM_COL32(80, 200, 240, 255), "tau"}}, "s (m)", "tau (1/m)", ImVec2(w, h));
+  tip("Torsion along the arc [3.29]");
+  if (s.run.last) {
+    const Backbone& b = s.run.last->backbone;
+    std::vector<double> bs;
+    for (std::size_t i = 0; i < b.sigma.size(); ++i) bs.push_back(i * b.ds);
+    plot("sigma", bs, {{&b.sigma, IM_COL32(220, 90, 90, 255), "|sigma|"}}, "s (m)", "|sigma|", ImVec2(w, h));
+    tip("The sliding variable sigma = |grad Phi| T + grad Phi along the backbone [3.53]: 0 when the tangent points down the potential");
+  }
+  const std::vector<TimeSample>& hist = s.run.history;
+  if (hist.size() >= 2) {
+    std::vector<double> t, e, err, cl;
+    std::vector<std::vector<double>> cp(3);
+    std::vector<std::vector<double>> pr;
+    for (const TimeSample& x : hist) {
+      t.push_back(x.t), e.push_back(x.energy), err.push_back(1e3 * x.tip_error), cl.push_back(1e3 * x.clearance);
+      if (x.control_points.size() > 4)
+        for (int k = 0; k < 3; ++k) cp[k].push_back(x.control_points[4][k]);
+      if (pr.size() < x.pressures.size()) pr.resize(x.pressures.size());
+      for (std::size_t j = 0; j < x.pressures.size(); ++j) pr[j].push_back(x.pressures[j] / 1e5);
+    }
+    plot("energy", t, {{&e, IM_COL32(240, 200, 60, 255), "E"}}, "t (s)", "bending energy (1/m)", ImVec2(w, h));
+    plot("tip_error", t, {{&err, IM_COL32(120, 220, 120, 255), "error"}}, "t (s)", "tip error (mm)", ImVec2(w, h));
+    plot("clearance", t, {{&cl, IM_COL32(220, 120, 80, 255), "clearance"}}, "t (s)", "clearance (mm)", ImVec2(w, h));
+    plot("cp", t, {{&cp[0], IM_COL32(230, 80, 80, 255), "x"}, {&cp[1], IM_COL32(80, 220, 80, 255), "y"}, {&cp[2], IM_COL32(90, 120, 240, 255), "z"}}, "t (s)",
+         "control point p_4 (m)", ImVec2(w, h));
+    tip("A control point's coordinates over time (thesis Fig. 3.13a)");
+    if (!pr.empty()) {
+      std::vector<Series> ps;
+      static const ImU32 colors[6] = {IM_COL32(230, 80, 80, 255), IM_COL32(80, 220, 80, 255), IM_COL32(90, 120, 240, 255),
+                                      IM_COL32(230, 200, 80, 255), IM_COL32(200, 90, 220, 255), IM_COL32(80, 210, 210, 255)};
+      static const char* names[6] = {"p1", "p2", "p3", "p4", "p5", "p6"};
+      for (std::size_t j = 0; j < pr.size() && j < 6; ++j) ps.push_back({&pr[j], colors[j], names[j]});
+      plot("pressures", t, ps, "t (s)", "pressure (bar)", ImVec2(w, h));
+    }
+  }
+}
+
+void status_bar(StudioApp& app, int height_px) {
+  const Studio& s = app.studio;
+  const Derived& d = s.derived;
+  ImGuiIO& io = ImGui::GetIO();
+  const float h = ImGui::GetFrameHeight() * 1.4f;
+  ImGui::SetNextWindowPos(ImVec2(0, io.DisplaySize.y - h));
+  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h));
+  (void)height_px;
+  ImGui::Begin("##status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
+  ImGui::Text("L %.4f / %.4f m | E %.4g | solve %.0f us | frame %.1f ms | branch %d/%zu", d.length, d.prescribed_length, d.energy, d.solve_us, app.host.frame_ms,
+              d.branch, d.branches.size());
+  tip("Achieved / prescribed length, bending energy, the last drag's core solve time, frame time, septic branch");
+  ImGui::SameLine();
+  if (s.at_boundary) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "| at the realizable boundary"), tip("The drag stopped where no septic PH curve has the polygon (a fold of the GL map, docs/gl.md)");
+  for (const std::string& w : d.warnings) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(1, 0.7f, 0.2f, 1), "| %s", w.c_str());
+  }
+  if (!app.host.message.empty()) {
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(0.6f, 0.8f, 1, 1), "| %s", app.host.message.c_str());
+  }
+  ImGui::End();
+}
+
+void help_window(StudioApp& app) {
+  if (!app.show_help) return;
+  ImGui::SetNextWindowSize(ImVec2(520, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Help (F1)", &app.show_help);
+  ImGui::TextWrapped(
+      "PH Shape Studio: the whole shape of a soft arm from the control points of a length-constrained PH curve "
+      "(the thesis, chapters 3-5).\n\n"
+      "Mouse: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
+      "has the polygon); the tip point solves the IKM [3.2]. Left-drag the green target or an obstacle to move it. Left-drag "
+      "empty space to orbit, right/middle-drag to pan, wheel to zoom. Hold X, Y or Z while dragging to move along that axis; "
+      "Ctrl while dragging: free mode (the length changes).\n\n"
+      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, Delete removes the selected obstacle, "
+      "Ctrl+Z / Ctrl+Y undo / redo, Ctrl+S save, F12 screenshot, F1 this help.\n\n"
+      "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).");
+  ImGui::End();
+}
+
+}  // namespace
+
+std::string open_scene(StudioApp& app, const std::string& path) {
+  bool ok = false;
+  const std::string text = read_file(path, ok);
+  if (!ok) return "cannot read " + path;
+  Result<Json> j = parse_json_text(text, path);
+  if (!j) return j.error().message();
+  Result<Scene> sc = scene_from_json(*j);
+  if (!sc) return path + ": " + sc.error().message();
+  History keep = app.studio.history;
+  keep.undo.push_back(app.studio.doc);
+  app.studio = make_studio(*sc);
+  app.studio.history = keep;
+  app.studio.scene_path = path;
+  app.view.camera = frame_scene(app.studio, PresetView::iso);
+  app.view.selected_obstacle.reset(), app.view.selected_point.reset();
+  remember(app.host, path);
+  return "opened " + path;
+}
+
+std::string save_scene(StudioApp& app, const std::string& path) {
+  std::ofstream f(path);
+  f << dump_pretty(scene_to_json(app.studio.doc.scene)) << "\n";
+  if (!f) return "cannot write " + path;
+  app.studio.scene_path = path;
+  remember(app.host, path);
+  return "saved " + path;
+}
+
+std::string plot_csv(const Studio& s, const std::string& name) {
+  std::ostringstream o;
+  o.precision(17);
+  const Derived& d = s.derived;
+  if (name == "arc") {
+    o << "s_m,kappa_per_m,tau_per_m\n";
+    for (std::size_t i = 0; i < d.s.size(); ++i) o << d.s[i] << "," << d.kappa[i] << "," << d.tau[i] << "\n";
+    return o.str();
+  }
+  const std::vector<TimeSample>& h = s.run.history;
+  if (name == "energy" || name == "tip_error" || name == "clearance") {
+    o << "t_s," << (name == "energy" ? "energy_per_m" : name == "tip_error" ? "tip_error_m" : "clearance_m") << "\n";
+    for (const TimeSample& x : h) o << x.t << "," << (name == "energy" ? x.energy : name == "tip_error" ? x.tip_error : x.clearance) << "\n";
+  } else if (name == "control_points") {
+    o << "t_s";
+    for (int k = 0; k < 8; ++k) o << ",p" << k << "_x,p" << k << "_y,p" << k << "_z";
+    o << "\n";
+    for (const TimeSample& x : h) {
+      o << x.t;
+      for (const Vec3& p : x.control_points) o << "," << p.x() << "," << p.y() << "," << p.z();
+      o << "\n";
+    }
+  } else if (name == "pressures") {
+    o << "t_s";
+    const std::size_t n = h.empty() ? 0 : h.back().pressures.size();
+    for (std::size_t k = 0; k < n; ++k) o << ",p" << k + 1 << "_Pa";
+    o << "\n";
+    for (const TimeSample& x : h) {
+      o << x.t;
+      for (double p : x.pressures) o << "," << p;
+      o << "\n";
+    }
+  }
+  return o.str();
+}
+
+void studio_frame(StudioApp& app, int width, int height) {
+  ImGui::NewFrame();
+  keyboard(app);
+  viewport_input(app, width, height);
+  Studio& s = app.studio;
+  if (s.run.playing)
+    for (int k = 0; k < s.run.steps_per_frame && s.run.playing; ++k) planner_step(s);
+  menu_bar(app);
+  const ImGuiIO& io = ImGui::GetIO();
+  const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
+  ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+  ImGui::Begin("Scene", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  if (ImGui::CollapsingHeader("Planner", ImGuiTreeNodeFlags_DefaultOpen)) planner_panel(app);
+  scene_panel(app);
+  if (ImGui::CollapsingHeader("View")) overlays_panel(app);
+  ImGui::End();
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - side, top), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+  ImGui::Begin("Shape", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  if (ImGui::CollapsingHeader("Curve", ImGuiTreeNodeFlags_DefaultOpen)) shape_panel(app);
+  if (ImGui::CollapsingHeader("Pressures", ImGuiTreeNodeFlags_DefaultOpen)) pressures_panel(app);
+  if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) plots_panel(app);
+  ImGui::End();
+  status_bar(app, height);
+  help_window(app);
+  // ghost branches' energies next to their curves
+  if (app.view.overlays.ghosts) {
+    ImDrawList* fg = ImGui::GetForegroundDrawList();
+    const Vec2 vp = viewport_size(width, height);
+    for (std::size_t b = 0; b < s.derived.branches.size(); ++b) {
+      if (std::optional<Vec2> q = project(app.view.camera, point(s.derived.branches[b].curve, 0.6), vp))
+        fg->AddText(ImVec2(float(q->x() / io.DisplayFramebufferScale.x), float(q->y() / io.DisplayFramebufferScale.y)), IM_COL32(210, 210, 230, 255),
+                    ("E = " + fmt(s.derived.branches[b].energy)).c_str());
+    }
+  }
+  ImGui::Render();
+  app.renderer.draw(s, app.view, width, height);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+}  // namespace ph::ui

@@ -1,0 +1,55 @@
+#pragma once
+// The studio's per-frame function: input in the viewport (picking, dragging, camera), the planner's
+// playback, the 3D view and every panel. The platform (GLFW window, EGL headless, browser canvas) calls
+// studio_frame() once per frame between its own backend NewFrame and SwapBuffers.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "ui/renderer.hpp"
+#include "ui/studio_model.hpp"
+
+namespace ph::ui {
+
+// What the platform provides to the UI, and what the UI asks of it.
+struct Host {
+  std::vector<std::string> presets;  // scene preset files, by path
+  std::vector<std::string> recent;   // recently opened or saved scenes (most recent first)
+  bool files = true;                 // local files can be read and written (not in a browser)
+  bool can_quit = true;
+  double frame_ms = 0.0;             // the last frame's time, measured by the platform
+  std::function<double()> clock_us;  // a monotonic clock (core has none); may be empty
+  int key_f1 = -1, key_f12 = -1;     // the platform's key indices (ImGui 1.86 has no function keys);
+                                     // letters are their upper-case ASCII codes (GLFW's convention)
+  // requests, served by the platform after the frame
+  std::string screenshot_path;       // write the frame to this PNG
+  bool quit = false;
+  std::string message;               // a one-line notice shown in the status bar
+};
+
+struct StudioApp {
+  Studio studio;
+  ViewState view;
+  Renderer renderer;
+  Host host;
+  bool show_help = false, show_demo_plots = true;
+  bool inextensible = true;  // the drag mode (Ctrl held: the other one)
+  // drag in progress (view state)
+  enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
+  Vec3 drag_anchor = Vec3::Zero();
+  std::string open_path, save_path;  // the File menu's path fields
+};
+
+// Loads a scene file into the app (studio, camera, recent files). An error message, or "".
+std::string open_scene(StudioApp& app, const std::string& path);
+std::string save_scene(StudioApp& app, const std::string& path);
+
+// One frame at a framebuffer of width x height pixels: ImGui::NewFrame() .. render. The GL context is
+// current and the platform's ImGui backend has begun its frame.
+void studio_frame(StudioApp& app, int width, int height);
+
+// The CSV of a plot: a header line and one row per sample (exported by the Plots panel).
+std::string plot_csv(const Studio& s, const std::string& plot);
+extern const char* const kPlotNames[];  // "arc", "energy", "tip_error", "clearance", "control_points", "pressures"
+
+}  // namespace ph::ui
