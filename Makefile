@@ -36,8 +36,10 @@ build: deps $(BUILD)/CMakeCache.txt
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# The studio on the default preset; without a display it renders the scene headless (EGL) and prints
+# its summary.
 run: build
-	$(BUILD)/phstudio ikm assets/presets/cbha_ikm.json
+	$(BUILD)/phstudio
 
 bench: build
 	$(BUILD)/phstudio_bench --benchmark_repetitions=9 --benchmark_report_aggregates_only=true

@@ -196,7 +196,7 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
   bound.length = L, bound.kappa_max = sc.robot.kappa_max, bound.kappa_profile = sc.robot.kappa_profile;
   std::vector<Color> colors;
   for (std::size_t i = 0; i < d.s.size(); ++i) colors.push_back(curvature_color(d.kappa[i] / bound.kappa_at(std::min(d.s[i], L))));
-  tube(g.opaque, d.points, d.tangents, 0.03 * L, colors);
+  tube(g.opaque, d.points, d.tangents, 0.04 * L, colors);
   // target and obstacles (where they are now)
   const PotentialField f = field_at(sc, t);
   sphere(g.opaque, f.target, 0.025 * L, v.target_selected ? Color{0.6f, 1.0f, 0.6f, 1} : Color{0.1f, 0.75f, 0.25f, 1}, 10);
@@ -274,14 +274,16 @@ void Renderer::upload(const std::vector<Vertex>& v) {
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_STREAM_DRAW);
 }
 
-void Renderer::draw(const Studio& s, const ViewState& v, int width, int height) {
-  if (width <= 0 || height <= 0) return;
-  const FrameGeometry g = build_geometry(s, v);
-  const Eigen::Matrix4f vp = (projection_matrix(v.camera, double(width) / height) * view_matrix(v.camera)).cast<float>();
-  const Vec3 light = eye(v.camera) - v.camera.target + Vec3(0, 0, 0.5 * v.camera.distance);
-  glViewport(0, 0, width, height);
+void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_height) {
+  if (fb_width <= 0 || fb_height <= 0) return;
+  glViewport(0, 0, fb_width, fb_height);
   glClearColor(0.13f, 0.14f, 0.16f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (v.vw <= 0 || v.vh <= 0) return;
+  const FrameGeometry g = build_geometry(s, v);
+  const Eigen::Matrix4f vp = (projection_matrix(v.camera, double(v.vw) / v.vh) * view_matrix(v.camera)).cast<float>();
+  const Vec3 light = eye(v.camera) - v.camera.target + Vec3(0, 0, 0.5 * v.camera.distance);
+  glViewport(v.vx, fb_height - v.vy - v.vh, v.vw, v.vh);  // GL's origin is the bottom left
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
 #ifndef __EMSCRIPTEN__
@@ -308,6 +310,7 @@ void Renderer::draw(const Studio& s, const ViewState& v, int width, int height) 
   glDisable(GL_BLEND);
   glBindVertexArray(0);
   glUseProgram(0);
+  glViewport(0, 0, fb_width, fb_height);
 }
 
 void Renderer::shutdown() {

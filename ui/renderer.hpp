@@ -35,6 +35,8 @@ struct ViewState {
   bool target_selected = false;
   std::optional<int> osculating_sample;  // sample index under the cursor
   bool boundary_flash = false;           // the last drag stopped at the realizable boundary
+  // The 3D viewport inside the framebuffer (pixels, origin top left), between the side panels.
+  int vx = 0, vy = 0, vw = 1, vh = 1;
 };
 
 // RGBA of the curvature colour map at kappa / kappa_max (0 blue, 0.5 green, 1 orange; above 1 magenta:
@@ -52,7 +54,8 @@ class Renderer {
  public:
   // Compiles the programs; `gles` selects the ES 3.0 version line. An error message on failure.
   std::optional<std::string> init(bool gles);
-  void draw(const Studio& s, const ViewState& v, int width, int height);
+  // Clears the framebuffer and draws the scene into the viewport rectangle of `v`.
+  void draw(const Studio& s, const ViewState& v, int fb_width, int fb_height);
   void shutdown();
   ~Renderer() = default;
 

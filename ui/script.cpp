@@ -54,9 +54,11 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     return check_fields(j, path, allowed, required);
   };
   if (a.action == "drag") {
-    TRY(fields({"point", "to", "mode", "steps"}, {"point", "to"}));
+    TRY(fields({"point", "to", "by", "mode", "steps"}, {"point"}));
     TRY(int_field(j, path, "point", 1, 5, a.index));
-    TRY(point_field(j, path, "to", a.to));
+    if (j.contains("to") == j.contains("by")) return Error{path, "", "needs exactly one of \"to\" (a point) or \"by\" (a displacement)"};
+    a.relative = j.contains("by");
+    TRY(point_field(j, path, a.relative ? "by" : "to", a.to));
     a.count = 10;
     TRY(int_field(j, path, "steps", 1, 10000, a.count, false));
     if (j.contains("mode")) {
@@ -64,9 +66,12 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
       else if (j["mode"] == "free") a.mode = DragKind::free;
       else return Error{path + ".mode", show(j["mode"]), "must be \"inextensible\" or \"free\""};
     }
-  } else if (a.action == "play") {
-    TRY(fields({"steps"}, {"steps"}));
-    TRY(int_field(j, path, "steps", 1, 1000000, a.count));
+  } else if (a.action == "play") {  // with steps: run them now; without: start the playback (one step per frame)
+    TRY(fields({"steps"}, {}));
+    a.count = 0;
+    TRY(int_field(j, path, "steps", 1, 1000000, a.count, false));
+  } else if (a.action == "pause") {
+    TRY(fields({}, {}));
   } else if (a.action == "step" || a.action == "reset" || a.action == "undo" || a.action == "redo") {
     TRY(fields({}, {}));
   } else if (a.action == "add_obstacle") {
@@ -109,7 +114,7 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(int_field(j, path, "count", 1, 100000, a.count));
   } else {
     return Error{path + ".action", show(j["action"]),
-                 "is not an action (drag, play, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
+                 "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
                  "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene)"};
   }
   return a;
@@ -135,14 +140,17 @@ bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) 
   const auto bad_index = [&] { message = a.action + ": no obstacle " + std::to_string(a.index) + " (the scene has " + std::to_string(n_obstacles) + ")"; };
   if (a.action == "drag") {  // in `count` increments, as a mouse would, from the point's current position
     begin_edit(s);
-    const Vec3 from = s.doc.shape.polygon[a.index];
+    const Vec3 from = s.doc.shape.polygon[a.index], to = a.relative ? Vec3(from + a.to) : a.to;
     for (int k = 1; k <= a.count; ++k) {
-      message = drag_point(s, a.index, from + (a.to - from) * (double(k) / a.count), a.mode);
+      message = drag_point(s, a.index, from + (to - from) * (double(k) / a.count), a.mode);
       if (!message.empty() || s.at_boundary) break;
     }
   } else if (a.action == "play") {
     s.run.playing = true;
+    if (a.count == 0) return true;  // playback in the frames that follow
     for (int k = 0; k < a.count && s.run.playing; ++k) planner_step(s);
+    s.run.playing = false;
+  } else if (a.action == "pause") {
     s.run.playing = false;
   } else if (a.action == "step") {
     planner_step(s);

@@ -3,7 +3,9 @@
 // and figures scripted without a person. Every action is what a mouse or key does in the studio.
 //
 //   [{"action": "drag", "point": 3, "to": [x, y, z], "mode": "inextensible", "steps": 10},
-//    {"action": "play", "steps": 200}, {"action": "step"}, {"action": "reset"},
+//    {"action": "drag", "point": 5, "by": [dx, dy, dz]}  (relative to the point's position),
+//    {"action": "play", "steps": 200} (now), {"action": "play"} / {"action": "pause"} (playback, one
+//    planner step per frame), {"action": "step"}, {"action": "reset"},
 //    {"action": "add_obstacle", "center": [x, y, z], "radius": r, "influence": rho0},
 //    {"action": "move_obstacle", "index": i, "to": [x, y, z]}, {"action": "resize_obstacle", "index": i, "radius": r},
 //    {"action": "delete_obstacle", "index": i}, {"action": "target", "to": [x, y, z]},
@@ -27,6 +29,7 @@ struct ScriptAction {
   int index = 0;        // point / obstacle / branch
   int count = 1;        // steps / frames
   Vec3 to = Vec3::Zero();
+  bool relative = false;  // drag "by" instead of "to"
   double radius = 0.0;
   Obstacle obstacle;
   DragKind mode = DragKind::inextensible;

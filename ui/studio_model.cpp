@@ -93,8 +93,7 @@ void planner_reset(Studio& s) {
   PlannerState probe = s.run.planner;
   const PlanStep first = plan_step(s.doc.scene, probe);  // the arm at t = 0, no step taken
   s.run.last = first;
-  s.doc.shape = planner_shape(s.doc.scene, first, probe);
-  s.run.planner.rom = probe.rom;  // continue the ROM from this curve
+  s.doc.shape = planner_shape(s.doc.scene, first, probe);  // the run itself starts afresh: the CLI's steps
   update_derived(s);
 }
 

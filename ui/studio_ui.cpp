@@ -58,7 +58,7 @@ struct Series {
 // A line plot of series against x, with its range, axis labels and a hover readout. Non-finite samples
 // are skipped (never drawn).
 void plot(const char* id, const std::vector<double>& x, const std::vector<Series>& series, const char* x_label, const char* y_label,
-          ImVec2 size, std::optional<double> limit = std::nullopt) {
+          ImVec2 size, std::optional<double> limit = std::nullopt, double min_span = 0.0) {
   ImGui::PushID(id);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
@@ -74,6 +74,10 @@ void plot(const char* id, const std::vector<double>& x, const std::vector<Series
       if (std::isfinite(v)) ymin = std::min(ymin, v), ymax = std::max(ymax, v);
   if (limit) ymin = std::min(ymin, *limit), ymax = std::max(ymax, *limit);
   if (!(xmax > xmin)) xmax = xmin + 1;
+  if (ymax - ymin < min_span) {  // round-off noise is not a curve: show it flat on a sensible scale
+    const double c = 0.5 * (ymin + ymax);
+    ymin = c - 0.5 * min_span, ymax = c + 0.5 * min_span;
+  }
   if (!(ymax > ymin)) ymax = ymin + (std::abs(ymin) > 0 ? std::abs(ymin) * 0.1 : 1.0), ymin -= 1e-12;
   const float left = 48, bottom = 16;
   const ImVec2 a(p0.x + left, p0.y + 4), b(p1.x - 4, p1.y - bottom);
@@ -127,9 +131,10 @@ void viewport_input(StudioApp& app, int w, int h) {
   ImGuiIO& io = ImGui::GetIO();
   Studio& s = app.studio;
   ViewState& v = app.view;
-  // mouse position in framebuffer pixels (the platform sets the scale)
-  const Vec2 vp = viewport_size(w, h);
-  const Vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
+  // mouse position in viewport pixels (framebuffer pixels, the platform sets the scale)
+  (void)w, (void)h;
+  const Vec2 vp = viewport_size(v.vw, v.vh);
+  const Vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x - v.vx, io.MousePos.y * io.DisplayFramebufferScale.y - v.vy);
   const bool over_ui = io.WantCaptureMouse;
   v.hovered_point.reset();
   v.osculating_sample.reset();
@@ -468,7 +473,7 @@ void plots_panel(StudioApp& app) {
   const float w = std::max(200.0f, ImGui::GetContentRegionAvail().x), h = 120;
   plot("kappa", d.s, {{&d.kappa, IM_COL32(240, 160, 40, 255), "kappa"}}, "s (m)", "kappa (1/m)", ImVec2(w, h), s.doc.scene.robot.kappa_max);
   tip("Curvature along the arc [3.29]; the magenta line is kappa_max [3.46]");
-  plot("tau", d.s, {{&d.tau, IM_COL32(80, 200, 240, 255), "tau"}}, "s (m)", "tau (1/m)", ImVec2(w, h));
+  plot("tau", d.s, {{&d.tau, IM_COL32(80, 200, 240, 255), "tau"}}, "s (m)", "tau (1/m)", ImVec2(w, h), std::nullopt, 0.2 * s.doc.scene.robot.kappa_max);
   tip("Torsion along the arc [3.29]");
   if (s.run.last) {
     const Backbone& b = s.run.last->backbone;
@@ -617,6 +622,14 @@ std::string plot_csv(const Studio& s, const std::string& name) {
 void studio_frame(StudioApp& app, int width, int height) {
   ImGui::NewFrame();
   keyboard(app);
+  {  // the 3D viewport: between the side panels, below the menu bar, above the status bar
+    const ImGuiIO& io = ImGui::GetIO();
+    const float sx = io.DisplayFramebufferScale.x, sy = io.DisplayFramebufferScale.y;
+    const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
+    app.view.vx = static_cast<int>(side * sx), app.view.vy = static_cast<int>(top * sy);
+    app.view.vw = std::max(1, static_cast<int>((io.DisplaySize.x - 2 * side) * sx));
+    app.view.vh = std::max(1, static_cast<int>((io.DisplaySize.y - top - bottom) * sy));
+  }
   viewport_input(app, width, height);
   Studio& s = app.studio;
   if (s.run.playing)
@@ -642,11 +655,12 @@ void studio_frame(StudioApp& app, int width, int height) {
   help_window(app);
   // ghost branches' energies next to their curves
   if (app.view.overlays.ghosts) {
-    ImDrawList* fg = ImGui::GetForegroundDrawList();
-    const Vec2 vp = viewport_size(width, height);
+    ImDrawList* fg = ImGui::GetBackgroundDrawList();
+    const Vec2 vp = viewport_size(app.view.vw, app.view.vh);
     for (std::size_t b = 0; b < s.derived.branches.size(); ++b) {
+      if (static_cast<int>(b) == s.derived.branch) continue;
       if (std::optional<Vec2> q = project(app.view.camera, point(s.derived.branches[b].curve, 0.6), vp))
-        fg->AddText(ImVec2(float(q->x() / io.DisplayFramebufferScale.x), float(q->y() / io.DisplayFramebufferScale.y)), IM_COL32(210, 210, 230, 255),
+        fg->AddText(ImVec2(float((q->x() + app.view.vx) / io.DisplayFramebufferScale.x), float((q->y() + app.view.vy) / io.DisplayFramebufferScale.y)), IM_COL32(210, 210, 230, 255),
                     ("E = " + fmt(s.derived.branches[b].energy)).c_str());
     }
   }

@@ -1,0 +1,227 @@
+// The studio's logic without a window: camera and picking maths, drags keeping the length, undo/redo,
+// branch switching, scripts, the dumped state, scene round trips, CSV export.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/scene_json.hpp"
+#include "ui/camera.hpp"
+#include "ui/script.hpp"
+#include "ui/studio_model.hpp"
+#include "ui/studio_ui.hpp"
+
+namespace ph::ui {
+namespace {
+
+Scene preset(const std::string& name) {
+  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/" + name + ".json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return scene_from_json(parse_json_text(ss.str(), name).value()).value();
+}
+
+Camera test_camera(bool ortho) {
+  Camera c;
+  c.target = Vec3(0.3, -0.1, 0.2), c.distance = 1.3, c.yaw = 0.7, c.pitch = 0.35, c.orthographic = ortho;
+  return c;
+}
+
+// A ray through a pixel projects back onto that pixel, all along the ray (perspective and orthographic).
+TEST(Camera, PixelRayProjectsBackToItsPixel) {
+  const Vec2 vp(1280, 800);
+  for (bool ortho : {false, true}) {
+    const Camera c = test_camera(ortho);
+    for (const Vec2& px : {Vec2(640, 400), Vec2(10, 790), Vec2(1200, 33)}) {
+      const Ray r = pixel_ray(c, px, vp);
+      EXPECT_NEAR(r.direction.norm(), 1.0, 1e-12);
+      for (double t : {0.5, 1.0, 3.0}) {
+        const std::optional<Vec2> q = project(c, r.origin + t * r.direction, vp);
+        ASSERT_TRUE(q);
+        EXPECT_LT((*q - px).norm(), 1e-7) << ortho << " " << t;
+      }
+    }
+  }
+}
+
+// The view-plane drag: the target lies in the plane through the anchor facing the camera and under the
+// cursor; with an axis lock it moves along that axis only, to the axis point nearest the cursor's ray.
+TEST(Camera, DragTargetsTheViewPlaneOrTheLockedAxis) {
+  const Vec2 vp(1280, 800), px(700, 300);
+  const Camera c = test_camera(false);
+  const Vec3 anchor(0.35, -0.05, 0.25), forward = (c.target - eye(c)).normalized();
+  const Vec3 p = drag_target(c, anchor, px, vp).value();
+  EXPECT_NEAR((p - anchor).dot(forward), 0.0, 1e-12);
+  EXPECT_LT((project(c, p, vp).value() - px).norm(), 1e-7);
+  for (int axis = 0; axis < 3; ++axis) {
+    const Vec3 q = drag_target(c, anchor, px, vp, axis).value();
+    for (int k = 0; k < 3; ++k)
+      if (k != axis) {
+        EXPECT_NEAR(q[k], anchor[k], 1e-12);
+      }
+    // nearest point: the segment to the ray is perpendicular to the axis
+    const Ray r = pixel_ray(c, px, vp);
+    const double t = (q - r.origin).dot(r.direction);
+    EXPECT_NEAR((q - (r.origin + t * r.direction)).dot(Vec3::Unit(axis)), 0.0, 1e-12);
+  }
+}
+
+TEST(Camera, PickingTakesTheNearestWithinTheRadius) {
+  const Vec2 vp(800, 600);
+  const Camera c = test_camera(false);
+  const std::vector<Vec3> pts{Vec3(0.3, -0.1, 0.2), Vec3(0.32, -0.1, 0.2), Vec3(0.0, 0.5, 0.0)};
+  const Vec2 p1 = project(c, pts[1], vp).value();
+  EXPECT_EQ(pick_point(c, pts, p1 + Vec2(1, 0), vp, 12.0), 1);
+  EXPECT_FALSE(pick_point(c, pts, Vec2(5, 5), vp, 12.0));
+}
+
+// Dragging the tip solves the IKM [3.2]: the tip goes where asked, the length stays L to round-off;
+// an interior GL point's inextensible drag keeps L too.
+TEST(StudioModel, DragsKeepTheLength) {
+  Studio s = make_studio(preset("three_obstacles"));
+  const double L = s.doc.scene.robot.length;
+  EXPECT_NEAR(s.derived.length, L, 1e-12);
+  ASSERT_EQ(s.derived.control_points.size(), 8u);
+  begin_edit(s);
+  const Vec3 goal = s.derived.tip + Vec3(-0.05, 0.06, 0.04);
+  ASSERT_EQ(drag_point(s, 5, goal, DragKind::inextensible), "");
+  EXPECT_LT((s.derived.tip - goal).norm(), 1e-9);
+  EXPECT_NEAR(s.derived.length, L, 1e-9 * L);
+  EXPECT_EQ(s.history.undo.size(), 1u);
+  // an interior point of the planner's arm (a septic off the folds; the IKM's elevated quintic sits on one)
+  Studio p = make_studio(preset("three_obstacles"));
+  for (int k = 0; k < 150; ++k) planner_step(p);
+  const Vec3 r3 = p.doc.shape.polygon[3];
+  EXPECT_EQ(drag_point(p, 3, r3 + Vec3(0, 0.01, 0.01), DragKind::inextensible), "");
+  EXPECT_NEAR(p.derived.length, L, 1e-9 * L);
+  EXPECT_GT((p.doc.shape.polygon[3] - r3).norm(), 1e-4);  // on the spheroid of its neighbours, toward the target
+  // free mode: the length follows the point
+  begin_edit(s);
+  drag_point(s, 5, s.derived.tip + Vec3(0.05, 0, 0), DragKind::free);
+  EXPECT_GT(s.derived.length, L + 0.01);
+  EXPECT_FALSE(s.derived.warnings.empty());
+  EXPECT_EQ(drag_point(s, 0, Vec3::Zero(), DragKind::free), "point 0: only GL points 1 to 5 move (0 is the clamped base)");
+}
+
+TEST(StudioModel, UndoAndRedoRestoreTheDocument) {
+  Studio s = make_studio(preset("three_obstacles"));
+  const std::vector<Vec3> before = s.derived.control_points;
+  const std::size_t obstacles = s.doc.scene.obstacles.size();
+  begin_edit(s);
+  add_obstacle(s, Obstacle{Vec3(0.3, 0.2, 0.3), 0.05, 0.05, Vec3::Zero()});
+  begin_edit(s);
+  drag_point(s, 5, s.derived.tip + Vec3(-0.03, 0.05, 0.0), DragKind::inextensible);
+  const std::vector<Vec3> dragged = s.derived.control_points;
+  undo(s);
+  EXPECT_EQ(s.doc.scene.obstacles.size(), obstacles + 1);
+  EXPECT_EQ(s.derived.control_points, before);  // bit for bit: the document is restored, not recomputed
+  undo(s);
+  EXPECT_EQ(s.doc.scene.obstacles.size(), obstacles);
+  undo(s);  // nothing left: no change
+  EXPECT_EQ(s.doc.scene.obstacles.size(), obstacles);
+  redo(s), redo(s);
+  EXPECT_EQ(s.derived.control_points, dragged);
+  begin_edit(s);  // a new edit clears the redo stack
+  set_target(s, Vec3(1, 1, 0.3));
+  EXPECT_TRUE(s.history.redo.empty());
+}
+
+// Another septic with the same GL polygon: the polygon and the length stay, the energy changes.
+TEST(StudioModel, SwitchingBranchKeepsThePolygon) {
+  Studio s = make_studio(preset("three_obstacles"));
+  drag_point(s, 5, s.derived.tip + Vec3(-0.05, 0.08, 0.05), DragKind::inextensible);
+  ASSERT_GE(s.derived.branches.size(), 2u);
+  const int other = s.derived.branch == 0 ? 1 : 0;
+  const std::vector<Vec3> polygon = s.doc.shape.polygon;
+  const double e = s.derived.energy;
+  select_branch(s, other);
+  EXPECT_EQ(s.derived.branch, other);
+  for (int k = 0; k < 6; ++k) EXPECT_LT((s.doc.shape.polygon[k] - polygon[k]).norm(), 1e-9);
+  EXPECT_NEAR(s.derived.length, s.doc.scene.robot.length, 1e-9);
+  EXPECT_NE(s.derived.energy, e);
+}
+
+// The planner in the studio is the CLI's planner: the same steps give the same arm, bit for bit.
+TEST(StudioModel, PlannerStepsMatchTheCommandLinePlanner) {
+  const Scene sc = preset("three_obstacles");
+  Studio s = make_studio(sc);
+  PlannerState st = initial_state(sc);
+  PlanStep last;
+  for (int k = 0; k < 20; ++k) planner_step(s), last = plan_step(sc, st);
+  EXPECT_EQ(s.derived.control_points, last.control_points);
+  EXPECT_EQ(s.run.history.size(), 20u);
+}
+
+TEST(StudioModel, PressuresFollowTheShape) {
+  Studio s = make_studio(preset("cbha_table"));
+  ASSERT_TRUE(s.derived.pressures) << s.derived.pressure_note;
+  EXPECT_EQ(s.derived.pressures->segments.size(), 2u);
+  EXPECT_EQ(s.derived.pressures->segments[0].pressures.size(), 3u);
+  Studio none = make_studio(preset("three_obstacles"));
+  Scene bare = none.doc.scene;
+  bare.actuator.reset();
+  ASSERT_FALSE(set_scene(none, bare));
+  EXPECT_FALSE(none.derived.pressures);
+  EXPECT_NE(none.derived.pressure_note.find("no actuator"), std::string::npos);
+}
+
+TEST(Script, ParsesAndRefusesWithThePath) {
+  const Json ok = Json::parse(R"([{"action": "drag", "point": 5, "by": [0.01, 0, 0]}, {"action": "play", "steps": 3},
+    {"action": "view", "preset": "top"}, {"action": "frames", "count": 2}])");
+  ASSERT_TRUE(parse_script(ok));
+  EXPECT_EQ(parse_script(Json::parse(R"([{"action": "fly"}])")).error().field, "script[0].action");
+  EXPECT_EQ(parse_script(Json::parse(R"([{"action": "play", "steps": 1}, {"action": "drag", "point": 9, "to": [0,0,0]}])")).error().message(),
+            "script[1].point: must be from 1 to 5, got 9");
+  EXPECT_EQ(parse_script(Json::parse(R"([{"action": "drag", "point": 2}])")).error().message(),
+            "script[0]: needs exactly one of \"to\" (a point) or \"by\" (a displacement)");
+  EXPECT_EQ(parse_script(Json::parse(R"({"action": "play"})")).error().field, "script");
+  EXPECT_EQ(parse_script(Json::parse(R"([{"action": "play", "steps": 1, "speed": 2}])")).error().field, "script[0].speed");
+}
+
+TEST(Script, ActionsRunOnTheModel) {
+  Studio s = make_studio(preset("three_obstacles"));
+  const std::vector<ScriptAction> a = parse_script(Json::parse(R"([{"action": "add_obstacle", "center": [0.2, 0.3, 0.3], "radius": 0.04, "influence": 0.04},
+    {"action": "resize_obstacle", "index": 3, "radius": 0.05}, {"action": "delete_obstacle", "index": 0}, {"action": "play", "steps": 5},
+    {"action": "move_obstacle", "index": 7, "to": [0, 0, 0]}])")).value();
+  std::string msg;
+  for (std::size_t i = 0; i + 1 < a.size(); ++i) {
+    EXPECT_TRUE(apply_model_action(s, a[i], msg));
+    EXPECT_EQ(msg, "");
+  }
+  EXPECT_EQ(s.doc.scene.obstacles.size(), 3u);
+  EXPECT_EQ(s.doc.scene.obstacles[2].radius, 0.05);
+  EXPECT_EQ(s.run.planner.step, 5);
+  apply_model_action(s, a.back(), msg);
+  EXPECT_EQ(msg, "move_obstacle: no obstacle 7 (the scene has 3)");
+}
+
+TEST(StudioModel, StateJsonCarriesTheContract) {
+  const Studio s = make_studio(preset("finger_two"));
+  const OrderedJson j = state_json(s);
+  for (const char* k : {"length", "prescribed_length", "control_points", "gl_polygon", "energy", "tip", "planner", "pressures", "warnings", "scene"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["control_points"].size(), 8u);
+  EXPECT_NEAR(j["length"].get<double>(), j["prescribed_length"].get<double>(), 1e-12);
+  EXPECT_TRUE(all_finite(j));
+  // the scene in the state reads back as the same scene (actuator included)
+  const Scene back = scene_from_json(Json::parse(j["scene"].dump())).value();
+  EXPECT_EQ(dump_pretty(scene_to_json(back)), dump_pretty(scene_to_json(s.doc.scene)));
+  ASSERT_TRUE(back.actuator);
+  EXPECT_EQ(back.actuator->segments.size(), 2u);
+}
+
+TEST(StudioUi, PlotCsvHasAHeaderAndOneRowPerSample) {
+  Studio s = make_studio(preset("three_obstacles"));
+  for (int k = 0; k < 4; ++k) planner_step(s);
+  const std::string arc = plot_csv(s, "arc");
+  EXPECT_EQ(arc.substr(0, arc.find('\n')), "s_m,kappa_per_m,tau_per_m");
+  EXPECT_EQ(std::count(arc.begin(), arc.end(), '\n'), 130);
+  const std::string cp = plot_csv(s, "control_points");
+  EXPECT_EQ(std::count(cp.begin(), cp.end(), '\n'), 5);
+  const std::string pr = plot_csv(s, "pressures");
+  EXPECT_EQ(pr.substr(0, pr.find('\n')), "t_s,p1_Pa,p2_Pa,p3_Pa,p4_Pa,p5_Pa,p6_Pa");
+}
+
+}  // namespace
+}  // namespace ph::ui
