@@ -304,6 +304,11 @@ void print_help(std::ostream& out) {
   out << "phstudio: shape control of soft continuum manipulators with PH curves\n\n"
          "usage: phstudio <command> [args]   (phstudio <command> --help for details)\n\ncommands:\n";
   for (const Subcommand& s : kSubcommands) out << "  " << s.name << "\t" << s.summary << "\n";
+  out << "\nthe studio (docs/studio.md):\n"
+         "  phstudio [SCENE.json] [--script FILE] [--dump-state FILE] [--screenshot FILE] [--size WxH] [--headless] [--frames N]\n"
+         "  opens the interactive studio (default scene: assets/scenes/three_obstacles.json); without a display, or with\n"
+         "  --headless, renders the same frames offscreen (EGL) and prints a summary. --script replays UI actions\n"
+         "  (ui/script.hpp), --dump-state writes the final state as JSON, --frames N renders N headless frames.\n";
 }
 
 }  // namespace

@@ -288,7 +288,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   auto app = std::make_unique<ui::StudioApp>();
   app->studio = ui::make_studio(*scene);
   app->studio.scene_path = scene_path;
-  app->view.camera = ui::frame_scene(app->studio, ui::PresetView::iso);
+  ui::set_view(*app, ui::PresetView::iso);
   app->host.presets = scene_presets();
   app->host.recent = {scene_path};
   app->host.clock_us = now_us;
@@ -315,8 +315,8 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     return kFailed;
   }
   std::vector<double> frame_ms;
-  int wait_frames = 0, headless_frames = o.frames;
-  std::string failure;
+  int wait_frames = 0, headless_frames = o.frames, action_index = -1;
+  std::string failure, script_error;
   double last = now_us();
   while (platform->alive() && !app->host.quit) {
     // the script: one action per frame (model actions), or the view actions it names
@@ -325,12 +325,16 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     } else if (!script.empty()) {
       const ui::ScriptAction a = script.front();
       script.pop_front();
+      ++action_index;
       std::string message;
       if (!ui::apply_model_action(app->studio, a, message)) {
         if (a.action == "frames") wait_frames = a.count;
-        else if (a.action == "view") app->view.camera = ui::frame_scene(app->studio, a.view);
+        else if (a.action == "view") ui::set_view(*app, a.view);
         else if (a.action == "screenshot") app->host.screenshot_path = a.file;
-        else if (a.action == "save_scene") app->host.message = ui::save_scene(*app, a.file);
+        else if (a.action == "save_scene") {
+          app->host.message = ui::save_scene(*app, a.file);
+          if (app->host.message.rfind("saved ", 0) != 0) message = app->host.message;
+        }
         else if (a.action == "overlay") {
           ui::Overlays& ov = app->view.overlays;
           bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
@@ -341,7 +345,11 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
           else *flag = a.on;
         }
       }
-      if (!message.empty()) app->host.message = message;
+      if (!message.empty()) {  // an action that could not be applied ends the script: exit 2 after the state
+        app->host.message = message;
+        script_error = "--script: script[" + std::to_string(action_index) + "] (" + a.action + "): " + message;
+        script.clear();
+      }
     }
     int fw = 0, fh = 0;
     platform->begin_frame(fw, fh);
@@ -393,6 +401,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     sum["scene"] = scene_path;
     if (!o.screenshot.empty()) sum["screenshot"] = o.screenshot;
     out << dump_pretty(sum) << "\n";
+  }
+  if (!script_error.empty()) {
+    err << "phstudio: " << script_error << "\n";
+    return kInvalid;
   }
   if (!failure.empty()) {
     err << "phstudio: " << failure << "\n";

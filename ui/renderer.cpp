@@ -155,10 +155,10 @@ std::array<float, 4> curvature_color(double r) {
   return c;
 }
 
-Camera frame_scene(const Studio& s, PresetView v) {
+Camera frame_scene(const Studio& s, PresetView v, double aspect) {
   Vec3 c;
   const double r = scene_radius(s, c);
-  return preset_camera(v, c, r);
+  return preset_camera(v, c, r / std::min(1.0, std::max(aspect, 0.1)));  // a tall viewport: back off by its width
 }
 
 FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
@@ -174,14 +174,14 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
     const double ext = std::ceil(1.5 * r / step) * step, z = 0.0;
     const Color gc{0.55f, 0.58f, 0.62f, 1.0f};
     for (double x = -ext; x <= ext + 1e-12; x += step) {
-      line(g.lines, Vec3(std::round(c.x() / step) * step + x, c.y() - ext, z), Vec3(std::round(c.x() / step) * step + x, c.y() + ext, z), gc);
-      line(g.lines, Vec3(c.x() - ext, std::round(c.y() / step) * step + x, z), Vec3(c.x() + ext, std::round(c.y() / step) * step + x, z), gc);
+      line(g.scene_lines, Vec3(std::round(c.x() / step) * step + x, c.y() - ext, z), Vec3(std::round(c.x() / step) * step + x, c.y() + ext, z), gc);
+      line(g.scene_lines, Vec3(c.x() - ext, std::round(c.y() / step) * step + x, z), Vec3(c.x() + ext, std::round(c.y() / step) * step + x, z), gc);
     }
   }
   if (o.axes) {
     const double a = 0.25 * L;
-    line(g.lines, Vec3::Zero(), Vec3(a, 0, 0), {0.9f, 0.2f, 0.2f, 1}), line(g.lines, Vec3::Zero(), Vec3(0, a, 0), {0.2f, 0.8f, 0.2f, 1});
-    line(g.lines, Vec3::Zero(), Vec3(0, 0, a), {0.2f, 0.3f, 0.95f, 1});
+    line(g.scene_lines, Vec3::Zero(), Vec3(a, 0, 0), {0.9f, 0.2f, 0.2f, 1}), line(g.scene_lines, Vec3::Zero(), Vec3(0, a, 0), {0.2f, 0.8f, 0.2f, 1});
+    line(g.scene_lines, Vec3::Zero(), Vec3(0, 0, a), {0.2f, 0.3f, 0.95f, 1});
   }
   // the base: a box for the mobile base, a plate for a fixed one
   const Vec3 base = s.run.planner.base;
@@ -199,7 +199,7 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
   tube(g.opaque, d.points, d.tangents, 0.04 * L, colors);
   // target and obstacles (where they are now)
   const PotentialField f = field_at(sc, t);
-  sphere(g.opaque, f.target, 0.025 * L, v.target_selected ? Color{0.6f, 1.0f, 0.6f, 1} : Color{0.1f, 0.75f, 0.25f, 1}, 10);
+  sphere(g.on_top, f.target, 0.03 * L, v.target_selected ? Color{0.6f, 1.0f, 0.6f, 1} : Color{0.1f, 0.75f, 0.25f, 1}, 10);
   for (std::size_t i = 0; i < f.obstacles.size(); ++i) {
     const Obstacle& ob = f.obstacles[i];
     const bool sel = v.selected_obstacle && *v.selected_obstacle == static_cast<int>(i);
@@ -214,16 +214,16 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
       const bool hot = (v.hovered_point && *v.hovered_point == static_cast<int>(k)) || (v.selected_point && *v.selected_point == static_cast<int>(k));
       Color c = k == 0 ? Color{0.6f, 0.6f, 0.6f, 1} : hot ? Color{1.0f, 1.0f, 0.6f, 1} : Color{1.0f, 0.8f, 0.1f, 1};
       if (v.boundary_flash && hot) c = {1.0f, 0.2f, 0.2f, 1};
-      sphere(g.opaque, gl[k], (hot ? 0.028 : 0.02) * L, c, 10);
+      sphere(g.on_top, gl[k], (hot ? 0.034 : 0.025) * L, c, 10);
     }
   }
   if (o.bezier_polygon) {
     polyline(g.lines, d.control_points, {0.55f, 0.75f, 1.0f, 1});
     for (const Vec3& p : d.control_points) g.points.push_back(vert(p, Vec3::UnitZ(), {0.55f, 0.75f, 1.0f, 1}));
   }
-  if (o.gl_nodes) {  // p(t_k) at the GL nodes t_k: s_k = L t_k on a PH curve of length L
+  if (o.gl_nodes) {  // p(xi_k) at the GL nodes, xi_k = (1 + t_k) / 2 with t_k on [-1, 1] [3.31]
     const GaussLobattoRule& rule = gauss_lobatto_cached(5);
-    for (double tk : rule.nodes) g.points.push_back(vert(point(s.doc.shape.curve, tk), Vec3::UnitZ(), {1.0f, 0.5f, 0.9f, 1}));
+    for (double x : rule.nodes) g.points.push_back(vert(point(s.doc.shape.curve, 0.5 * (1.0 + x)), Vec3::UnitZ(), {1.0f, 0.5f, 0.9f, 1}));  // [-1, 1] -> xi
   }
   if (o.hodograph) {  // p'(xi) / 7 from the base: its Bezier points are the polygon's edges [3.4]
     std::vector<Vec3> h;
@@ -281,7 +281,8 @@ void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_he
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   if (v.vw <= 0 || v.vh <= 0) return;
   const FrameGeometry g = build_geometry(s, v);
-  const Eigen::Matrix4f vp = (projection_matrix(v.camera, double(v.vw) / v.vh) * view_matrix(v.camera)).cast<float>();
+  const double far_plane = std::max(100.0, 4.0 * v.camera.distance + 10.0);
+  const Eigen::Matrix4f vp = (projection_matrix(v.camera, double(v.vw) / v.vh, 1e-3 * v.camera.distance, far_plane) * view_matrix(v.camera)).cast<float>();
   const Vec3 light = eye(v.camera) - v.camera.target + Vec3(0, 0, 0.5 * v.camera.distance);
   glViewport(v.vx, fb_height - v.vy - v.vh, v.vw, v.vh);  // GL's origin is the bottom left
   glEnable(GL_DEPTH_TEST);
@@ -300,14 +301,19 @@ void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_he
     glDrawArrays(mode, 0, static_cast<GLsizei>(verts.size()));
   };
   draw_with(mesh_program_, g.opaque, GL_TRIANGLES);
-  draw_with(line_program_, g.lines, GL_LINES);
-  draw_with(line_program_, g.points, GL_POINTS);
+  draw_with(line_program_, g.scene_lines, GL_LINES);
   glEnable(GL_BLEND);
   glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
   draw_with(mesh_program_, g.transparent, GL_TRIANGLES);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
+  // the overlays and the handles on top of the solid scene: what lies along the arm's centreline
+  // (polygons, nodes, backbone, ghosts, GL points) would otherwise hide inside the tube
+  glClear(GL_DEPTH_BUFFER_BIT);
+  draw_with(line_program_, g.lines, GL_LINES);
+  draw_with(line_program_, g.points, GL_POINTS);
+  draw_with(mesh_program_, g.on_top, GL_TRIANGLES);
   glBindVertexArray(0);
   glUseProgram(0);
   glViewport(0, 0, fb_width, fb_height);

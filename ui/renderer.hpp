@@ -44,7 +44,7 @@ struct ViewState {
 std::array<float, 4> curvature_color(double ratio);
 
 // A camera that frames the scene (arm, target, obstacles).
-Camera frame_scene(const Studio& s, PresetView v);
+Camera frame_scene(const Studio& s, PresetView v, double aspect = 1.0);  // aspect = viewport width / height
 
 struct Vertex {
   float p[3], n[3], c[4];
@@ -66,7 +66,8 @@ class Renderer {
 
 // The geometry draw() sends, built on the CPU (exposed for tests: no GL needed).
 struct FrameGeometry {
-  std::vector<Vertex> opaque, transparent, lines, points;
+  std::vector<Vertex> opaque, scene_lines, transparent;  // the scene, depth tested
+  std::vector<Vertex> lines, points, on_top;            // overlays and handles, drawn over it
 };
 FrameGeometry build_geometry(const Studio& s, const ViewState& v);
 

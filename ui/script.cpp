@@ -1,6 +1,8 @@
 #include "ui/script.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "core/validation.hpp"
 
@@ -104,6 +106,12 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
   } else if (a.action == "overlay") {
     TRY(fields({"name", "on"}, {"name", "on"}));
     TRY(string_field(j, path, "name", a.name));
+    static const char* const names[] = {"grid", "axes", "influence", "bezier_polygon", "gl_polygon", "gl_nodes", "hodograph",
+                                        "curvature_comb", "osculating_circle", "backbone", "ghosts"};
+    if (std::find(std::begin(names), std::end(names), a.name) == std::end(names))
+      return Error{path + ".name", show(j["name"]),
+                   "is not an overlay (grid, axes, influence, bezier_polygon, gl_polygon, gl_nodes, hodograph, curvature_comb, "
+                   "osculating_circle, backbone, ghosts)"};
     if (!j["on"].is_boolean()) return Error{path + ".on", show(j["on"]), "must be true or false"};
     a.on = j["on"].get<bool>();
   } else if (a.action == "screenshot" || a.action == "save_scene") {
@@ -111,7 +119,7 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(string_field(j, path, "file", a.file));
   } else if (a.action == "frames") {
     TRY(fields({"count"}, {"count"}));
-    TRY(int_field(j, path, "count", 1, 100000, a.count));
+    TRY(int_field(j, path, "count", 1, 10000, a.count));
   } else {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "

@@ -163,12 +163,21 @@ void update_derived(Studio& s) {
       w.push_back("safety [3.61]: an obstacle's influence range exceeds 1/kappa_max - Delta_max = " + format_rounded(sum.safety_limit, 4) + " m");
   }
   if (s.derived.pressures && !s.derived.pressures->achievable) w.push_back("not reachable with the actuator's pressures (Pressures panel)");
-  if (std::abs(s.derived.length - s.derived.prescribed_length) > 1e-9 * s.derived.prescribed_length)
+  if (std::abs(s.derived.length - s.derived.prescribed_length) > 1e-6 * s.derived.prescribed_length)
     w.push_back("length " + format_rounded(s.derived.length * 1e3, 6) + " mm differs from L (free mode)");
 }
 
+namespace {
+Snapshot snapshot(const Studio& s) { return {s.doc, s.run.planner, s.run.last}; }
+void restore(Studio& s, const Snapshot& x) {
+  s.doc = x.doc, s.run.planner = x.planner, s.run.last = x.last;
+  s.run.playing = false;
+  update_derived(s);
+}
+}  // namespace
+
 void begin_edit(Studio& s) {
-  s.history.undo.push_back(s.doc);
+  s.history.undo.push_back(snapshot(s));
   if (s.history.undo.size() > kMaxHistory) s.history.undo.erase(s.history.undo.begin());
   s.history.redo.clear();
   s.tip_ikm.reset();
@@ -176,20 +185,18 @@ void begin_edit(Studio& s) {
 
 void undo(Studio& s) {
   if (s.history.undo.empty()) return;
-  s.history.redo.push_back(s.doc);
-  s.doc = s.history.undo.back();
+  s.history.redo.push_back(snapshot(s));
+  const Snapshot x = s.history.undo.back();
   s.history.undo.pop_back();
-  s.run.playing = false;
-  update_derived(s);
+  restore(s, x);
 }
 
 void redo(Studio& s) {
   if (s.history.redo.empty()) return;
-  s.history.undo.push_back(s.doc);
-  s.doc = s.history.redo.back();
+  s.history.undo.push_back(snapshot(s));
+  const Snapshot x = s.history.redo.back();
   s.history.redo.pop_back();
-  s.run.playing = false;
-  update_derived(s);
+  restore(s, x);
 }
 
 std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind) {
@@ -203,9 +210,9 @@ std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind) {
     p.base = {shape.polygon.front(), base_direction(s)};
     p.tip = {target, s.derived.tip_direction};
     p.length = s.doc.scene.robot.length;
-    if (validate(p)) {
+    if (std::optional<Error> e = validate(p)) {
       s.at_boundary = true;
-      return "the tip cannot reach that point: it is farther than L from the base";
+      return "the tip cannot go there (" + e->message() + ")";
     }
     Result<IkmSolution> sol = s.tip_ikm ? solve_ikm_warm(p, *s.tip_ikm) : solve_ikm(p);
     if (!sol) return sol.error().message();

@@ -61,8 +61,15 @@ struct Derived {
   double solve_us = 0.0;              // the last edit's core solve time, set by the caller (a clock is not core's)
 };
 
+// An undo entry: the document and where the planner was (undoing a drag made after a run keeps the
+// arm on its base).
+struct Snapshot {
+  Document doc;
+  PlannerState planner;
+  std::optional<PlanStep> last;
+};
 struct History {
-  std::vector<Document> undo, redo;
+  std::vector<Snapshot> undo, redo;
 };
 
 struct Studio {

@@ -97,11 +97,12 @@ void plot(const char* id, const std::vector<double>& x, const std::vector<Series
   const std::string xm = fmt(xmax);
   dl->AddText(ImVec2(b.x - ImGui::CalcTextSize(xm.c_str()).x, b.y + 1), text, xm.c_str());
   const std::string lab = std::string(y_label) + "  vs  " + x_label;
-  dl->AddText(ImVec2(0.5f * (a.x + b.x) - 0.5f * ImGui::CalcTextSize(lab.c_str()).x, b.y + 1), text, lab.c_str());
-  float lx = a.x + 4;
-  for (const Series& s : series) {
-    dl->AddText(ImVec2(lx, a.y), s.color, s.name);
-    lx += ImGui::CalcTextSize(s.name).x + 10;
+  dl->AddText(ImVec2(a.x + 0.5f * (b.x - a.x) - 0.5f * ImGui::CalcTextSize(lab.c_str()).x, b.y + 1), IM_COL32(150, 150, 165, 255), lab.c_str());
+  float lx = b.x - 4;
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {  // the legend at the top right
+    lx -= ImGui::CalcTextSize(it->name).x;
+    dl->AddText(ImVec2(lx, a.y), it->color, it->name);
+    lx -= 10;
   }
   if (hovered && !x.empty()) {
     const double mx = xmin + (ImGui::GetIO().MousePos.x - a.x) / (b.x - a.x) * (xmax - xmin);
@@ -118,6 +119,15 @@ void plot(const char* id, const std::vector<double>& x, const std::vector<Series
 
 // ------------------------------------------------------------------ viewport input --------------------
 
+}  // namespace
+
+void set_view(StudioApp& app, PresetView v) {
+  const double aspect = app.view.vw > 1 && app.view.vh > 1 ? double(app.view.vw) / app.view.vh : 0.8;  // before the first frame
+  app.view.camera = frame_scene(app.studio, v, aspect);
+}
+
+namespace {
+
 Vec2 viewport_size(int w, int h) { return Vec2(std::max(w, 1), std::max(h, 1)); }
 
 int axis_lock_from_keys() {
@@ -125,6 +135,34 @@ int axis_lock_from_keys() {
   if (ImGui::IsKeyDown('Y')) return 1;
   if (ImGui::IsKeyDown('Z')) return 2;
   return -1;
+}
+
+// The obstacle under the cursor: its centre within 18 px, or the cursor inside its projected disc.
+std::optional<int> pick_obstacle(const Camera& c, const std::vector<Obstacle>& obstacles, const Vec2& mouse, const Vec2& vp) {
+  std::optional<int> best;
+  double best_d = 1e300;
+  const Ray r = pixel_ray(c, mouse, vp);
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const Vec3 w = obstacles[i].center - r.origin;
+    const double along = w.dot(r.direction), miss = (w - along * r.direction).norm();  // ray-sphere
+    if (along > 0 && miss <= obstacles[i].radius && along < best_d) best_d = along, best = static_cast<int>(i);
+  }
+  if (best) return best;
+  std::vector<Vec3> centers;
+  for (const Obstacle& o : obstacles) centers.push_back(o.center);
+  return pick_point(c, centers, mouse, vp, 18.0);
+}
+
+// The ghost branch whose curve passes within 8 px of the cursor (the Other branches overlay).
+std::optional<int> pick_ghost(const Studio& s, const ViewState& v, const Vec2& mouse, const Vec2& vp) {
+  if (!v.overlays.ghosts) return std::nullopt;
+  for (std::size_t b = 0; b < s.derived.branches.size(); ++b) {
+    if (static_cast<int>(b) == s.derived.branch) continue;
+    std::vector<Vec3> pts;
+    for (int i = 0; i <= 64; ++i) pts.push_back(point(s.derived.branches[b].curve, i / 64.0));
+    if (pick_point(v.camera, pts, mouse, vp, 8.0)) return static_cast<int>(b);
+  }
+  return std::nullopt;
 }
 
 void viewport_input(StudioApp& app, int w, int h) {
@@ -143,25 +181,22 @@ void viewport_input(StudioApp& app, int w, int h) {
     if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0)) v.osculating_sample = i;
   }
   if (!over_ui && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-    std::vector<Vec3> centers;
-    for (const Obstacle& o : field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).obstacles) centers.push_back(o.center);
     v.selected_point.reset(), v.target_selected = false;
     if (v.hovered_point) {
       v.selected_point = v.hovered_point;
       app.dragging = StudioApp::Dragging::point;
       app.drag_anchor = s.doc.shape.polygon[*v.hovered_point];
       begin_edit(s);
-    } else if (std::optional<int> t = pick_point(v.camera, {s.doc.scene.target.point}, mouse, vp, 14.0)) {
-      (void)t;
+    } else if (pick_point(v.camera, {field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target}, mouse, vp, 14.0)) {
       v.target_selected = true, v.selected_obstacle.reset();
       app.dragging = StudioApp::Dragging::target;
-      app.drag_anchor = s.doc.scene.target.point;
       begin_edit(s);
-    } else if (std::optional<int> o = pick_point(v.camera, centers, mouse, vp, 18.0)) {
+    } else if (std::optional<int> o = pick_obstacle(v.camera, field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).obstacles, mouse, vp)) {
       v.selected_obstacle = o;
       app.dragging = StudioApp::Dragging::obstacle;
-      app.drag_anchor = s.doc.scene.obstacles[*o].center;
       begin_edit(s);
+    } else if (std::optional<int> b = pick_ghost(s, v, mouse, vp)) {
+      select_branch(s, *b);  // a click on a ghost curve switches the arm to it
     } else {
       v.selected_obstacle.reset();
       app.dragging = StudioApp::Dragging::orbit;
@@ -191,19 +226,41 @@ void viewport_input(StudioApp& app, int w, int h) {
         }
       }
       break;
-    case StudioApp::Dragging::obstacle:
+    case StudioApp::Dragging::obstacle:  // moved where it is now (t); its t = 0 centre follows
       if (delta.norm() > 0 && v.selected_obstacle && *v.selected_obstacle < static_cast<int>(s.doc.scene.obstacles.size())) {
         Obstacle o = s.doc.scene.obstacles[*v.selected_obstacle];
-        if (std::optional<Vec3> to = drag_target(v.camera, o.center, mouse, vp, lock)) o.center = *to, set_obstacle(s, *v.selected_obstacle, o);
+        const double t = s.run.planner.step * s.doc.scene.planner.dt;
+        if (std::optional<Vec3> to = drag_target(v.camera, o.center_at(t), mouse, vp, lock)) o.center = *to - t * o.velocity, set_obstacle(s, *v.selected_obstacle, o);
       }
       break;
     case StudioApp::Dragging::target:
-      if (delta.norm() > 0)
-        if (std::optional<Vec3> to = drag_target(v.camera, s.doc.scene.target.point, mouse, vp, lock)) set_target(s, *to);
+      if (delta.norm() > 0) {
+        const double t = s.run.planner.step * s.doc.scene.planner.dt;
+        const Vec3 now = s.doc.scene.target.point + t * s.doc.scene.target.velocity;
+        if (std::optional<Vec3> to = drag_target(v.camera, now, mouse, vp, lock)) set_target(s, *to - t * s.doc.scene.target.velocity);
+      }
       break;
     case StudioApp::Dragging::none: break;
   }
-  if (!over_ui && io.MouseWheel != 0.0f) zoom(v.camera, io.MouseWheel);
+  if (!over_ui && io.MouseWheel != 0.0f) {
+    if (io.KeyShift && v.selected_obstacle && *v.selected_obstacle < static_cast<int>(s.doc.scene.obstacles.size())) {
+      Obstacle o = s.doc.scene.obstacles[*v.selected_obstacle];  // Shift + wheel resizes the selected obstacle
+      begin_edit(s);
+      o.radius = std::clamp(o.radius * std::pow(1.1, io.MouseWheel), 1e-4, 100.0);
+      set_obstacle(s, *v.selected_obstacle, o);
+    } else {
+      zoom(v.camera, io.MouseWheel);
+    }
+  }
+}
+
+// Ctrl+S: the scene's own file, except a shipped preset (then a copy in the working directory).
+std::string save_target(const StudioApp& app) {
+  const std::string& p = app.studio.scene_path;
+  for (const std::string& preset : app.host.presets)
+    if (p == preset) return p.substr(p.find_last_of('/') + 1);
+  if (p.find("assets/scenes/") != std::string::npos) return p.substr(p.find_last_of('/') + 1);
+  return p.empty() ? "scene.json" : p;
 }
 
 void keyboard(StudioApp& app) {
@@ -213,15 +270,15 @@ void keyboard(StudioApp& app) {
   if (io.WantTextInput) return;
   if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
-  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) app.host.message = save_scene(app, s.scene_path.empty() ? "scene.json" : s.scene_path);
+  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) app.host.message = save_scene(app, save_target(app));
   if (io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) s.run.playing = !s.run.playing;
   if (ImGui::IsKeyPressed('N', false)) planner_step(s);
   if (ImGui::IsKeyPressed('R', false)) planner_reset(s);
-  if (ImGui::IsKeyPressed('1', false)) app.view.camera = frame_scene(s, PresetView::front);
-  if (ImGui::IsKeyPressed('2', false)) app.view.camera = frame_scene(s, PresetView::side);
-  if (ImGui::IsKeyPressed('3', false)) app.view.camera = frame_scene(s, PresetView::top);
-  if (ImGui::IsKeyPressed('4', false)) app.view.camera = frame_scene(s, PresetView::iso);
+  if (ImGui::IsKeyPressed('1', false)) set_view(app, PresetView::front);
+  if (ImGui::IsKeyPressed('2', false)) set_view(app, PresetView::side);
+  if (ImGui::IsKeyPressed('3', false)) set_view(app, PresetView::top);
+  if (ImGui::IsKeyPressed('4', false)) set_view(app, PresetView::iso);
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)) && app.view.selected_obstacle) {
     begin_edit(s);
     delete_obstacle(s, *app.view.selected_obstacle);
@@ -283,10 +340,10 @@ void menu_bar(StudioApp& app) {
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
-    if (ImGui::MenuItem("Front", "1")) app.view.camera = frame_scene(s, PresetView::front);
-    if (ImGui::MenuItem("Side", "2")) app.view.camera = frame_scene(s, PresetView::side);
-    if (ImGui::MenuItem("Top (plane view of planar fingers)", "3")) app.view.camera = frame_scene(s, PresetView::top);
-    if (ImGui::MenuItem("Perspective", "4")) app.view.camera = frame_scene(s, PresetView::iso);
+    if (ImGui::MenuItem("Front", "1")) set_view(app, PresetView::front);
+    if (ImGui::MenuItem("Side", "2")) set_view(app, PresetView::side);
+    if (ImGui::MenuItem("Top (plane view of planar fingers)", "3")) set_view(app, PresetView::top);
+    if (ImGui::MenuItem("Perspective", "4")) set_view(app, PresetView::iso);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -318,14 +375,18 @@ void shape_panel(StudioApp& app) {
   ImGui::Text("length %.4f m of L = %.4f m", d.length, d.prescribed_length), tip("Achieved arc length (exact for a PH curve [3.9]) against the prescribed L");
   ImGui::Text("bending energy %.4g 1/m", d.energy), tip("E = 1/2 int kappa^2 ds [3.45]");
   ImGui::Text("max curvature %.4g 1/m (kappa_max %.4g)", d.max_kappa, s.doc.scene.robot.kappa_max), tip("The bound of the sliding mode [3.46]");
-  ImGui::Text("tip error %.2f mm", 1e3 * d.tip_error), tip("|p(L) - p_d|, to the target where it is now");
+  ImGui::Text("tip error %.2f mm", 1e3 * d.tip_error), tip("|p(L) - p_d|: the curve's end to the target where it is now");
+  if (s.doc.shape.from_planner && s.run.last && std::abs(s.run.last->tip_error - d.tip_error) > 1e-4)
+    ImGui::TextWrapped("planner's tip error %.2f mm (the GL polygon's end; the fitted ROM curve ends %.2f mm from it)", 1e3 * s.run.last->tip_error,
+                       1e3 * (s.run.last->tip - d.tip).norm()),
+        tip("The planner measures the backbone's GL polygon end [3.32]; when the septic is fitted (docs/planner.md), the curve ends elsewhere");
   if (d.clearance) ImGui::Text("clearance %.1f mm", 1e3 * *d.clearance), tip("Smallest distance from the arm to an obstacle's surface");
   if (!d.branches.empty()) {
     ImGui::Separator();
     ImGui::Text("septics with this GL polygon: %zu", d.branches.size()), tip("The exact inverse of [3.32]: up to 6 curves share a polygon (docs/gl.md)");
     for (std::size_t i = 0; i < d.branches.size(); ++i) {
       ImGui::PushID(static_cast<int>(i));
-      const std::string label = (static_cast<int>(i) == d.branch ? "* " : "  ") + std::string("branch ") + std::to_string(i) + ": E = " + fmt(d.branches[i].energy);
+      const std::string label = (static_cast<int>(i) == d.branch ? "* " : "  ") + std::string("branch ") + std::to_string(i + 1) + ": E = " + fmt(d.branches[i].energy);
       if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == d.branch)) select_branch(s, static_cast<int>(i));
       tip("Switch the arm to this curve (same GL polygon, same length, another energy)");
       ImGui::PopID();
@@ -335,7 +396,10 @@ void shape_panel(StudioApp& app) {
 
 void planner_panel(StudioApp& app) {
   Studio& s = app.studio;
-  if (ImGui::Button(s.run.playing ? "Pause" : "Play")) s.run.playing = !s.run.playing;
+  if (ImGui::Button(s.run.playing ? "Pause" : "Play")) {
+    if (!s.run.playing && !s.doc.shape.from_planner) begin_edit(s);  // the run replaces an edited shape: undoable
+    s.run.playing = !s.run.playing;
+  }
   tip("Run the planner: APF on the base [3.50], sliding-mode arm [3.52-3.54] (Space)");
   ImGui::SameLine();
   if (ImGui::Button("Step")) planner_step(s);
@@ -376,7 +440,12 @@ void scene_panel(StudioApp& app) {
   if (!sc.name.empty()) ImGui::TextWrapped("%s", sc.name.c_str());
   if (ImGui::CollapsingHeader("Robot", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Text("%s base", sc.robot.kind == RobotKind::mobile ? "mobile (Robotino-XT)" : "fixed");
-    changed |= edit_double("L (m)", sc.robot.length, 1e-3, 100.0, "%.4f", "The arm's inextensible length L [3.17]; the PH curve keeps it exactly");
+    const double L_before = sc.robot.length;
+    if (edit_double("L (m)", sc.robot.length, 1e-3, 100.0, "%.4f", "The arm's inextensible length L [3.17]; the PH curve keeps it exactly (the actuator's segments scale with it)")) {
+      changed = true;
+      if (sc.actuator)
+        for (RodSegment& g : sc.actuator->segments) g.length *= sc.robot.length / L_before;
+    }
     double k = sc.robot.kappa_max;
     if (edit_double("kappa_max (1/m)", k, 1e-3, 1e4, "%.3f", "The sliding mode's curvature bound [3.46]")) sc.robot.kappa_max = k, sc.robot.kappa_profile.clear(), changed = true;
     if (sc.robot.kind == RobotKind::mobile)
@@ -396,7 +465,7 @@ void scene_panel(StudioApp& app) {
       Obstacle& o = sc.obstacles[i];
       const bool sel = app.view.selected_obstacle && *app.view.selected_obstacle == static_cast<int>(i);
       if (ImGui::Selectable(("obstacle " + std::to_string(i)).c_str(), sel)) app.view.selected_obstacle = static_cast<int>(i);
-      changed |= edit_vec("centre (m)", o.center, "The sphere's centre; drag it in the viewport");
+      changed |= edit_vec("centre (m)", o.center, "The sphere's centre at t = 0 (a moving one is at centre + t velocity); drag it in the viewport");
       changed |= edit_double("radius (m)", o.radius, 1e-4, 100.0, "%.3f", "The sphere's radius R");
       changed |= edit_double("influence (m)", o.influence, 1e-4, 100.0, "%.3f", "rho0: the repulsion acts within this distance of the surface [3.47]");
       if (ImGui::SmallButton("delete")) remove = static_cast<int>(i);
@@ -433,9 +502,10 @@ void scene_panel(StudioApp& app) {
     }
   }
   if (changed) {
+    const History before = s.history;
     begin_edit(s);
     if (std::optional<Error> e = set_scene(s, sc)) {
-      s.history.undo.pop_back();
+      s.history = before;  // a refused edit leaves the history as it was
       app.host.message = e->message();
     }
   }
@@ -457,7 +527,7 @@ void pressures_panel(StudioApp& app) {
     for (std::size_t j = 0; j < g.pressures.size(); ++j) {
       const double p = g.pressures[j] / 1e5, hi = seg[i].pressure_max / 1e5;
       const float frac = static_cast<float>(std::clamp(p / hi, 0.0, 1.0));
-      const std::string label = fmt(p, "%.3f") + " / " + fmt(hi, "%.2f") + " bar";
+      const std::string label = "chamber " + std::to_string(j + 1) + ": " + fmt(p, "%.3f") + " / " + fmt(hi, "%.2f") + " bar";
       ImGui::PushStyleColor(ImGuiCol_PlotHistogram, g.reachable ? ImVec4(0.3f, 0.7f, 0.4f, 1) : ImVec4(0.9f, 0.3f, 0.3f, 1));
       ImGui::ProgressBar(frac, ImVec2(220, 0), label.c_str());
       ImGui::PopStyleColor();
@@ -473,8 +543,11 @@ void plots_panel(StudioApp& app) {
   const float w = std::max(200.0f, ImGui::GetContentRegionAvail().x), h = 120;
   plot("kappa", d.s, {{&d.kappa, IM_COL32(240, 160, 40, 255), "kappa"}}, "s (m)", "kappa (1/m)", ImVec2(w, h), s.doc.scene.robot.kappa_max);
   tip("Curvature along the arc [3.29]; the magenta line is kappa_max [3.46]");
-  plot("tau", d.s, {{&d.tau, IM_COL32(80, 200, 240, 255), "tau"}}, "s (m)", "tau (1/m)", ImVec2(w, h), std::nullopt, 0.2 * s.doc.scene.robot.kappa_max);
-  tip("Torsion along the arc [3.29]");
+  std::vector<double> tau = d.tau;  // tau is undefined where kappa vanishes (an inflection): not drawn there
+  for (std::size_t i = 0; i < tau.size(); ++i)
+    if (d.kappa[i] < 1e-2 * s.doc.scene.robot.kappa_max) tau[i] = NAN;
+  plot("tau", d.s, {{&tau, IM_COL32(80, 200, 240, 255), "tau"}}, "s (m)", "tau (1/m)", ImVec2(w, h), std::nullopt, 0.2 * s.doc.scene.robot.kappa_max);
+  tip("Torsion along the arc [3.29]; undefined (not drawn) where kappa < kappa_max / 100, near inflections");
   if (s.run.last) {
     const Backbone& b = s.run.last->backbone;
     std::vector<double> bs;
@@ -520,8 +593,8 @@ void status_bar(StudioApp& app, int height_px) {
   ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h));
   (void)height_px;
   ImGui::Begin("##status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
-  ImGui::Text("L %.4f / %.4f m | E %.4g | solve %.0f us | frame %.1f ms | branch %d/%zu", d.length, d.prescribed_length, d.energy, d.solve_us, app.host.frame_ms,
-              d.branch, d.branches.size());
+  ImGui::Text("L %.4f / %.4f m | E %.4g | solve %.0f us | frame %.1f ms | branch %d of %zu", d.length, d.prescribed_length, d.energy, d.solve_us, app.host.frame_ms,
+              d.branch + 1, d.branches.size());
   tip("Achieved / prescribed length, bending energy, the last drag's core solve time, frame time, septic branch");
   ImGui::SameLine();
   if (s.at_boundary) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "| at the realizable boundary"), tip("The drag stopped where no septic PH curve has the polygon (a fold of the GL map, docs/gl.md)");
@@ -545,8 +618,9 @@ void help_window(StudioApp& app) {
       "(the thesis, chapters 3-5).\n\n"
       "Mouse: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
       "has the polygon); the tip point solves the IKM [3.2]. Left-drag the green target or an obstacle to move it. Left-drag "
-      "empty space to orbit, right/middle-drag to pan, wheel to zoom. Hold X, Y or Z while dragging to move along that axis; "
-      "Ctrl while dragging: free mode (the length changes).\n\n"
+      "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
+      "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
+      "click a ghost curve to switch the arm to it.\n\n"
       "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, Delete removes the selected obstacle, "
       "Ctrl+Z / Ctrl+Y undo / redo, Ctrl+S save, F12 screenshot, F1 this help.\n\n"
       "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).");
@@ -564,11 +638,11 @@ std::string open_scene(StudioApp& app, const std::string& path) {
   Result<Scene> sc = scene_from_json(*j);
   if (!sc) return path + ": " + sc.error().message();
   History keep = app.studio.history;
-  keep.undo.push_back(app.studio.doc);
+  keep.undo.push_back({app.studio.doc, app.studio.run.planner, app.studio.run.last});
   app.studio = make_studio(*sc);
   app.studio.history = keep;
   app.studio.scene_path = path;
-  app.view.camera = frame_scene(app.studio, PresetView::iso);
+  set_view(app, PresetView::iso);
   app.view.selected_obstacle.reset(), app.view.selected_point.reset();
   remember(app.host, path);
   return "opened " + path;
@@ -642,7 +716,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   ImGui::Begin("Scene", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   if (ImGui::CollapsingHeader("Planner", ImGuiTreeNodeFlags_DefaultOpen)) planner_panel(app);
   scene_panel(app);
-  if (ImGui::CollapsingHeader("View")) overlays_panel(app);
+  if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) overlays_panel(app);
   ImGui::End();
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - side, top), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);

@@ -40,6 +40,9 @@ struct StudioApp {
   std::string open_path, save_path;  // the File menu's path fields
 };
 
+// A preset view framing the scene in the current viewport.
+void set_view(StudioApp& app, PresetView v);
+
 // Loads a scene file into the app (studio, camera, recent files). An error message, or "".
 std::string open_scene(StudioApp& app, const std::string& path);
 std::string save_scene(StudioApp& app, const std::string& path);
