@@ -8,6 +8,7 @@
 
 #include "core/scene_json.hpp"
 #include "ui/camera.hpp"
+#include "ui/renderer.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
 #include "ui/studio_ui.hpp"
@@ -164,6 +165,36 @@ TEST(StudioModel, PressuresFollowTheShape) {
   ASSERT_FALSE(set_scene(none, bare));
   EXPECT_FALSE(none.derived.pressures);
   EXPECT_NE(none.derived.pressure_note.find("no actuator"), std::string::npos);
+}
+
+// Undoing an edit made after a run restores the planner's state with the shape: the arm stays on its base.
+TEST(StudioModel, UndoKeepsTheArmOnItsBase) {
+  Studio s = make_studio(preset("three_obstacles"));
+  for (int k = 0; k < 50; ++k) planner_step(s);
+  begin_edit(s);
+  set_target(s, Vec3(1.0, 0.3, 0.4));
+  for (int k = 0; k < 50; ++k) planner_step(s);
+  undo(s);
+  EXPECT_EQ(s.run.planner.step, 50);
+  ASSERT_TRUE(s.run.last);
+  EXPECT_LT((s.doc.shape.polygon.front() - s.run.last->base).norm(), 1e-12);  // the base this arm was computed at
+}
+
+// The GL nodes overlay marks points of the curve itself (a review found them drawn at the rule's
+// [-1, 1] nodes used as curve parameters, off the arm).
+TEST(Renderer, GlNodesLieOnTheCurve) {
+  Studio s = make_studio(preset("cbha_table"));
+  ViewState v;
+  v.overlays = Overlays{};
+  v.overlays.gl_nodes = true, v.overlays.gl_polygon = false;
+  const FrameGeometry g = build_geometry(s, v);
+  ASSERT_EQ(g.points.size(), 5u);  // the m = 5 nodes of the 5-edge polygon
+  for (const Vertex& p : g.points) {
+    double best = 1e300;
+    for (const Vec3& q : s.derived.points) best = std::min(best, (Vec3(p.p[0], p.p[1], p.p[2]) - q).norm());
+    EXPECT_LT(best, s.doc.scene.robot.length / 128);  // within a sample spacing of the sampled curve
+  }
+  EXPECT_LT((Vec3(g.points.front().p[0], g.points.front().p[1], g.points.front().p[2]) - s.derived.points.front()).norm(), 1e-6);
 }
 
 TEST(Script, ParsesAndRefusesWithThePath) {

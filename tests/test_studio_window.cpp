@@ -111,6 +111,11 @@ TEST(StudioHeadless, BadScriptsAndOptionsExitTwoWithOneLine) {
   EXPECT_NE(line.find("script[0].action"), std::string::npos) << line;
   EXPECT_FALSE(std::getline(f, rest));
   EXPECT_EQ(studio("env -u DISPLAY", "--headless --size 10x10", json::array(), state), 2);
+  // a well-formed action that cannot be applied stops the script with exit 2, naming it
+  EXPECT_EQ(studio("env -u DISPLAY", "--headless", json::array({{{"action", "move_obstacle"}, {"index", 50}, {"to", {0, 0, 0}}}}), state), 2);
+  std::ifstream g(temp_dir() + "/err");
+  std::getline(g, line);
+  EXPECT_EQ(line, "phstudio: --script: script[0] (move_obstacle): move_obstacle: no obstacle 50 (the scene has 3)");
 }
 
 }  // namespace

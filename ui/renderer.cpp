@@ -184,12 +184,14 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
     line(g.scene_lines, Vec3::Zero(), Vec3(0, 0, a), {0.2f, 0.3f, 0.95f, 1});
   }
   // the base: a box for the mobile base, a plate for a fixed one
-  const Vec3 base = s.run.planner.base;
+  // where the shown arm was computed (the planner moves the base after each step's arm)
+  const Vec3 base = s.run.last ? s.run.last->base : s.run.planner.base;
+  const double heading = s.run.last ? s.run.last->heading : s.run.planner.heading;
   if (sc.robot.kind == RobotKind::mobile) {
     const double h = std::max(base.z() - 0.02, 0.02);
-    box(g.opaque, Vec3(base.x(), base.y(), 0.5 * h), Vec3(0.18, 0.15, 0.5 * h), s.run.planner.heading, {0.45f, 0.47f, 0.5f, 1});
+    box(g.opaque, Vec3(base.x(), base.y(), 0.5 * h), Vec3(0.18, 0.15, 0.5 * h), heading, {0.45f, 0.47f, 0.5f, 1});
   } else {
-    box(g.opaque, base - 0.02 * L * world_direction(sc, s.run.planner.heading), Vec3(0.12 * L, 0.12 * L, 0.02 * L), 0.0, {0.45f, 0.47f, 0.5f, 1});
+    box(g.opaque, base - 0.02 * L * world_direction(sc, heading), Vec3(0.12 * L, 0.12 * L, 0.02 * L), 0.0, {0.45f, 0.47f, 0.5f, 1});
   }
   // the arm, coloured by curvature [3.29] against kappa_max(s) [3.46]
   BackboneOptions bound;
