@@ -231,6 +231,32 @@ std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind) {
   r.mode = kind == DragKind::inextensible ? DragMode::inextensible : DragMode::free;
   Result<DragResult> d = drag_gl_point(r);
   if (!d) return d.error().message();
+  if (d->fraction == 0.0 && d->at_boundary) {
+    // The continuation cannot leave the current curve: it sits on a fold of the GL map (a planar arm,
+    // an elevated quintic), or it is the planner's fitted ROM, which is not an exact septic of its own
+    // polygon. The exact inverse of the moved polygon may still have a curve close to this one (planar
+    // polygons are solved exactly, docs/gl.md): take the nearest, if it is within 5 % of L plus the move.
+    const std::vector<Vec3> moved = constrained_polygon(shape.polygon, k, target, r.mode);
+    if (Result<GlInverse> g = gl_inverse(moved); g && g->exact) {
+      const std::vector<Vec3> now = control_points(shape.curve);
+      const SepticSolution* best = nullptr;
+      double best_d = 1e300;
+      for (const SepticSolution& c : g->solutions) {
+        double dist = 0.0;
+        for (std::size_t i = 0; i < now.size() && i < c.control_points.size(); ++i) dist = std::max(dist, (c.control_points[i] - now[i]).norm());
+        if (dist < best_d) best_d = dist, best = &c;
+      }
+      const double move = (moved[k] - shape.polygon[k]).norm();
+      if (best && best_d <= 4.0 * move + 0.05 * s.doc.scene.robot.length) {
+        shape.polygon = moved;
+        shape.curve = best->curve;
+        shape.from_planner = false;
+        s.at_boundary = false;
+        update_derived(s);
+        return "";
+      }
+    }
+  }
   shape.polygon = d->polygon;
   shape.curve = d->solution.curve;
   shape.from_planner = false;
