@@ -13,7 +13,7 @@ PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test run bench clean
+.PHONY: all deps build test run bench clean update-golden
 
 all: build
 
@@ -46,3 +46,12 @@ bench: build
 
 clean:
 	rm -rf $(BUILD)
+
+# Regenerates the golden images of the rendering tests (tests/golden/cases.txt) deliberately: review the
+# new pictures before committing them.
+update-golden: build
+	@grep -v '^#' tests/golden/cases.txt | while read name scene view steps; do \
+	  env -u DISPLAY $(BUILD)/phstudio render assets/scenes/$$scene.json --out tests/golden/$$name.png \
+	    --size 320x240 --steps $$steps --view $$view --panels off > /dev/null || exit 1; \
+	  echo "tests/golden/$$name.png"; \
+	done

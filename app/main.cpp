@@ -13,5 +13,15 @@ int main(int argc, char** argv) {
   const bool studio = args.empty() || (args[0].size() > 5 && args[0].compare(args[0].size() - 5, 5, ".json") == 0) ||
                       (args[0].rfind("--", 0) == 0 && args[0] != "--help");
   if (studio) return ph::studio::run(args, std::cout, std::cerr);
+  if (args[0] == "render") {
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
+      std::cout << "usage: phstudio render SCENE.json --out FILE.png [--size WxH] [--steps N] [--panels on|off]\n"
+                   "                       [--view front|side|top|iso] [--meta FILE]\n"
+                   "  Renders the studio's frame after N planner steps headless (EGL surfaceless, no display or GPU needed).\n";
+      return 0;
+    }
+    return ph::studio::render(rest, std::cout, std::cerr);
+  }
   return ph::cli::run(args, std::cin, std::cout, std::cerr);
 }

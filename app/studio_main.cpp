@@ -413,4 +413,111 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   return 0;
 }
 
+int render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  std::string scene_path, out_path, meta_path, panels = "on", view = "iso";
+  int width = 640, height = 400, steps = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    const auto value = [&](std::string& v) {
+      if (i + 1 == args.size()) return false;
+      v = args[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--out") {
+      if (!value(out_path)) return err << "phstudio: render: --out needs a PNG file\n", kInvalid;
+    } else if (a == "--meta") {
+      if (!value(meta_path)) return err << "phstudio: render: --meta needs a file\n", kInvalid;
+    } else if (a == "--size") {
+      int w = 0, h = 0;
+      char x = 0, rest = 0;
+      if (!value(v) || std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192)
+        return err << "phstudio: render: --size must be WxH with 64 <= W, H <= 8192, got '" << v << "'\n", kInvalid;
+      width = w, height = h;
+    } else if (a == "--steps") {
+      char* end = nullptr;
+      if (!value(v)) return err << "phstudio: render: --steps needs a number\n", kInvalid;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end || n < 0 || n > 100000) return err << "phstudio: render: --steps must be an integer from 0 to 100000, got '" << v << "'\n", kInvalid;
+      steps = static_cast<int>(n);
+    } else if (a == "--panels") {
+      if (!value(panels) || (panels != "on" && panels != "off")) return err << "phstudio: render: --panels must be on or off, got '" << panels << "'\n", kInvalid;
+    } else if (a == "--view") {
+      if (!value(view) || (view != "front" && view != "side" && view != "top" && view != "iso"))
+        return err << "phstudio: render: --view must be front, side, top or iso, got '" << view << "'\n", kInvalid;
+    } else if (!a.empty() && a[0] == '-') {
+      return err << "phstudio: render: unknown option '" << a << "' (phstudio render --help)\n", kInvalid;
+    } else if (scene_path.empty()) {
+      scene_path = a;
+    } else {
+      return err << "phstudio: render: too many arguments (one scene file)\n", kInvalid;
+    }
+  }
+  if (scene_path.empty()) return err << "phstudio: render: needs a scene file (phstudio render SCENE.json --out FILE.png)\n", kInvalid;
+  if (out_path.empty()) return err << "phstudio: render: --out FILE.png is required\n", kInvalid;
+  Json sj;
+  std::string why;
+  if (!read_json_file(scene_path, sj, why)) return err << "phstudio: render: " << why << "\n", kInvalid;
+  Result<Scene> scene = scene_from_json(sj);
+  if (!scene) return err << "phstudio: render: " << scene_path << ": " << scene.error().message() << "\n", kInvalid;
+  auto app = std::make_unique<ui::StudioApp>();
+  app->studio = ui::make_studio(*scene);
+  app->studio.scene_path = scene_path;
+  app->panels = panels == "on";
+  for (int k = 0; k < steps; ++k) ui::planner_step(app->studio);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::StyleColorsDark();
+  auto platform = std::make_unique<EglPlatform>();
+  if (!platform->open(width, height, why)) {
+    err << "phstudio: render: EGL is unavailable: " << why << "\n";
+    platform.reset();
+    ImGui::DestroyContext();
+    return kFailed;
+  }
+  if (std::optional<std::string> e = app->renderer.init(false)) {
+    err << "phstudio: render: " << *e << "\n";
+    platform.reset();
+    ImGui::DestroyContext();
+    return kFailed;
+  }
+  const ui::PresetView pv = view == "front" ? ui::PresetView::front : view == "side" ? ui::PresetView::side : view == "top" ? ui::PresetView::top : ui::PresetView::iso;
+  int fw = 0, fh = 0;
+  for (int frame = 0; frame < 2; ++frame) {  // the first frame lays the panels out and sizes the viewport
+    platform->begin_frame(fw, fh);
+    ui::studio_frame(*app, fw, fh);
+    if (frame == 0) ui::set_view(*app, pv);
+    platform->end_frame();
+  }
+  const std::string e = ui::write_png(out_path, fw, fh, ui::read_pixels(fw, fh));
+  OrderedJson meta;  // where things land on the image, for semantic checks
+  const ui::Vec2 vp(app->view.vw, app->view.vh);
+  const auto pixel = [&](const Vec3& p) -> OrderedJson {
+    const std::optional<ui::Vec2> q = ui::project(app->view.camera, p, vp);
+    if (!q) return nullptr;
+    return OrderedJson::array({q->x() + app->view.vx, q->y() + app->view.vy});
+  };
+  meta["size"] = {fw, fh};
+  meta["viewport"] = {app->view.vx, app->view.vy, app->view.vw, app->view.vh};
+  meta["target"] = pixel(field_at(app->studio.doc.scene, app->studio.run.planner.step * app->studio.doc.scene.planner.dt).target);
+  OrderedJson cps = OrderedJson::array(), curve = OrderedJson::array();
+  for (const Vec3& p : app->studio.derived.control_points) cps.push_back(pixel(p));
+  for (const Vec3& p : app->studio.derived.points) curve.push_back(pixel(p));
+  meta["control_points"] = cps;
+  meta["curve"] = curve;
+  meta["tube_radius_m"] = 0.04 * app->studio.doc.scene.robot.length;
+  app->renderer.shutdown();
+  platform.reset();
+  ImGui::DestroyContext();
+  if (!e.empty()) return err << "phstudio: render: " << e << "\n", kFailed;
+  if (!meta_path.empty()) {
+    std::ofstream f(meta_path);
+    f << dump_pretty(meta) << "\n";
+    if (!f) return err << "phstudio: render: cannot write '" << meta_path << "'\n", kFailed;
+  }
+  out << out_path << "\n";
+  return 0;
+}
+
 }  // namespace ph::studio

@@ -696,7 +696,9 @@ std::string plot_csv(const Studio& s, const std::string& name) {
 void studio_frame(StudioApp& app, int width, int height) {
   ImGui::NewFrame();
   keyboard(app);
-  {  // the 3D viewport: between the side panels, below the menu bar, above the status bar
+  if (!app.panels) {  // the 3D view alone, the whole frame
+    app.view.vx = app.view.vy = 0, app.view.vw = std::max(1, width), app.view.vh = std::max(1, height);
+  } else {  // the 3D viewport: between the side panels, below the menu bar, above the status bar
     const ImGuiIO& io = ImGui::GetIO();
     const float sx = io.DisplayFramebufferScale.x, sy = io.DisplayFramebufferScale.y;
     const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
@@ -708,8 +710,13 @@ void studio_frame(StudioApp& app, int width, int height) {
   Studio& s = app.studio;
   if (s.run.playing)
     for (int k = 0; k < s.run.steps_per_frame && s.run.playing; ++k) planner_step(s);
-  menu_bar(app);
   const ImGuiIO& io = ImGui::GetIO();
+  if (!app.panels) {
+    ImGui::Render();
+    app.renderer.draw(s, app.view, width, height);
+    return;
+  }
+  menu_bar(app);
   const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
   ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);

@@ -32,7 +32,8 @@ struct StudioApp {
   ViewState view;
   Renderer renderer;
   Host host;
-  bool show_help = false, show_demo_plots = true;
+  bool show_help = false;
+  bool panels = true;        // off: the 3D view fills the frame (phstudio render --panels off)
   bool inextensible = true;  // the drag mode (Ctrl held: the other one)
   // drag in progress (view state)
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
