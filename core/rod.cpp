@@ -172,9 +172,9 @@ double integrate_planar(const PlanarProblem& p, double m0, int steps, double& sl
 
 // Damped Newton on a scalar shooting residual: halve the step until |r| falls.
 template <class F>
-std::optional<double> newton_1d(const F& residual, double x, double tol, int& iterations, double max_step = INFINITY) {
+std::optional<double> newton_1d(const F& residual, double x, double tol, int& iterations, double max_step = INFINITY, int max_iterations = 100) {
   double slope = 0.0, r = residual(x, slope);
-  for (iterations = 0; iterations < 100; ++iterations) {
+  for (iterations = 0; iterations < max_iterations; ++iterations) {
     if (std::abs(r) <= tol) return x;
     if (!(slope != 0.0) || !std::isfinite(slope) || !std::isfinite(r)) return std::nullopt;
     double step = std::clamp(-r / slope, -max_step, max_step), trial_slope = 0.0, trial = residual(x + step, trial_slope);
@@ -207,8 +207,9 @@ double magnitude(double x) { return std::abs(x); }
 double magnitude(const Vec3& x) { return x.norm(); }
 
 // Load continuation: the coarse shooting is solved at growing load factors lambda, from the dimensionless
-// load alpha = (moment scale) L / min EI. Up to alpha = 8 one solve from the straight rod (plain Newton
-// from there holds the stable branch up to about 10); beyond, it starts at alpha = 8 and each stage starts from the secant through the last two roots, with Newton
+// load alpha = (moment scale) L / min EI. Up to alpha = 2 one solve from the unloaded shape (where Newton
+// converges in a few iterations; from alpha ~ 5 it needs hundreds of damped steps, and from ~ 11 it can
+// land on another branch); beyond, it starts at alpha = 2 and each stage starts from the secant through the last two roots, with Newton
 // steps capped at the predicted change and the root refused if it strays from the prediction by more
 // than half the predicted change (then the
 // load step is halved). The step grows while the prediction is good. Plain Newton from the straight
@@ -217,7 +218,7 @@ double magnitude(const Vec3& x) { return x.norm(); }
 template <class X, class Stage, class Straight>
 std::optional<X> continue_load(double alpha, double scale, const X& zero, const Stage& stage, const Straight& straight_guess) {
   X m0 = zero, m_prev = zero;
-  double done = 0.0, done_prev = 0.0, lambda = alpha > 8.0 ? 8.0 / alpha : 1.0, growth = 2.0;
+  double done = 0.0, done_prev = 0.0, lambda = alpha > 2.0 ? 2.0 / alpha : 1.0, growth = 2.0;
   for (int failures = 0;;) {
     const X guess = done > 0.0 ? X(m0 + (m0 - m_prev) * ((lambda - done) / (done - done_prev))) : straight_guess(lambda);
     const double predicted = done > 0.0 ? magnitude(guess - m0) : INFINITY;
@@ -330,7 +331,7 @@ Result<RodSolution> solve_planar_rod(const std::vector<RodSegment>& seg, const R
       q.F *= lambda, q.w *= lambda, q.M_tip *= lambda;
       coarse = coarse_for_moment(seg, active_abs, std::abs(guess), coarse, steps);
       const auto r = [&](double m, double& slope) { return integrate_planar(q, m, coarse, slope, nullptr); };
-      return newton_1d(r, guess, 1e-9 * scale * lambda, iterations, cap);
+      return newton_1d(r, guess, 1e-9 * scale * lambda, iterations, cap, 12);  // more: the stage is too big
     };
     // first guess: the loads' base moment on the shape the pressures give without them (exact for small loads)
     double unloaded = p.M_tip;
@@ -466,10 +467,10 @@ Vec3 integrate_spatial(const SpatialProblem& p, const Vec3& m0, int steps, Mat3&
 
 // Damped Newton on the 3-vector shooting residual.
 template <class F>
-std::optional<Vec3> newton_3d(const F& residual, Vec3 x, double tol, int& iterations, double max_step = INFINITY) {
+std::optional<Vec3> newton_3d(const F& residual, Vec3 x, double tol, int& iterations, double max_step = INFINITY, int max_iterations = 100) {
   Mat3 J, trial_J;
   Vec3 r = residual(x, J);
-  for (iterations = 0; iterations < 100; ++iterations) {
+  for (iterations = 0; iterations < max_iterations; ++iterations) {
     if (r.norm() <= tol) return x;
     if (!r.allFinite() || !J.allFinite()) return std::nullopt;
     const Eigen::FullPivLU<Mat3> lu(J);
@@ -510,7 +511,7 @@ Result<RodSolution> solve_spatial_rod(const std::vector<RodSegment>& seg, const 
       q.F *= lambda, q.w *= lambda, q.M_tip *= lambda;
       coarse = coarse_for_moment(seg, active_abs, guess.norm(), coarse, steps);
       const auto r = [&](const Vec3& m, Mat3& J) { return integrate_spatial(q, m, coarse, J, nullptr); };
-      return newton_3d(r, guess, 1e-9 * scale * lambda, iterations, cap);
+      return newton_3d(r, guess, 1e-9 * scale * lambda, iterations, cap, 12);
     };
     // first guess: the loads' base moment on the shape the pressures give without them (exact for small loads)
     Vec3 unloaded = p.M_tip;
