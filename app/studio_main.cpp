@@ -74,6 +74,15 @@ struct Options {
   bool headless = false;
 };
 
+// WxH with 64 <= W, H <= 8192 (both --size options).
+bool parse_size(const std::string& v, int& w, int& h) {
+  char x = 0, rest = 0;
+  int a = 0, b = 0;
+  if (std::sscanf(v.c_str(), "%d%c%d%c", &a, &x, &b, &rest) != 3 || x != 'x' || a < 64 || b < 64 || a > 8192 || b > 8192) return false;
+  w = a, h = b;
+  return true;
+}
+
 // "" or the usage error.
 std::string parse_options(const std::vector<std::string>& args, Options& o) {
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -94,11 +103,7 @@ std::string parse_options(const std::vector<std::string>& args, Options& o) {
     } else if (a == "--size") {
       std::string v;
       if (!value(v)) return "--size: needs WxH";
-      int w = 0, h = 0;
-      char x = 0, rest = 0;
-      if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192)
-        return "--size: must be WxH with 64 <= W, H <= 8192, got '" + v + "'";
-      o.width = w, o.height = h;
+      if (!parse_size(v, o.width, o.height)) return "--size: must be WxH with 64 <= W, H <= 8192, got '" + v + "'";
     } else if (a == "--frames") {
       std::string v;
       if (!value(v)) return "--frames: needs a number";
@@ -429,11 +434,8 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
     } else if (a == "--meta") {
       if (!value(meta_path)) return err << "phstudio: render: --meta needs a file\n", kInvalid;
     } else if (a == "--size") {
-      int w = 0, h = 0;
-      char x = 0, rest = 0;
-      if (!value(v) || std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192)
+      if (!value(v) || !parse_size(v, width, height))
         return err << "phstudio: render: --size must be WxH with 64 <= W, H <= 8192, got '" << v << "'\n", kInvalid;
-      width = w, height = h;
     } else if (a == "--steps") {
       char* end = nullptr;
       if (!value(v)) return err << "phstudio: render: --steps needs a number\n", kInvalid;

@@ -325,15 +325,34 @@ std::optional<Error> text_fields(const Json& j) {
   return std::nullopt;
 }
 
+// What both documents share: the segments, the loads and the moment model.
+struct RodInput {
+  std::vector<RodSegment> segments;
+  RodLoads loads;
+  MomentModel model = MomentModel::local;
+};
+Result<RodInput> rod_input_from_json(const Json& j) {
+  RodInput in;
+  Result<std::vector<RodSegment>> seg = segments_from_json(j["segments"]);
+  if (!seg) return seg.error();
+  in.segments = *seg;
+  Result<RodLoads> loads = loads_from_json(j);
+  if (!loads) return loads.error();
+  in.loads = *loads;
+  Result<MomentModel> model = moment_model_from_json(j);
+  if (!model) return model.error();
+  in.model = *model;
+  return in;
+}
+
 Result<OrderedJson> eb_forward_json(const Json& j) {
   if (auto e = check_fields(j, "", fields({"name", "description", "segments", "moment_model", "steps_per_segment", "solver"}), {"segments"})) return *e;
   if (auto e = text_fields(j)) return *e;
-  Result<std::vector<RodSegment>> seg = segments_from_json(j["segments"]);
-  if (!seg) return seg.error();
-  Result<RodLoads> loads = loads_from_json(j);
-  if (!loads) return loads.error();
-  Result<MomentModel> model = moment_model_from_json(j);
-  if (!model) return model.error();
+  Result<RodInput> in = rod_input_from_json(j);
+  if (!in) return in.error();
+  const std::vector<RodSegment>* seg = &in->segments;
+  const RodLoads* loads = &in->loads;
+  const MomentModel* model = &in->model;
   RodOptions o;
   o.model = *model;
   if (auto e = read_steps(j, "steps_per_segment", 8, 10000, o.steps_per_segment)) return *e;
@@ -398,12 +417,11 @@ Result<OrderedJson> eb_inverse_json(const Json& j) {
   if (P->size() < 2 || P->size() > 32) return Error{"control_points", std::to_string(P->size()) + " points", "must hold 2 to 32 points (a Bezier curve)"};
   for (std::size_t i = 0; i < P->size(); ++i)
     if ((*P)[i].cwiseAbs().maxCoeff() > 100.0) return Error{"control_points[" + std::to_string(i) + "]", format_vec((*P)[i]), "must lie within ±100 m"};
-  Result<std::vector<RodSegment>> seg = segments_from_json(j["segments"]);
-  if (!seg) return seg.error();
-  Result<RodLoads> loads = loads_from_json(j);
-  if (!loads) return loads.error();
-  Result<MomentModel> model = moment_model_from_json(j);
-  if (!model) return model.error();
+  Result<RodInput> in = rod_input_from_json(j);
+  if (!in) return in.error();
+  const std::vector<RodSegment>* seg = &in->segments;
+  const RodLoads* loads = &in->loads;
+  const MomentModel* model = &in->model;
   InverseOptions o;
   o.model = *model;
   if (auto e = read_bool(j, "compensate_load", o.compensate_load)) return *e;

@@ -303,20 +303,26 @@ TEST(Cli, EbForwardTakesAnActuatorPreset) {
   ASSERT_EQ(direct.code, 0) << direct.err;
 }
 
-// `phstudio eb-inverse` of the IKM curve to an arc's tip pose: one segment's equivalent curvature is
-// the tangent's whole turn over its length, theta / L (exact, whatever the curve in between), and the
-// pressure the closed form E I k / (Psi - I k) [4.24].
-TEST(Cli, EbInverseGivesTheClosedFormPressure) {
-  const double L = 0.087, theta = 1.2;
+// `phstudio eb-inverse` of the IKM curve (via `phstudio ikm`) to the tip pose of an arc of length L
+// turning theta, for one Agilus-like chamber with the given upper pressure limit.
+Outcome arc_inverse(double L, double theta, double p_max) {
   const nlohmann::json ikm_in = {{"base", {{"point", {0, 0, 0}}, {"direction", {1, 0, 0}}}},
                                  {"tip", {{"point", {std::sin(theta) / theta * L, (1 - std::cos(theta)) / theta * L, 0}},
                                           {"direction", {std::cos(theta), std::sin(theta), 0}}}},
                                  {"length", L}};
   const Outcome ikm = phstudio("ikm", ikm_in.dump());
-  ASSERT_EQ(ikm.code, 0) << ikm.err;
+  if (ikm.code != 0) return ikm;
   const nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
-                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, 1.5e5}}}}}};
-  const Outcome r = phstudio("eb-inverse", in.dump());
+                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, p_max}}}}}};
+  return phstudio("eb-inverse", in.dump());
+}
+
+// `phstudio eb-inverse` of the IKM curve to an arc's tip pose: one segment's equivalent curvature is
+// the tangent's whole turn over its length, theta / L (exact, whatever the curve in between), and the
+// pressure the closed form E I k / (Psi - I k) [4.24].
+TEST(Cli, EbInverseGivesTheClosedFormPressure) {
+  const double L = 0.087, theta = 1.2;
+  const Outcome r = arc_inverse(L, theta, 1.5e5);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const double k = theta / L;
@@ -328,16 +334,8 @@ TEST(Cli, EbInverseGivesTheClosedFormPressure) {
 }
 
 TEST(Cli, EbInverseReportsAnUnreachableShape) {
-  const double L = 0.087, theta = 4.5;  // 52 1/m at 1.5 bar is the most: 51.7 1/m is asked... then more
-  const nlohmann::json ikm_in = {{"base", {{"point", {0, 0, 0}}, {"direction", {1, 0, 0}}}},
-                                 {"tip", {{"point", {std::sin(theta) / theta * L, (1 - std::cos(theta)) / theta * L, 0}},
-                                          {"direction", {std::cos(theta), std::sin(theta), 0}}}},
-                                 {"length", L}};
-  const Outcome ikm = phstudio("ikm", ikm_in.dump());
-  ASSERT_EQ(ikm.code, 0) << ikm.err;
-  const nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
-                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, 1e5}}}}}};
-  const Outcome r = phstudio("eb-inverse", in.dump());
+  const double L = 0.087, theta = 4.5;  // 51.7 1/m asked; 1 bar gives at most ~40 1/m
+  const Outcome r = arc_inverse(L, theta, 1e5);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["achievable"].get<bool>());

@@ -72,8 +72,7 @@ ArmShape shape_from_curve(const PhCurve& c, bool from_planner) {
 
 }  // namespace
 
-ArmShape planner_shape(const Scene& scene, const PlanStep& step, const PlannerState& state) {
-  (void)scene;
+ArmShape planner_shape(const PlanStep& step, const PlannerState& state) {
   PhCurve c;
   c.origin = step.base;
   c.preimage = *state.rom.septic;
@@ -93,7 +92,7 @@ void planner_reset(Studio& s) {
   PlannerState probe = s.run.planner;
   const PlanStep first = plan_step(s.doc.scene, probe);  // the arm at t = 0, no step taken
   s.run.last = first;
-  s.doc.shape = planner_shape(s.doc.scene, first, probe);  // the run itself starts afresh: the CLI's steps
+  s.doc.shape = planner_shape(first, probe);  // the run itself starts afresh: the CLI's steps
   update_derived(s);
 }
 
@@ -103,7 +102,7 @@ void planner_step(Studio& s) {
     return;
   }
   const PlanStep step = plan_step(s.doc.scene, s.run.planner);
-  s.doc.shape = planner_shape(s.doc.scene, step, s.run.planner);
+  s.doc.shape = planner_shape(step, s.run.planner);
   s.run.last = step;
   update_derived(s);
   record_time_sample(s);

@@ -112,7 +112,7 @@ void planner_step(Studio& s);
 void planner_reset(Studio& s);
 
 // The shape the planner's state gives (the ROM septic at the current base).
-ArmShape planner_shape(const Scene& scene, const PlanStep& step, const PlannerState& state);
+ArmShape planner_shape(const PlanStep& step, const PlannerState& state);
 
 // The studio's state as JSON (--dump-state and window.phstudio.state()): length, prescribed_length,
 // control_points, gl_polygon, energy, tip, tip_error, planner {step, reached, stalled, collided},

@@ -185,7 +185,6 @@ void viewport_input(StudioApp& app, int w, int h) {
     if (v.hovered_point) {
       v.selected_point = v.hovered_point;
       app.dragging = StudioApp::Dragging::point;
-      app.drag_anchor = s.doc.shape.polygon[*v.hovered_point];
       begin_edit(s);
     } else if (pick_point(v.camera, {field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target}, mouse, vp, 14.0)) {
       v.target_selected = true, v.selected_obstacle.reset();

@@ -37,7 +37,6 @@ struct StudioApp {
   bool inextensible = true;  // the drag mode (Ctrl held: the other one)
   // drag in progress (view state)
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
-  Vec3 drag_anchor = Vec3::Zero();
   std::string open_path, save_path;  // the File menu's path fields
 };
 
