@@ -1,7 +1,8 @@
 # PH Shape Studio. Two commands set everything up on a fresh Debian 12 machine (root or sudo):
 #   make run    install what is missing, build, run the main job
 #   make test   install what is missing, build, run every test
-# Also: make build (everything into build/), make bench (Google Benchmark, phstudio_bench).
+# Also: make build (everything into build/), make bench (Google Benchmark, phstudio_bench),
+#       make web (the browser demo into build/web/), make serve-web, make bench-web (WebAssembly vs native).
 
 BUILD    ?= build
 JOBS     ?= $(shell nproc 2>/dev/null || echo 2)
@@ -9,11 +10,20 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
 # Debian packages the build and the tests need.
 PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
-            emscripten libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth
+            emscripten libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth \
+            chromium python3 xz-utils
+# Commands that may come from elsewhere than Debian (Node.js's own packages bring npm): installed from
+# Debian only when missing.
+COMMANDS := npm:npm
+
+# The browser build (web/README.md): Emscripten's CMake toolchain in its own folder, the page in build/web/.
+WEB_BUILD := $(BUILD)/web-build
+WEB_SRC   := $(BUILD)/third_party
+EMENV     := NODE_PATH=/usr/share/nodejs
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test run bench clean update-golden
+.PHONY: all deps build test run bench clean update-golden web web-test-deps serve-web bench-web
 
 all: build
 
@@ -22,6 +32,7 @@ deps:
 	@missing=""; for p in $(PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
+	for c in $(COMMANDS); do command -v $${c%%:*} >/dev/null 2>&1 || missing="$$missing $${c#*:}"; done; \
 	if [ -n "$$missing" ]; then \
 	  echo "Installing:$$missing"; \
 	  $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
@@ -33,8 +44,35 @@ $(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
-test: build
+test: build web web-test-deps
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# The Dear ImGui and Google Benchmark sources em++ compiles (Debian source packages).
+$(WEB_SRC)/imgui-1.86/imgui.cpp:
+	web/fetch-sources.sh $(WEB_SRC)
+
+$(WEB_BUILD)/CMakeCache.txt: CMakeLists.txt | deps $(WEB_SRC)/imgui-1.86/imgui.cpp
+	$(EMENV) emcmake cmake -S . -B $(WEB_BUILD) -DCMAKE_BUILD_TYPE=Release -DPHSTUDIO_IMGUI_DIR=$(abspath $(WEB_SRC))/imgui-1.86 \
+	  -DPHSTUDIO_BENCHMARK_DIR=$(abspath $(WEB_SRC))/benchmark-1.7.1 -DPHSTUDIO_WEB_OUT=$(abspath $(BUILD))/web > /dev/null
+
+# A self-contained folder any static server can host: index.html, shell.js, phstudio.js/.wasm/.data.
+web: deps $(WEB_BUILD)/CMakeCache.txt
+	$(EMENV) cmake --build $(WEB_BUILD) --target phstudio_web -j $(JOBS)
+	@ls -l $(BUILD)/web | awk 'NR > 1 { printf "  %-14s %9d bytes\n", $$9, $$5 }'
+
+# playwright-core for the browser tests, exactly as web/package-lock.json pins it (it drives Debian's
+# Chromium; it never downloads a browser).
+web/node_modules/.package-lock.json: web/package-lock.json | deps
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+web-test-deps: web/node_modules/.package-lock.json
+
+serve-web: web
+	node web/serve.mjs $(BUILD)/web $${PORT:-8080}
+
+# The core benchmarks natively and in WebAssembly under node, one after the other, and their ratios.
+bench-web: build web
+	$(EMENV) cmake --build $(WEB_BUILD) --target phstudio_bench -j $(JOBS)
+	node web/bench-compare.mjs $(BUILD)/phstudio_bench $(WEB_BUILD)/phstudio_bench.js
 
 # The studio on the default preset; without a display it renders the scene headless (EGL) and prints
 # its summary.

@@ -332,23 +332,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       script.pop_front();
       ++action_index;
       std::string message;
-      if (!ui::apply_model_action(app->studio, a, message)) {
+      if (!ui::apply_app_action(*app, a, message)) {
         if (a.action == "frames") wait_frames = a.count;
-        else if (a.action == "view") ui::set_view(*app, a.view);
         else if (a.action == "screenshot") app->host.screenshot_path = a.file;
-        else if (a.action == "save_scene") {
-          app->host.message = ui::save_scene(*app, a.file);
-          if (app->host.message.rfind("saved ", 0) != 0) message = app->host.message;
-        }
-        else if (a.action == "overlay") {
-          ui::Overlays& ov = app->view.overlays;
-          bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
-                     : a.name == "bezier_polygon" ? &ov.bezier_polygon : a.name == "gl_polygon" ? &ov.gl_polygon : a.name == "gl_nodes" ? &ov.gl_nodes
-                     : a.name == "hodograph" ? &ov.hodograph : a.name == "curvature_comb" ? &ov.curvature_comb
-                     : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "ghosts" ? &ov.ghosts : nullptr;
-          if (!flag) message = "overlay: no overlay named '" + a.name + "'";
-          else *flag = a.on;
-        }
       }
       if (!message.empty()) {  // an action that could not be applied ends the script: exit 2 after the state
         app->host.message = message;

@@ -29,19 +29,15 @@ target_compile_definitions(phstudio_cli_tests PRIVATE
 add_dependencies(phstudio_cli_tests phstudio)
 gtest_discover_tests(phstudio_cli_tests DISCOVERY_TIMEOUT 60)
 
-# core/ must stay buildable by Debian's Emscripten 3.1.6 (clang 14, libc++ 14): compile every core
-# source with em++ (make deps installs it). Debian's emcc needs NODE_PATH for its JS tools.
-find_program(PHSTUDIO_EMXX em++)
-if(PHSTUDIO_EMXX)
-  file(GLOB PHSTUDIO_CORE_SOURCES ${PROJECT_SOURCE_DIR}/core/*.cpp)
-  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/em-include)
-  file(CREATE_LINK /usr/include/nlohmann ${PROJECT_BINARY_DIR}/em-include/nlohmann SYMBOLIC)
-  add_test(NAME CoreBuildsWithEmscripten
-    COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs
-      sh -c "for f in $0 \"$@\"; do ${PHSTUDIO_EMXX} -std=c++20 -Wall -Werror -O0 -I${PROJECT_SOURCE_DIR} -I/usr/include/eigen3 -I${PROJECT_BINARY_DIR}/em-include -c $f -o /dev/null || exit 1; done"
-      ${PHSTUDIO_CORE_SOURCES})
+# The browser demo (web/README.md) in Debian's Chromium, driven by playwright-core: make test builds
+# the page (make web, which also keeps core/ and ui/ building warning-free with Emscripten) and
+# installs playwright-core (web/package-lock.json) first.
+find_program(PHSTUDIO_NODE node)
+if(PHSTUDIO_NODE)
+  add_test(NAME WebStudioInChromium COMMAND ${PHSTUDIO_NODE} --test ${PROJECT_SOURCE_DIR}/web/tests/browser.test.mjs)
+  set_tests_properties(WebStudioInChromium PROPERTIES ENVIRONMENT "PHSTUDIO_WEB=${PROJECT_BINARY_DIR}/web" TIMEOUT 1200)
 else()
-  message(WARNING "em++ not found: the test that core/ builds with Emscripten is not registered (make deps installs it)")
+  message(WARNING "node not found: the browser tests are not registered (make deps installs it with emscripten)")
 endif()
 
 # The studio's logic without a window (model, camera, scripts, CSV).

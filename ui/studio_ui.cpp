@@ -21,7 +21,6 @@ const char* const kPlotNames[] = {"arc", "energy", "tip_error", "clearance", "co
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 void tip(const char* text) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
@@ -150,7 +149,7 @@ std::optional<int> pick_obstacle(const Camera& c, const std::vector<Obstacle>& o
   if (best) return best;
   std::vector<Vec3> centers;
   for (const Obstacle& o : obstacles) centers.push_back(o.center);
-  return pick_point(c, centers, mouse, vp, 18.0);
+  return pick_point(c, centers, mouse, vp, 18.0 * ImGui::GetIO().DisplayFramebufferScale.x);
 }
 
 // The ghost branch whose curve passes within 8 px of the cursor (the Other branches overlay).
@@ -160,7 +159,7 @@ std::optional<int> pick_ghost(const Studio& s, const ViewState& v, const Vec2& m
     if (static_cast<int>(b) == s.derived.branch) continue;
     std::vector<Vec3> pts;
     for (int i = 0; i <= 64; ++i) pts.push_back(point(s.derived.branches[b].curve, i / 64.0));
-    if (pick_point(v.camera, pts, mouse, vp, 8.0)) return static_cast<int>(b);
+    if (pick_point(v.camera, pts, mouse, vp, 8.0 * ImGui::GetIO().DisplayFramebufferScale.x)) return static_cast<int>(b);
   }
   return std::nullopt;
 }
@@ -174,11 +173,12 @@ void viewport_input(StudioApp& app, int w, int h) {
   const Vec2 vp = viewport_size(v.vw, v.vh);
   const Vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x - v.vx, io.MousePos.y * io.DisplayFramebufferScale.y - v.vy);
   const bool over_ui = io.WantCaptureMouse;
+  const double px = io.DisplayFramebufferScale.x;  // pick radii: 14 (24) display pixels at any pixel ratio
   v.hovered_point.reset();
   v.osculating_sample.reset();
   if (!over_ui && app.dragging == StudioApp::Dragging::none && std::isfinite(mouse.x())) {
-    if (std::optional<int> k = pick_point(v.camera, s.doc.shape.polygon, mouse, vp, 14.0); k && *k > 0 && v.overlays.gl_polygon) v.hovered_point = k;
-    if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0)) v.osculating_sample = i;
+    if (std::optional<int> k = pick_point(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px); k && *k > 0 && v.overlays.gl_polygon) v.hovered_point = k;
+    if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0 * px)) v.osculating_sample = i;
   }
   if (!over_ui && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     v.selected_point.reset(), v.target_selected = false;
@@ -186,7 +186,7 @@ void viewport_input(StudioApp& app, int w, int h) {
       v.selected_point = v.hovered_point;
       app.dragging = StudioApp::Dragging::point;
       begin_edit(s);
-    } else if (pick_point(v.camera, {field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target}, mouse, vp, 14.0)) {
+    } else if (pick_point(v.camera, {field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target}, mouse, vp, 14.0 * px)) {
       v.target_selected = true, v.selected_obstacle.reset();
       app.dragging = StudioApp::Dragging::target;
       begin_edit(s);
@@ -262,6 +262,13 @@ std::string save_target(const StudioApp& app) {
   return p.empty() ? "scene.json" : p;
 }
 
+// The file name a browser download of the scene gets: the scene's own file name, or scene.json.
+std::string download_name(const StudioApp& app) {
+  const std::string& p = app.studio.scene_path;
+  const std::string base = p.substr(p.find_last_of('/') + 1);
+  return base.size() > 5 && base.substr(base.size() - 5) == ".json" ? base : "scene.json";
+}
+
 void keyboard(StudioApp& app) {
   ImGuiIO& io = ImGui::GetIO();
   Studio& s = app.studio;
@@ -270,6 +277,8 @@ void keyboard(StudioApp& app) {
   if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) app.host.message = save_scene(app, save_target(app));
+  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && !app.host.files && app.host.download)
+    app.host.download(download_name(app), dump_pretty(scene_to_json(s.doc.scene)) + "\n");
   if (io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) s.run.playing = !s.run.playing;
   if (ImGui::IsKeyPressed('N', false)) planner_step(s);
@@ -320,6 +329,17 @@ void menu_bar(StudioApp& app) {
             f << plot_csv(s, name);
             app.host.message = f ? std::string("wrote phstudio_") + name + ".csv" : std::string("cannot write phstudio_") + name + ".csv";
           }
+        ImGui::EndMenu();
+      }
+    }
+    if (!app.host.files && app.host.upload && ImGui::MenuItem("Open scene file...")) app.host.upload();
+    if (!app.host.files && app.host.upload) tip("Load a scene JSON file from this computer (format v1); dropping a file on the page works too");
+    if (!app.host.files && app.host.download) {
+      if (ImGui::MenuItem("Download scene (JSON)", "Ctrl+S")) app.host.download(download_name(app), dump_pretty(scene_to_json(s.doc.scene)) + "\n");
+      tip("Save the scene (robot, target, obstacles, planner, actuator) as a JSON file");
+      if (ImGui::BeginMenu("Download CSV")) {
+        for (const char* name : kPlotNames)
+          if (ImGui::MenuItem(name)) app.host.download(std::string("phstudio_") + name + ".csv", plot_csv(s, name));
         ImGui::EndMenu();
       }
     }
@@ -615,14 +635,15 @@ void help_window(StudioApp& app) {
   ImGui::TextWrapped(
       "PH Shape Studio: the whole shape of a soft arm from the control points of a length-constrained PH curve "
       "(the thesis, chapters 3-5).\n\n"
-      "Mouse: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
+      "Mouse or touch: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
       "has the polygon); the tip point solves the IKM [3.2]. Left-drag the green target or an obstacle to move it. Left-drag "
       "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
       "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, Delete removes the selected obstacle, "
-      "Ctrl+Z / Ctrl+Y undo / redo, Ctrl+S save, F12 screenshot, F1 this help.\n\n"
-      "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).");
+      "Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
+      "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).",
+      app.host.files ? "Ctrl+S save, F12 screenshot" : "Ctrl+S download the scene");
   ImGui::End();
 }
 
@@ -632,6 +653,10 @@ std::string open_scene(StudioApp& app, const std::string& path) {
   bool ok = false;
   const std::string text = read_file(path, ok);
   if (!ok) return "cannot read " + path;
+  return load_scene_text(app, text, path);
+}
+
+std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path) {
   Result<Json> j = parse_json_text(text, path);
   if (!j) return j.error().message();
   Result<Scene> sc = scene_from_json(*j);
@@ -654,6 +679,31 @@ std::string save_scene(StudioApp& app, const std::string& path) {
   app.studio.scene_path = path;
   remember(app.host, path);
   return "saved " + path;
+}
+
+bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& message) {
+  if (apply_model_action(app.studio, a, message)) return true;
+  if (a.action == "view") {
+    set_view(app, a.view);
+  } else if (a.action == "save_scene") {
+    if (!app.host.files) {
+      message = "save_scene: no files here (a browser): use Download scene";
+      return true;
+    }
+    app.host.message = save_scene(app, a.file);
+    if (app.host.message.rfind("saved ", 0) != 0) message = app.host.message;
+  } else if (a.action == "overlay") {
+    Overlays& ov = app.view.overlays;
+    bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
+               : a.name == "bezier_polygon" ? &ov.bezier_polygon : a.name == "gl_polygon" ? &ov.gl_polygon : a.name == "gl_nodes" ? &ov.gl_nodes
+               : a.name == "hodograph" ? &ov.hodograph : a.name == "curvature_comb" ? &ov.curvature_comb
+               : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "ghosts" ? &ov.ghosts : nullptr;
+    if (!flag) message = "overlay: no overlay named '" + a.name + "'";
+    else *flag = a.on;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 std::string plot_csv(const Studio& s, const std::string& name) {

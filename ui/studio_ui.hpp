@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ui/renderer.hpp"
+#include "ui/script.hpp"
 #include "ui/studio_model.hpp"
 
 namespace ph::ui {
@@ -21,6 +22,10 @@ struct Host {
   std::function<double()> clock_us;  // a monotonic clock (core has none); may be empty
   int key_f1 = -1, key_f12 = -1;     // the platform's key indices (ImGui 1.86 has no function keys);
                                      // letters are their upper-case ASCII codes (GLFW's convention)
+  // a browser (files == false): hand a file to the user (a download), ask the user for a scene file
+  // (the platform calls load_scene_text with its text later); either may be empty
+  std::function<void(const std::string& name, const std::string& text)> download;
+  std::function<void()> upload;
   // requests, served by the platform after the frame
   std::string screenshot_path;       // write the frame to this PNG
   bool quit = false;
@@ -46,10 +51,16 @@ void set_view(StudioApp& app, PresetView v);
 // Loads a scene file into the app (studio, camera, recent files). An error message, or "".
 std::string open_scene(StudioApp& app, const std::string& path);
 std::string save_scene(StudioApp& app, const std::string& path);
+// Loads a scene from its JSON text (path names it in messages and becomes the scene's path).
+std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path);
 
 // One frame at a framebuffer of width x height pixels: ImGui::NewFrame() .. render. The GL context is
 // current and the platform's ImGui backend has begun its frame.
 void studio_frame(StudioApp& app, int width, int height);
+
+// One script action (ui/script.hpp) on the app: the model's actions, `view`, `overlay` and `save_scene`.
+// Returns false for the platform's own (`frames`, `screenshot`); a failure sets `message`.
+bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& message);
 
 // The CSV of a plot: a header line and one row per sample (exported by the Plots panel).
 std::string plot_csv(const Studio& s, const std::string& plot);

@@ -1,0 +1,275 @@
+// The studio in a browser: the web platform behind the same seam as the GLFW window and the EGL target
+// (app/studio_main.cpp). Emscripten's GLFW emulation gives the WebGL2 context, mouse, touch (as the left
+// button) and keys; this file sizes the canvas to its CSS box times the device pixel ratio, serves the
+// browser's files (downloads, a file picker, the presets packed into phstudio.data), and exports the
+// functions behind window.phstudio (web/shell.js). Everything above it is ui/ and core/.
+#include <emscripten.h>
+#include <emscripten/html5.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "core/json_io.hpp"
+#include "ui/gl.hpp"
+#include "ui/script.hpp"
+#include "ui/studio_ui.hpp"
+
+namespace {
+
+constexpr const char* kPresetDir = "/assets/scenes";  // packed by --preload-file (web/CMakeLists.txt)
+constexpr const char* kDefaultPreset = "three_obstacles";
+
+// The page's one studio. Emscripten's main loop and the exported functions reach it through this
+// pointer: the browser has no other way in.
+struct WebStudio {
+  GLFWwindow* window = nullptr;
+  ph::ui::StudioApp app;
+  int fb_w = 0, fb_h = 0;
+  float dpr = 1.0f, font_dpr = 0.0f;
+  double last_us = 0.0;
+  std::string reply;  // the last string handed to JavaScript (valid until the next call)
+  std::vector<int> pressed_this_frame, held_releases;  // on_key
+};
+WebStudio* g_web = nullptr;
+
+double now_us() { return emscripten_get_now() * 1000.0; }
+
+// clang-format off
+EM_JS(void, js_download, (const char* name, const char* text), {
+  window.phstudioPage.download(UTF8ToString(name), UTF8ToString(text));
+});
+EM_JS(void, js_pick_file, (), { window.phstudioPage.pickFile(); });
+EM_JS(void, js_message, (const char* text), { window.phstudioPage.message(UTF8ToString(text)); });
+// clang-format on
+
+std::vector<std::string> presets() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(kPresetDir, ec))
+    if (e.path().extension() == ".json") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The default font rasterised at the device's pixel size and drawn at 1/dpr: sharp text at any ratio.
+void fit_font(WebStudio& w) {
+  if (w.font_dpr == w.dpr) return;
+  ImGuiIO& io = ImGui::GetIO();
+  io.Fonts->Clear();
+  ImFontConfig cfg;
+  cfg.SizePixels = std::round(13.0f * w.dpr);
+  io.Fonts->AddFontDefault(&cfg);
+  io.FontGlobalScale = 1.0f / w.dpr;
+  if (w.font_dpr > 0.0f) {  // the backend made the first atlas itself; later ones are ours to upload
+    ImGui_ImplOpenGL3_DestroyFontsTexture();
+    ImGui_ImplOpenGL3_CreateFontsTexture();
+  }
+  w.font_dpr = w.dpr;
+}
+
+// The canvas's drawing buffer follows its CSS box (the whole window) times the device pixel ratio.
+void fit_canvas(WebStudio& w) {
+  double css_w = 0, css_h = 0;
+  emscripten_get_element_css_size("#canvas", &css_w, &css_h);
+  w.dpr = static_cast<float>(std::clamp(emscripten_get_device_pixel_ratio(), 0.5, 4.0));
+  const int fw = std::clamp(static_cast<int>(std::lround(css_w * w.dpr)), 64, 8192);
+  const int fh = std::clamp(static_cast<int>(std::lround(css_h * w.dpr)), 64, 8192);
+  // Not glfwSetWindowSize: the emulation takes a size equal to the screen's for a fullscreen request.
+  if (fw != w.fb_w || fh != w.fb_h) emscripten_set_canvas_element_size("#canvas", fw, fh);
+  w.fb_w = fw, w.fb_h = fh;
+}
+
+// Keys. ImGui 1.86 reads key state once a frame, so a key pressed and released between two frames (a
+// quick tap; a test's key press) would be missed: such a release is held back until after the frame
+// that saw the key down.
+void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
+  if (action == GLFW_RELEASE && std::find(g_web->pressed_this_frame.begin(), g_web->pressed_this_frame.end(), key) != g_web->pressed_this_frame.end()) {
+    g_web->held_releases.push_back(key);
+    return;
+  }
+  if (action == GLFW_PRESS) g_web->pressed_this_frame.push_back(key);
+  ImGui_ImplGlfw_KeyCallback(window, key, scancode, action, mods);
+}
+
+void release_held_keys(GLFWwindow* window) {
+  g_web->pressed_this_frame.clear();
+  for (int key : g_web->held_releases) ImGui_ImplGlfw_KeyCallback(window, key, 0, GLFW_RELEASE, 0);
+  g_web->held_releases.clear();
+}
+
+void frame(void* arg) {
+  WebStudio& w = *static_cast<WebStudio*>(arg);
+  fit_canvas(w);
+  release_held_keys(w.window);  // the keys the last frame saw pressed and that were released since
+  glfwPollEvents();
+  fit_font(w);  // before the backend's first NewFrame, which uploads the atlas
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  // The emulation reports the cursor in canvas pixels (its window size is not the canvas's); ImGui works
+  // in CSS pixels.
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(static_cast<float>(w.fb_w) / w.dpr, static_cast<float>(w.fb_h) / w.dpr);
+  io.DisplayFramebufferScale = ImVec2(w.dpr, w.dpr);
+  if (io.MousePos.x > -FLT_MAX) io.MousePos = ImVec2(io.MousePos.x / w.dpr, io.MousePos.y / w.dpr);
+  const std::string before = w.app.host.message;
+  ph::ui::studio_frame(w.app, w.fb_w, w.fb_h);
+  if (w.app.host.message != before && !w.app.host.message.empty()) js_message(w.app.host.message.c_str());
+  const double t = now_us();
+  w.app.host.frame_ms = (t - w.last_us) / 1000.0;
+  w.last_us = t;
+}
+
+// Where the GL points, the target and the base are on the page, in CSS pixels from the canvas's
+// top-left corner (null: behind the camera), for tests and lecture pages that point at them.
+ph::OrderedJson screen_positions(const WebStudio& w) {
+  const ph::ui::ViewState& v = w.app.view;
+  const ph::ui::Vec2 vp(v.vw, v.vh);
+  const auto css = [&](const ph::Vec3& p) -> ph::OrderedJson {
+    const std::optional<ph::ui::Vec2> q = ph::ui::project(v.camera, p, vp);
+    if (!q) return nullptr;
+    return ph::OrderedJson::array({(q->x() + v.vx) / w.dpr, (q->y() + v.vy) / w.dpr});
+  };
+  const ph::ui::Studio& s = w.app.studio;
+  ph::OrderedJson gl = ph::OrderedJson::array();
+  for (const ph::Vec3& p : s.doc.shape.polygon) gl.push_back(css(p));
+  ph::OrderedJson out;
+  out["gl_polygon"] = gl;
+  out["target"] = css(ph::field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target);
+  out["viewport"] = {v.vx / w.dpr, v.vy / w.dpr, v.vw / w.dpr, v.vh / w.dpr};
+  return out;
+}
+
+std::string open_preset(WebStudio& w, const std::string& name) {
+  const bool plain = !name.empty() && name.size() < 64 &&
+                     std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
+  const std::string path = std::string(kPresetDir) + "/" + name + ".json";
+  if (!plain || !std::filesystem::is_regular_file(path)) {
+    std::string names;
+    for (const std::string& p : w.app.host.presets) names += (names.empty() ? "" : ", ") + std::filesystem::path(p).stem().string();
+    return "no preset named '" + name.substr(0, 64) + "' (presets: " + names + ")";
+  }
+  return ph::ui::open_scene(w.app, path);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- window.phstudio (web/shell.js) -------
+extern "C" {
+
+// The state as JSON (ui::state_json: length, prescribed_length, control_points, energy, scene, ...).
+EMSCRIPTEN_KEEPALIVE const char* phstudio_state() {
+  ph::OrderedJson s = ph::ui::state_json(g_web->app.studio);
+  s["platform"] = "web";
+  s["canvas"] = {g_web->fb_w, g_web->fb_h};
+  s["device_pixel_ratio"] = g_web->dpr;
+  s["frame_ms"] = g_web->app.host.frame_ms;
+  s["message"] = g_web->app.host.message;
+  s["screen"] = screen_positions(*g_web);
+  g_web->reply = s.dump();
+  return g_web->reply.c_str();
+}
+
+// Loads a scene from its JSON text: "" when loaded, else the reason (the current scene is kept).
+EMSCRIPTEN_KEEPALIVE const char* phstudio_load_scene(const char* text, const char* name) {
+  const std::string message = ph::ui::load_scene_text(g_web->app, text, name && *name ? name : "scene.json");
+  g_web->app.host.message = message;
+  g_web->reply = message.rfind("opened ", 0) == 0 ? "" : message;
+  return g_web->reply.c_str();
+}
+
+// Opens a shipped preset by its file name without .json ("finger_two"): "" or the reason.
+EMSCRIPTEN_KEEPALIVE const char* phstudio_open_preset(const char* name) {
+  const std::string message = open_preset(*g_web, name);
+  g_web->app.host.message = message;
+  g_web->reply = message.rfind("opened ", 0) == 0 ? "" : message;
+  return g_web->reply.c_str();
+}
+
+// The presets' names, as a JSON array.
+EMSCRIPTEN_KEEPALIVE const char* phstudio_presets() {
+  ph::Json names = ph::Json::array();
+  for (const std::string& p : g_web->app.host.presets) names.push_back(std::filesystem::path(p).stem().string());
+  g_web->reply = names.dump();
+  return g_web->reply.c_str();
+}
+
+// Runs a script (the actions of phstudio --script, ui/script.hpp) at once: "" or the first failure.
+EMSCRIPTEN_KEEPALIVE const char* phstudio_script(const char* text) {
+  g_web->reply.clear();
+  ph::Result<ph::Json> j = ph::parse_json_text(text, "script");
+  if (!j) return (g_web->reply = j.error().message()).c_str();
+  ph::Result<std::vector<ph::ui::ScriptAction>> actions = ph::ui::parse_script(*j);
+  if (!actions) return (g_web->reply = actions.error().message()).c_str();
+  for (std::size_t i = 0; i < actions->size(); ++i) {
+    const ph::ui::ScriptAction& a = (*actions)[i];
+    std::string message;
+    if (!ph::ui::apply_app_action(g_web->app, a, message)) message = "not available in a browser";
+    if (!message.empty()) return (g_web->reply = "script[" + std::to_string(i) + "] (" + a.action + "): " + message).c_str();
+  }
+  return g_web->reply.c_str();
+}
+
+}  // extern "C"
+
+// argv[1]: the preset of the page's #preset=NAME (web/shell.js), else the default one.
+int main(int argc, char** argv) {
+  static WebStudio web;  // lives as long as the page
+  g_web = &web;
+  if (!glfwInit()) {
+    js_message("cannot start: the browser's GLFW emulation failed");
+    return 1;
+  }
+  glfwWindowHint(GLFW_CLIENT_API, GLFW_OPENGL_ES_API);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 0);
+  web.window = glfwCreateWindow(1280, 800, "PH Shape Studio", nullptr, nullptr);
+  if (!web.window) {
+    js_message("cannot start: this browser gives no WebGL2 context");
+    return 1;
+  }
+  glfwMakeContextCurrent(web.window);
+
+  ph::ui::StudioApp& app = web.app;
+  app.host.presets = presets();
+  app.host.files = false;
+  app.host.can_quit = false;
+  app.host.clock_us = now_us;
+  app.host.key_f1 = GLFW_KEY_F1;
+  app.host.download = [](const std::string& name, const std::string& text) {
+    js_download(name.c_str(), text.c_str());
+    g_web->app.host.message = "downloaded " + name;
+  };
+  app.host.upload = [] { js_pick_file(); };
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in a browser
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(web.window, true);
+  glfwSetKeyCallback(web.window, on_key);  // in front of the backend's (on_key calls it)
+  ImGui_ImplOpenGL3_Init("#version 300 es");
+  if (std::optional<std::string> e = app.renderer.init(true)) {
+    js_message(("cannot start: " + *e).c_str());
+    return 1;
+  }
+  std::string message = open_preset(web, argc > 1 ? argv[1] : kDefaultPreset);
+  if (message.rfind("opened ", 0) != 0) {
+    open_preset(web, kDefaultPreset);
+    web.app.host.message = message;  // the status bar says why the asked preset is not shown
+    js_message(message.c_str());
+  }
+  app.studio.history = {};  // the first scene is where undo stops
+  web.last_us = now_us();
+  emscripten_set_main_loop_arg(frame, &web, 0, true);
+  return 0;
+}

@@ -1,0 +1,168 @@
+// The page around the WebAssembly studio (app/web_main.cpp): Emscripten's Module settings, the
+// #preset=NAME link, downloads, the file picker and drag-and-drop, and window.phstudio, the hook that
+// tests and lecture pages use (web/README.md). Plain browser JavaScript, no build step.
+'use strict';
+(function () {
+  const canvas = document.getElementById('canvas');
+  const status = document.getElementById('status');
+
+  function presetOfHash() {
+    const m = /(?:^#|&)preset=([^&]*)/.exec(location.hash);
+    return m ? decodeURIComponent(m[1]) : null;
+  }
+
+  // A string into the WebAssembly heap (malloc'ed: scenes may be larger than the stack), for f(ptr).
+  function withString(text, f) {
+    const n = Module.lengthBytesUTF8(text) + 1;
+    const p = Module._malloc(n);
+    try {
+      Module.stringToUTF8(text, p, n);
+      return f(p);
+    } finally {
+      Module._free(p);
+    }
+  }
+
+  function show(text) {
+    status.textContent = text;
+    status.hidden = false;
+  }
+
+  // What the C++ side asks of the page.
+  window.phstudioPage = {
+    download(name, text) {
+      const blob = new Blob([text], { type: name.endsWith('.json') ? 'application/json' : 'text/csv' });
+      const a = document.createElement('a');
+      a.href = URL.createObjectURL(blob);
+      a.download = name;
+      document.body.appendChild(a);
+      a.click();
+      a.remove();
+      setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+    },
+    pickFile() { picker.click(); },
+    message(text) { console.info('phstudio: ' + text); },
+  };
+
+  // Loading a scene file: the File menu's picker, or a file dropped on the page.
+  const picker = document.createElement('input');
+  picker.type = 'file';
+  picker.id = 'phstudio-file';
+  picker.accept = '.json,application/json';
+  picker.hidden = true;
+  document.body.appendChild(picker);
+  function loadFile(file) {
+    if (!file) return;
+    file.text().then((text) => {
+      try {
+        window.phstudio.loadScene(text, file.name);
+      } catch (e) {
+        console.info('phstudio: ' + e.message);  // the studio's status bar shows it too
+      }
+    });
+  }
+  picker.addEventListener('change', () => {
+    loadFile(picker.files[0]);
+    picker.value = '';
+  });
+  canvas.addEventListener('dragover', (e) => e.preventDefault());
+  canvas.addEventListener('drop', (e) => {
+    e.preventDefault();
+    loadFile(e.dataTransfer.files[0]);
+  });
+
+  // The studio's shortcuts are not the browser's (Ctrl+S would save the page, F1 open help).
+  window.addEventListener('keydown', (e) => {
+    const mod = e.ctrlKey || e.metaKey;
+    if ((mod && ['s', 'z', 'y'].includes(e.key.toLowerCase())) || e.key === 'F1') e.preventDefault();
+  }, true);
+  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+
+  // Touch. Emscripten 3.1.6's GLFW emulation presses the button on a touch but never moves the cursor,
+  // so touches become the mouse events it does follow: one finger is the left button (drag a point,
+  // an obstacle, the target, or orbit), two fingers pinch to zoom (as the wheel). Listening on the
+  // window in the capture phase keeps the emulation's own touch handlers from seeing them.
+  let pinch = null;
+  const mouse = (type, t, buttons) => canvas.dispatchEvent(new MouseEvent(type, {
+    bubbles: true, cancelable: true, clientX: t.clientX, clientY: t.clientY, screenX: t.screenX, screenY: t.screenY, button: 0, buttons,
+  }));
+  const spread = (ts) => Math.hypot(ts[0].clientX - ts[1].clientX, ts[0].clientY - ts[1].clientY);
+  function onTouch(e) {
+    if (e.target !== canvas) return;
+    e.preventDefault();
+    e.stopPropagation();
+    const ts = e.touches;
+    if (e.type === 'touchstart' && ts.length === 1) {
+      mouse('mousemove', ts[0], 0);
+      mouse('mousedown', ts[0], 1);
+    } else if (e.type === 'touchstart' && ts.length === 2) {
+      mouse('mouseup', e.changedTouches[0], 0);  // the second finger ends the one-finger drag
+      pinch = spread(ts);
+    } else if (e.type === 'touchmove' && ts.length === 1 && pinch === null) {
+      mouse('mousemove', ts[0], 1);
+    } else if (e.type === 'touchmove' && ts.length === 2 && pinch !== null) {
+      const d = spread(ts), mid = { clientX: (ts[0].clientX + ts[1].clientX) / 2, clientY: (ts[0].clientY + ts[1].clientY) / 2 };
+      if (Math.abs(Math.log(d / pinch)) > 0.08) {  // one wheel notch per 8 % of spread
+        mouse('mousemove', mid, 0);
+        canvas.dispatchEvent(new WheelEvent('wheel', { bubbles: true, cancelable: true, clientX: mid.clientX, clientY: mid.clientY, deltaY: d > pinch ? -100 : 100, deltaMode: 0 }));
+        pinch = d;
+      }
+    } else if (e.type === 'touchend' || e.type === 'touchcancel') {
+      if (ts.length === 0 && pinch === null) mouse('mouseup', e.changedTouches[0], 0);
+      if (ts.length === 0) pinch = null;
+    }
+  }
+  for (const type of ['touchstart', 'touchmove', 'touchend', 'touchcancel']) window.addEventListener(type, onTouch, { capture: true, passive: false });
+
+  const initial = presetOfHash();
+  window.Module = {
+    canvas,
+    arguments: initial ? [initial] : [],
+    print: (text) => console.log(text),
+    printErr: (text) => console.error(text),
+    setStatus: (text) => { if (text) show(text); },
+    onAbort: (what) => show('PH Shape Studio stopped: ' + what + '\nReload the page to start again.'),
+    onRuntimeInitialized() {
+      status.hidden = true;
+      canvas.focus();
+      const call = (f, text) => withString(text, f);
+      window.phstudio = {
+        // The state as a JSON string: length, prescribed_length, control_points, energy, scene, ...
+        state: () => Module.UTF8ToString(Module._phstudio_state()),
+        // Loads a scene (JSON text or an object); throws an Error naming the problem, keeping the scene.
+        loadScene(json, name) {
+          const text = typeof json === 'string' ? json : JSON.stringify(json);
+          const why = withString(name || 'scene.json', (n) => call((t) => Module.UTF8ToString(Module._phstudio_load_scene(t, n)), text));
+          if (why) throw new Error(why);
+        },
+        // Opens a shipped preset by name ("finger_two"); throws if there is none.
+        openPreset(name) {
+          const why = call((p) => Module.UTF8ToString(Module._phstudio_open_preset(p)), String(name));
+          if (why) throw new Error(why);
+        },
+        presets: () => JSON.parse(Module.UTF8ToString(Module._phstudio_presets())),
+        // Runs phstudio --script actions at once ([{"action": "play", "steps": 50}, ...]); throws on failure.
+        script(actions) {
+          const text = typeof actions === 'string' ? actions : JSON.stringify(actions);
+          const why = call((p) => Module.UTF8ToString(Module._phstudio_script(p)), text);
+          if (why) throw new Error(why);
+        },
+      };
+      window.dispatchEvent(new Event('phstudio-ready'));
+    },
+  };
+
+  // A link to another preset on an open page.
+  window.addEventListener('hashchange', () => {
+    const name = presetOfHash();
+    if (!name || !window.phstudio) return;
+    try {
+      window.phstudio.openPreset(name);
+    } catch (e) {
+      console.info('phstudio: ' + e.message);
+    }
+  });
+
+  if (!document.createElement('canvas').getContext('webgl2'))
+    show('PH Shape Studio needs WebGL2, which this browser does not offer.');
+})();

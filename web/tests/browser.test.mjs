@@ -1,0 +1,277 @@
+// The browser demo in a real browser: Debian's Chromium (WebGL2 on SwiftShader) driven by
+// playwright-core, against the page make web builds, served on loopback by web/serve.mjs.
+//   node --test web/tests/browser.test.mjs      (PHSTUDIO_WEB=DIR: another build folder)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { serve } from '../serve.mjs';
+import { decodePng } from './png.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const WEB = path.resolve(process.env.PHSTUDIO_WEB || path.join(here, '../../build/web'));
+const SCENES = path.join(here, '../../assets/scenes');
+const CHROMIUM_ARGS = ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync', '--no-first-run'];
+
+let server, browser, base;
+
+before(async () => {
+  if (!fs.existsSync(path.join(WEB, 'index.html'))) throw new Error(`${WEB}/index.html is missing: make web builds it`);
+  server = await serve(WEB);
+  base = `http://127.0.0.1:${server.address().port}/`;
+  browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: CHROMIUM_ARGS });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+// A fresh page on `hash`, with every console error and uncaught exception collected.
+async function open(hash = '', options = {}) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, ...options });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(`console.error: ${m.text()}`); });
+  page.on('pageerror', (e) => errors.push(`uncaught: ${e.message}`));
+  await page.goto(base + hash);
+  await page.waitForFunction(() => window.phstudio, null, { timeout: 90000 });
+  await frames(page, 3);
+  return { context, page, errors };
+}
+
+// Waits for n of the studio's frames (its main loop runs on requestAnimationFrame).
+async function frames(page, n) {
+  await page.evaluate((n) => new Promise((done) => {
+    let k = 0;
+    const f = () => (++k >= n ? done() : requestAnimationFrame(f));
+    requestAnimationFrame(f);
+  }), n);
+}
+
+const state = async (page) => JSON.parse(await page.evaluate(() => window.phstudio.state()));
+const dist = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
+
+// A left-button drag from `from` by `by` (CSS pixels), a frame between events as a hand would give.
+async function drag(page, from, by, steps = 12) {
+  await page.mouse.move(from[0], from[1]);
+  await frames(page, 2);
+  await page.mouse.down();
+  await frames(page, 2);
+  for (let i = 1; i <= steps; ++i) {
+    await page.mouse.move(from[0] + (by[0] * i) / steps, from[1] + (by[1] * i) / steps);
+    await frames(page, 1);
+  }
+  await page.mouse.up();
+  await frames(page, 2);
+}
+
+// The tip's drag (the IKM): the curve changes, its length stays L to 1e-9, and the tip lands under
+// the cursor (the drag moves it in the view plane).
+// The drag goes a third of the way towards the base and sideways, so the chord stays shorter than L.
+function inward(s) {
+  const [b, t] = [s.screen.gl_polygon[0], s.screen.gl_polygon[5]];
+  const d = [b[0] - t[0], b[1] - t[1]], n = Math.hypot(...d);
+  return [d[0] / 3 + (20 * -d[1]) / n, d[1] / 3 + (20 * d[0]) / n];
+}
+
+async function checkTipDrag(page) {
+  const s0 = await state(page);
+  const from = s0.screen.gl_polygon[5], by = inward(s0);
+  await drag(page, from, by);
+  const s1 = await state(page);
+  assert.equal(s1.message, s0.message, `the drag left a message: ${s1.message}`);
+  const moved = Math.max(...s1.control_points.map((p, i) => dist(p, s0.control_points[i])));
+  assert.ok(moved > 0.01, `the curve did not change (control points moved ${moved} m)`);
+  assert.ok(Math.abs(s1.length - s1.prescribed_length) <= 1e-9, `length ${s1.length} != L ${s1.prescribed_length}`);
+  assert.equal(s1.prescribed_length, s0.prescribed_length);
+  const tip = s1.screen.gl_polygon[5], want = [from[0] + by[0], from[1] + by[1]];
+  assert.ok(dist(tip, want) < 3, `the tip is at ${tip}, the cursor at ${want}`);
+  return s1;
+}
+
+test('the page loads with no console errors and draws the scene', async () => {
+  const { context, page, errors } = await open();
+  const s = await state(page);
+  assert.equal(s.platform, 'web');
+  assert.deepEqual(s.canvas, [1280, 800]);
+  for (const k of ['length', 'prescribed_length', 'control_points', 'energy', 'scene']) assert.ok(k in s, `state() has no ${k}`);
+  assert.equal(s.control_points.length, 8);  // the septic's Bezier points [3.26]
+  assert.ok(Math.abs(s.length - s.prescribed_length) <= 1e-9);
+  // the canvas is not blank: the 3D view has a spread of colours, and the target is green at its pixel
+  const png = decodePng(await page.screenshot());
+  const [vx, vy, vw, vh] = s.screen.viewport.map(Math.round);
+  const colours = new Set();
+  for (let y = vy; y < vy + vh; y += 4) for (let x = vx; x < vx + vw; x += 4) colours.add(png.pixel(x, y).slice(0, 3).join());
+  assert.ok(colours.size > 50, `the view shows ${colours.size} colours`);
+  const [r, g, b] = png.pixel(Math.round(s.screen.target[0]), Math.round(s.screen.target[1]));
+  assert.ok(g > r + 40 && g > b + 40, `the target's pixel is rgb(${r}, ${g}, ${b}), not green`);
+  // the panels are drawn too (ImGui's grey title bars left of the view)
+  assert.notDeepEqual(png.pixel(20, 40).slice(0, 3), png.pixel(vx + 5, vy + vh - 5).slice(0, 3));
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a mouse drag on a GL point reshapes the curve and keeps its length L', async () => {
+  const { context, page, errors } = await open();
+  await checkTipDrag(page);
+  // an interior point of the planner's arm (a septic off the folds of the GL map, docs/gl.md) moves
+  // too, inextensibly
+  await page.evaluate(() => window.phstudio.script([{ action: 'reset' }, { action: 'play', steps: 150 }]));
+  await frames(page, 3);
+  const s0 = await state(page);
+  await drag(page, s0.screen.gl_polygon[3], [0, -12]);
+  const s1 = await state(page);
+  const moved = dist(s1.gl_polygon[3], s0.gl_polygon[3]);
+  assert.ok(moved > 1e-3, `r_3 moved ${moved} m (${s1.message})`);
+  assert.ok(Math.abs(s1.length - s1.prescribed_length) <= 1e-9, `length ${s1.length} != L ${s1.prescribed_length}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('at device pixel ratio 2 the canvas is drawn at twice the pixels and drags land where they point', async () => {
+  const { context, page, errors } = await open('', { deviceScaleFactor: 2 });
+  const s = await state(page);
+  assert.equal(s.device_pixel_ratio, 2);
+  assert.deepEqual(s.canvas, [2560, 1600]);
+  await checkTipDrag(page);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('the canvas follows the window size', async () => {
+  const { context, page, errors } = await open();
+  await page.setViewportSize({ width: 900, height: 640 });
+  await frames(page, 3);
+  const s = await state(page);
+  assert.deepEqual(s.canvas, [900, 640]);
+  assert.ok(s.screen.viewport[2] > 100 && s.screen.viewport[2] < 900, `viewport ${s.screen.viewport}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a one-finger touch drag moves the tip like the mouse', async () => {
+  const { context, page, errors } = await open('', { hasTouch: true });
+  const cdp = await context.newCDPSession(page);
+  const s0 = await state(page);
+  const from = s0.screen.gl_polygon[5], by = inward(s0);
+  const touch = (type, p) => cdp.send('Input.dispatchTouchEvent', { type, touchPoints: p ? [{ x: p[0], y: p[1] }] : [] });
+  await touch('touchStart', from);
+  await frames(page, 2);
+  for (let i = 1; i <= 10; ++i) {
+    await touch('touchMove', [from[0] + (by[0] * i) / 10, from[1] + (by[1] * i) / 10]);
+    await frames(page, 1);
+  }
+  await touch('touchEnd');
+  await frames(page, 2);
+  const s1 = await state(page);
+  const tip = s1.screen.gl_polygon[5];
+  assert.ok(dist(tip, [from[0] + by[0], from[1] + by[1]]) < 3, `the tip is at ${tip}, the finger at ${[from[0] + by[0], from[1] + by[1]]} (${s1.message})`);
+  assert.ok(Math.abs(s1.length - s1.prescribed_length) <= 1e-9);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Space plays the planner: the base moves towards the target, Space pauses it', async () => {
+  const { context, page, errors } = await open();
+  const s0 = await state(page);
+  await page.focus('#canvas');
+  await page.keyboard.press('Space');
+  await page.waitForFunction(() => JSON.parse(window.phstudio.state()).planner.step >= 20, null, { timeout: 60000 });
+  await page.keyboard.press('Space');
+  await frames(page, 2);
+  const s1 = await state(page);
+  assert.equal(s1.planner.playing, false);
+  const step = s1.planner.step;
+  await frames(page, 5);
+  assert.equal((await state(page)).planner.step, step, 'the planner went on after the pause');
+  const target = s0.scene.target.point;
+  assert.ok(dist(s1.planner.base, s0.planner.base) > 0.01, `the base did not move: ${s1.planner.base}`);
+  assert.ok(dist(s1.planner.base, target) < dist(s0.planner.base, target), 'the base moved away from the target');
+  assert.ok(Math.abs(s1.length - s1.prescribed_length) <= 1e-9);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('every preset opens from its #preset= link, and a link on an open page switches the scene', async () => {
+  const names = fs.readdirSync(SCENES).filter((f) => f.endsWith('.json')).map((f) => f.slice(0, -5)).sort();
+  assert.ok(names.length >= 5);
+  for (const name of names) {
+    const { context, page, errors } = await open(`#preset=${name}`);
+    const want = JSON.parse(fs.readFileSync(path.join(SCENES, `${name}.json`), 'utf8'));
+    const s = await state(page);
+    assert.equal(s.scene.name, want.name, name);
+    assert.deepEqual(s.scene.target.point, want.target.point, name);
+    assert.ok(Math.abs(s.length - want.robot.length) <= 1e-9, `${name}: length ${s.length}`);
+    assert.deepEqual(await page.evaluate(() => window.phstudio.presets()), names);
+    if (name === names[0]) {
+      await page.evaluate(() => { location.hash = '#preset=finger_one'; });
+      await page.waitForFunction(() => JSON.parse(window.phstudio.state()).message.startsWith('opened'), null, { timeout: 10000 });
+      const f = JSON.parse(fs.readFileSync(path.join(SCENES, 'finger_one.json'), 'utf8'));
+      assert.equal((await state(page)).scene.name, f.name);
+    }
+    assert.deepEqual(errors, [], name);
+    await context.close();
+  }
+});
+
+test('an unknown #preset= opens the default scene and says which presets there are', async () => {
+  const { context, page, errors } = await open('#preset=../../etc/passwd');
+  const s = await state(page);
+  assert.match(s.message, /no preset named '\.\.\/\.\.\/etc\/passwd' \(presets: .*three_obstacles/);
+  const def = JSON.parse(fs.readFileSync(path.join(SCENES, 'three_obstacles.json'), 'utf8'));
+  assert.equal(s.scene.name, def.name);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('loadScene takes a scene, refuses a bad one with its reason and keeps the current one', async () => {
+  const { context, page, errors } = await open();
+  const scene = (await state(page)).scene;
+  scene.target.point = [1.2, 0.1, 0.4];
+  scene.name = 'moved target';
+  await page.evaluate((sc) => window.phstudio.loadScene(sc), scene);
+  let s = await state(page);
+  assert.deepEqual(s.scene.target.point, [1.2, 0.1, 0.4]);
+  assert.equal(s.scene.name, 'moved target');
+  const bad = [['{"version": 1, "robot": ', /scene\.json.*(end of input|unexpected)/i],
+    [JSON.stringify({ ...scene, robot: { ...scene.robot, length: -1 } }), /robot\.length/],
+    [JSON.stringify({ ...scene, target: { point: [1, 'x', 0] } }), /target\.point/]];
+  for (const [text, reason] of bad) {
+    const why = await page.evaluate((t) => { try { window.phstudio.loadScene(t); return ''; } catch (e) { return e.message; } }, text);
+    assert.match(why, reason);
+    s = await state(page);
+    assert.equal(s.scene.name, 'moved target', 'a refused scene replaced the current one');
+  }
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('Ctrl+S downloads the scene as JSON; the file picker loads one', async () => {
+  const { context, page, errors } = await open();
+  await page.focus('#canvas');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.keyboard.press('Control+s')]);
+  assert.equal(download.suggestedFilename(), 'three_obstacles.json');
+  const saved = JSON.parse(fs.readFileSync(await download.path(), 'utf8'));
+  assert.deepEqual(saved, (await state(page)).scene);
+  saved.name = 'from a file';
+  saved.target.point = [1.0, -0.2, 0.3];
+  await page.setInputFiles('#phstudio-file', { name: 'mine.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(saved)) });
+  await page.waitForFunction(() => JSON.parse(window.phstudio.state()).scene.name === 'from a file', null, { timeout: 10000 });
+  assert.match((await state(page)).message, /opened mine\.json/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('script() runs the studio script actions and names the one that fails', async () => {
+  const { context, page, errors } = await open();
+  await page.evaluate(() => window.phstudio.script([{ action: 'play', steps: 30 }, { action: 'overlay', name: 'ghosts', on: true }]));
+  assert.equal((await state(page)).planner.step, 30);
+  const why = await page.evaluate(() => { try { window.phstudio.script([{ action: 'step' }, { action: 'screenshot', file: 'x.png' }]); return ''; } catch (e) { return e.message; } });
+  assert.match(why, /script\[1\] \(screenshot\): not available in a browser/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
