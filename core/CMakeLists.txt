@@ -21,6 +21,8 @@ add_library(phcore STATIC
   json_io.cpp
   gl_json.cpp
   validation.cpp
+  bridge_protocol.cpp
+  bridge_safety.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(phcore PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
