@@ -23,6 +23,8 @@ add_library(phcore STATIC
   validation.cpp
   bridge_protocol.cpp
   bridge_safety.cpp
+  bridge_control.cpp
+  rig_model.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(phcore PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -6,8 +6,15 @@
 #include <cstring>
 #include <random>
 
+#include <fstream>
+#include <sstream>
+
+#include "core/bridge_control.hpp"
 #include "core/bridge_protocol.hpp"
 #include "core/bridge_safety.hpp"
+#include "core/json_io.hpp"
+#include "core/rig_model.hpp"
+#include "core/rod_json.hpp"
 
 using namespace ph;
 using namespace ph::bridge;
@@ -460,4 +467,117 @@ TEST(BridgeSafety, InvariantsHoldOverARandomSession) {
     }
     EXPECT_GT(s.counters.watchdog_trips, 5u);
   }
+}
+
+// ------------------------------------------------------------------ the loop, in one process ---------
+
+namespace {
+
+std::vector<RodSegment> actuator(const std::string& name) {
+  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/actuators/" + name + ".json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  Json j = *parse_json_text(ss.str(), name);
+  return *segments_from_json(j["segments"]);
+}
+
+// A shape the arm can take: the rod's own equilibrium under the given pressures, as its PH quintic.
+std::vector<Vec3> reachable_shape(std::vector<RodSegment> segs, const std::vector<double>& p) {
+  std::size_t k = 0;
+  for (RodSegment& g : segs)
+    for (Chamber& c : g.chambers) c.pressure = p[k++];
+  return ph_model_of_rod(*solve_rod(segs, {}))->control_points;
+}
+
+struct LoopResult {
+  ShapeError error;
+  std::vector<double> commanded;
+  double tip_gap = 0.0;  // the simulated arm's tip against the desired one (ground truth)
+};
+
+// Console and rig at 1 kHz for `seconds`, the rig's stiffness off the model by `factor`.
+LoopResult closed_loop(const std::string& arm, const std::vector<double>& shape_pressures, double factor, double seconds) {
+  RigConfig rc;
+  rc.segments = actuator(arm);
+  rc.stiffness_factor = factor;
+  const ShapeGoal goal = *shape_goal(reachable_shape(rc.segments, shape_pressures), rc.segments);
+  SafetyConfig sc;
+  sc.p_min.assign(rig_channels(rc), 0.0);
+  sc.p_max = rig_limits(rc);
+  sc.slew = 2e5;  // 2 bar/s
+  RigState rig = rig_start(rc);
+  ConsoleState con = initial_state(sc);
+  Trim trim;
+  Telemetry last;
+  for (int k = 0; k <= seconds * 1000; ++k) {
+    const double now = k * 1e-3;
+    last = rig_sample(rig, now, rc);
+    con = receive(con, Result<Telemetry>(last), now).state;
+    if (k == 5) con = request(con, Request::arm, now, sc).state;
+    if (k == 6) con = request(con, Request::run, now, sc).state;
+    const std::vector<double> target = control_target(goal, trim, last.bend, con.mode == Mode::run ? 1e-3 : 0.0);
+    const Tick t = tick(con, target, now, sc);
+    con = t.state;
+    rig_command(rig, t.command, now, rc);
+  }
+  LoopResult r;
+  r.error = measured_shape(last.markers, goal)->error;
+  r.commanded = con.commanded;
+  r.tip_gap = (rig.backbone.back() - goal.points.back()).norm();
+  return r;
+}
+
+}  // namespace
+
+// The finger reaches the commanded shape: with the model's own stiffness by the feed-forward, with a
+// 15 % stiffer arm by the bend-sensor trim; the motion capture's PH reconstruction sees it within 2 mm.
+TEST(BridgeLoop, TheSimulatedFingerSettlesOnTheCommandedShape) {
+  for (double factor : {1.0, 1.15}) {
+    const LoopResult r = closed_loop("agilus_finger_1", {80000.0}, factor, 3.0);
+    EXPECT_LT(r.tip_gap, 2e-3) << factor;
+    EXPECT_LT(r.error.tip, 2e-3) << factor;
+    EXPECT_LT(r.error.mean, 2e-3) << factor;
+  }
+  // two phalanges: two constant-curvature arcs cannot take the PH quintic's shape exactly, and the
+  // regulators' 6 kPa steps keep the trim from settling between them: 2.2 mm on the model's stiffness,
+  // 2.7 mm on a 15 % stiffer arm (docs/bridge-protocol.md)
+  for (double factor : {1.0, 1.15}) EXPECT_LT(closed_loop("agilus_finger_2", {60000.0, 90000.0}, factor, 3.0).tip_gap, 3e-3) << factor;
+  // without the trim a 15 % stiffer arm misses: the test above is not the feed-forward alone
+  RigConfig rc;
+  rc.segments = actuator("agilus_finger_1");
+  rc.stiffness_factor = 1.15;
+  const ShapeGoal goal = *shape_goal(reachable_shape(rc.segments, {80000.0}), rc.segments);
+  RigState rig = rig_start(rc);
+  rig_command(rig, Command{1, 0.0, Mode::run, goal.feedforward}, 0.0, rc);
+  for (int k = 1; k <= 2000; ++k) rig_sample(rig, k * 1e-3, rc);
+  EXPECT_GT((rig.backbone.back() - goal.points.back()).norm(), 4e-3);
+}
+
+TEST(BridgeLoop, TheRigQuantisesLagsClampsAndVentsOnItsOwn) {
+  RigConfig rc;
+  rc.segments = actuator("agilus_finger_1");
+  RigState rig = rig_start(rc);
+  EXPECT_TRUE(rig_command(rig, Command{1, 0.0, Mode::run, {50000.0}}, 0.0, rc));
+  EXPECT_FALSE(rig_command(rig, Command{1, 0.0, Mode::run, {50000.0}}, 0.0, rc));  // a repeated seq
+  EXPECT_FALSE(rig_command(rig, Command{2, 0.0, Mode::run, {1.0, 2.0}}, 0.0, rc));  // the wrong channel count
+  // one time constant: 1 - 1/e of the regulator's step (50 kPa rounds to 48 kPa at 6 kPa resolution)
+  Telemetry t = rig_sample(rig, rc.tau, rc);
+  EXPECT_NEAR(t.pressures[0], 48000.0 * (1 - std::exp(-1.0)), 1e-6);
+  for (int k = 1; k <= 300; ++k) t = rig_sample(rig, rc.tau + k * 1e-3, rc);
+  EXPECT_NEAR(t.pressures[0], 48000.0, 1.0);
+  EXPECT_TRUE(rig_command(rig, Command{3, 0.3, Mode::run, {1e6}}, 0.33, rc));  // beyond its 1.5 bar
+  EXPECT_EQ(rig.setpoint[0], 150000.0);
+  t = rig_sample(rig, 0.34, rc);
+  EXPECT_NE(std::find(t.faults.begin(), t.faults.end(), "overpressure"), t.faults.end());
+  // no command for longer than its watchdog: vented, and said so
+  t = rig_sample(rig, 0.33 + rc.watchdog + 1e-3, rc);
+  EXPECT_EQ(rig.setpoint[0], 0.0);
+  EXPECT_NE(std::find(t.faults.begin(), t.faults.end(), "watchdog"), t.faults.end());
+  // markers: five, the tip cluster 10 mm ahead of the tip
+  ASSERT_EQ(t.markers.size(), 5u);
+  EXPECT_NEAR((t.markers[4] - t.markers[3]).norm(), 0.01, 6 * rc.marker_noise);
+  // the same commands at the same times give the same telemetry
+  RigState a = rig_start(rc), b = rig_start(rc);
+  for (RigState* r : {&a, &b}) rig_command(*r, Command{1, 0.0, Mode::run, {70000.0}}, 0.0, rc);
+  for (int k = 1; k <= 100; ++k) EXPECT_EQ(rig_sample(a, k * 1e-3, rc).markers, rig_sample(b, k * 1e-3, rc).markers);
 }

@@ -31,6 +31,18 @@ Eigen::Matrix3d to_rod_frame(const Vec3& direction) {
 
 Vec3 base_direction(const Studio& s) { return hodograph(s.doc.shape.curve, 0.0).normalized(); }
 
+}  // namespace
+
+std::vector<Vec3> rod_frame_control_points(const Studio& s, const Derived& d) {
+  const Eigen::Matrix3d R = to_rod_frame(base_direction(s));
+  std::vector<Vec3> P;
+  for (const Vec3& p : d.control_points) P.push_back(R * (p - d.control_points.front()));
+  if (!P.empty()) P.front() = Vec3::Zero();
+  return P;
+}
+
+namespace {
+
 void compute_pressures(Studio& s, Derived& d) {
   const Scene& sc = s.doc.scene;
   if (!sc.actuator) {
@@ -41,11 +53,7 @@ void compute_pressures(Studio& s, Derived& d) {
     d.pressure_note = "the shape's length differs from the actuator's (free mode): no pressures";
     return;
   }
-  const Eigen::Matrix3d R = to_rod_frame(base_direction(s));
-  std::vector<Vec3> P;
-  for (const Vec3& p : d.control_points) P.push_back(R * (p - d.control_points.front()));
-  P.front() = Vec3::Zero();
-  Result<InverseSolution> inv = inverse_pressures(P, sc.actuator->segments, {});
+  Result<InverseSolution> inv = inverse_pressures(rod_frame_control_points(s, d), sc.actuator->segments, {});
   if (!inv) {
     d.pressure_note = inv.error().message();
     return;

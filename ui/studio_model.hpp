@@ -114,6 +114,10 @@ void planner_reset(Studio& s);
 // The shape the planner's state gives (the ROM septic at the current base).
 ArmShape planner_shape(const PlanStep& step, const PlannerState& state);
 
+// The arm's shape as the actuator's rod sees it (core/rod.hpp: base at the origin, pointing along +x):
+// the septic's Bezier points, the input of the inverse pressures.
+std::vector<Vec3> rod_frame_control_points(const Studio& s, const Derived& d);
+
 // The studio's state as JSON (--dump-state and window.phstudio.state()): length, prescribed_length,
 // control_points, gl_polygon, energy, tip, tip_error, planner {step, reached, stalled, collided},
 // pressures, warnings, scene.

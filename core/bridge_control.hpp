@@ -1,0 +1,52 @@
+#pragma once
+// The console's closed loop (docs/bridge-protocol.md, "The closed loop"): the set-points that bring a
+// rig's arm to a desired shape, and the shape measured back from its motion capture.
+//   - feed-forward: the inverse Euler-Bernoulli pressures of the desired shape (core/eb_inverse);
+//   - trim: on arms with one chamber per segment, an integral action on each segment's bend-sensor
+//     error, scaled by the model's small-pressure sensitivity d(bend)/dp = Psi l / (E I), so the real arm's
+//     stiffness need not be the model's;
+//   - measured shape: the length-constrained PH quintic (the IKM [3.17]-[3.26]) from the base pose to
+//     the tip marker and the tip cluster's direction, compared with the desired shape at equal arc
+//     lengths: mean, maximum and tip errors (thesis 4.5).
+#include <string>
+#include <vector>
+
+#include "core/bridge_protocol.hpp"
+#include "core/eb_inverse.hpp"
+#include "core/shape_error.hpp"
+
+namespace ph::bridge {
+
+struct ShapeGoal {
+  std::vector<RodSegment> segments;
+  std::vector<Vec3> control_points;   // the desired shape, rod frame (Bezier)
+  std::vector<double> feedforward;    // Pa per channel (the inverse's in-range pressures)
+  std::vector<double> bend;           // desired turn of the tangent over each segment (rad, signed about +z)
+  std::vector<double> s;              // comparison arc lengths (0 .. L, 33 samples)
+  std::vector<Vec3> points;           // the desired shape at s
+  bool reachable = true;
+  std::vector<std::string> messages;  // the inverse's, for unreachable segments
+};
+Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std::vector<RodSegment>& segments);
+
+struct Trim {
+  std::vector<double> integral;  // Pa per channel, added to the feed-forward
+  double time_constant = 0.4;    // s: how fast a bend error is integrated away
+};
+// Whether the trim applies: one chamber per segment, every segment (planar fingers).
+bool trim_applies(const ShapeGoal& g);
+// The target set-points now: feed-forward plus the trim, advanced by dt on the measured bends (no
+// change when `measured` has the wrong count or dt <= 0). The integral is kept within each channel's
+// range so it never winds up past what the regulator can give.
+std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::vector<double>& measured_bend, double dt);
+
+struct MeasuredShape {
+  std::vector<Vec3> control_points;  // the PH quintic p_0 .. p_5
+  std::vector<Vec3> points;          // at the goal's arc lengths
+  ShapeError error;                  // against the goal's points
+};
+// Markers as rig_model sends them: a quarter, half, three quarters, tip, tip cluster (at least the
+// last two). Refuses markers that give no pose (coincident tip markers, a tip beyond the length).
+Result<MeasuredShape> measured_shape(const std::vector<Vec3>& markers, const ShapeGoal& g);
+
+}  // namespace ph::bridge
