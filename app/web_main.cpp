@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cfloat>
+#include <deque>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -29,6 +30,10 @@ namespace {
 constexpr const char* kPresetDir = "/assets/scenes";  // packed by --preload-file (web/CMakeLists.txt)
 constexpr const char* kDefaultPreset = "three_obstacles";
 
+struct KeyEvent {
+  int key, scancode, action, mods;
+};
+
 // The page's one studio. Emscripten's main loop and the exported functions reach it through this
 // pointer: the browser has no other way in.
 struct WebStudio {
@@ -37,8 +42,9 @@ struct WebStudio {
   int fb_w = 0, fb_h = 0;
   float dpr = 1.0f, font_dpr = 0.0f;
   double last_us = 0.0;
+  long frames = 0;
   std::string reply;  // the last string handed to JavaScript (valid until the next call)
-  std::vector<int> pressed_this_frame, held_releases;  // on_key
+  std::deque<KeyEvent> keys;  // on_key, fed to ImGui by feed_keys
 };
 WebStudio* g_web = nullptr;
 
@@ -90,28 +96,27 @@ void fit_canvas(WebStudio& w) {
 }
 
 // Keys. ImGui 1.86 reads key state once a frame, so a key pressed and released between two frames (a
-// quick tap; a test's key press) would be missed: such a release is held back until after the frame
-// that saw the key down.
-void on_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
-  if (action == GLFW_RELEASE && std::find(g_web->pressed_this_frame.begin(), g_web->pressed_this_frame.end(), key) != g_web->pressed_this_frame.end()) {
-    g_web->held_releases.push_back(key);
-    return;
-  }
-  if (action == GLFW_PRESS) g_web->pressed_this_frame.push_back(key);
-  ImGui_ImplGlfw_KeyCallback(window, key, scancode, action, mods);
-}
+// quick tap; a test's key press) would be missed, and two taps would count as one. Key events are
+// queued and handed to ImGui in order, at most one change per key per frame: a tap is down for one
+// frame and up the next.
+void on_key(GLFWwindow*, int key, int scancode, int action, int mods) { g_web->keys.push_back({key, scancode, action, mods}); }
 
-void release_held_keys(GLFWwindow* window) {
-  g_web->pressed_this_frame.clear();
-  for (int key : g_web->held_releases) ImGui_ImplGlfw_KeyCallback(window, key, 0, GLFW_RELEASE, 0);
-  g_web->held_releases.clear();
+void feed_keys(GLFWwindow* window) {
+  std::vector<int> changed;
+  while (!g_web->keys.empty()) {
+    const KeyEvent e = g_web->keys.front();
+    if (e.action != GLFW_REPEAT && std::find(changed.begin(), changed.end(), e.key) != changed.end()) break;  // next frame
+    ImGui_ImplGlfw_KeyCallback(window, e.key, e.scancode, e.action, e.mods);
+    changed.push_back(e.key);
+    g_web->keys.pop_front();
+  }
 }
 
 void frame(void* arg) {
   WebStudio& w = *static_cast<WebStudio*>(arg);
   fit_canvas(w);
-  release_held_keys(w.window);  // the keys the last frame saw pressed and that were released since
   glfwPollEvents();
+  feed_keys(w.window);
   fit_font(w);  // before the backend's first NewFrame, which uploads the atlas
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
@@ -123,10 +128,18 @@ void frame(void* arg) {
   if (io.MousePos.x > -FLT_MAX) io.MousePos = ImVec2(io.MousePos.x / w.dpr, io.MousePos.y / w.dpr);
   const std::string before = w.app.host.message;
   ph::ui::studio_frame(w.app, w.fb_w, w.fb_h);
+  if (++w.frames == 1) ph::ui::set_view(w.app, ph::ui::PresetView::iso);  // framed for the laid-out viewport
   if (w.app.host.message != before && !w.app.host.message.empty()) js_message(w.app.host.message.c_str());
   const double t = now_us();
   w.app.host.frame_ms = (t - w.last_us) / 1000.0;
   w.last_us = t;
+}
+
+// At most n bytes of s, cut at a character boundary (UTF-8), "..." when cut.
+std::string shortened(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n) + "...";
 }
 
 // Where the GL points, the target and the base are on the page, in CSS pixels from the canvas's
@@ -149,16 +162,17 @@ ph::OrderedJson screen_positions(const WebStudio& w) {
   return out;
 }
 
-std::string open_preset(WebStudio& w, const std::string& name) {
+std::string open_preset(WebStudio& w, const std::string& name, bool* loaded = nullptr) {
+  if (loaded) *loaded = false;
   const bool plain = !name.empty() && name.size() < 64 &&
                      std::all_of(name.begin(), name.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
   const std::string path = std::string(kPresetDir) + "/" + name + ".json";
   if (!plain || !std::filesystem::is_regular_file(path)) {
     std::string names;
     for (const std::string& p : w.app.host.presets) names += (names.empty() ? "" : ", ") + std::filesystem::path(p).stem().string();
-    return "no preset named '" + name.substr(0, 64) + "' (presets: " + names + ")";
+    return "no preset named '" + shortened(name, 40) + "' (presets: " + names + ")";
   }
-  return ph::ui::open_scene(w.app, path);
+  return ph::ui::open_scene(w.app, path, loaded);
 }
 
 }  // namespace
@@ -175,23 +189,25 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_state() {
   s["frame_ms"] = g_web->app.host.frame_ms;
   s["message"] = g_web->app.host.message;
   s["screen"] = screen_positions(*g_web);
-  g_web->reply = s.dump();
+  g_web->reply = s.dump(-1, ' ', false, ph::OrderedJson::error_handler_t::replace);  // a message cut mid-character
   return g_web->reply.c_str();
 }
 
 // Loads a scene from its JSON text: "" when loaded, else the reason (the current scene is kept).
 EMSCRIPTEN_KEEPALIVE const char* phstudio_load_scene(const char* text, const char* name) {
-  const std::string message = ph::ui::load_scene_text(g_web->app, text, name && *name ? name : "scene.json");
+  bool loaded = false;
+  const std::string message = ph::ui::load_scene_text(g_web->app, text, name && *name ? name : "scene.json", &loaded);
   g_web->app.host.message = message;
-  g_web->reply = message.rfind("opened ", 0) == 0 ? "" : message;
+  g_web->reply = loaded ? "" : message;
   return g_web->reply.c_str();
 }
 
 // Opens a shipped preset by its file name without .json ("finger_two"): "" or the reason.
 EMSCRIPTEN_KEEPALIVE const char* phstudio_open_preset(const char* name) {
-  const std::string message = open_preset(*g_web, name);
+  bool loaded = false;
+  const std::string message = open_preset(*g_web, name, &loaded);
   g_web->app.host.message = message;
-  g_web->reply = message.rfind("opened ", 0) == 0 ? "" : message;
+  g_web->reply = loaded ? "" : message;
   return g_web->reply.c_str();
 }
 
@@ -199,7 +215,7 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_open_preset(const char* name) {
 EMSCRIPTEN_KEEPALIVE const char* phstudio_presets() {
   ph::Json names = ph::Json::array();
   for (const std::string& p : g_web->app.host.presets) names.push_back(std::filesystem::path(p).stem().string());
-  g_web->reply = names.dump();
+  g_web->reply = names.dump(-1, ' ', false, ph::Json::error_handler_t::replace);
   return g_web->reply.c_str();
 }
 
@@ -207,14 +223,22 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_presets() {
 EMSCRIPTEN_KEEPALIVE const char* phstudio_script(const char* text) {
   g_web->reply.clear();
   ph::Result<ph::Json> j = ph::parse_json_text(text, "script");
-  if (!j) return (g_web->reply = j.error().message()).c_str();
+  if (!j) return (g_web->app.host.message = g_web->reply = j.error().message()).c_str();
   ph::Result<std::vector<ph::ui::ScriptAction>> actions = ph::ui::parse_script(*j);
-  if (!actions) return (g_web->reply = actions.error().message()).c_str();
+  if (!actions) return (g_web->app.host.message = g_web->reply = actions.error().message()).c_str();
+  // all or nothing: a failing action puts the studio back as it was before the script
+  const ph::ui::Studio studio = g_web->app.studio;
+  const ph::ui::ViewState view = g_web->app.view;
   for (std::size_t i = 0; i < actions->size(); ++i) {
     const ph::ui::ScriptAction& a = (*actions)[i];
     std::string message;
     if (!ph::ui::apply_app_action(g_web->app, a, message)) message = "not available in a browser";
-    if (!message.empty()) return (g_web->reply = "script[" + std::to_string(i) + "] (" + a.action + "): " + message).c_str();
+    if (!message.empty()) {
+      g_web->app.studio = studio, g_web->app.view = view;
+      g_web->reply = "script[" + std::to_string(i) + "] (" + a.action + "): " + message + " (nothing of the script was applied)";
+      g_web->app.host.message = g_web->reply;
+      return g_web->reply.c_str();
+    }
   }
   return g_web->reply.c_str();
 }
@@ -240,6 +264,9 @@ int main(int argc, char** argv) {
   glfwMakeContextCurrent(web.window);
 
   ph::ui::StudioApp& app = web.app;
+  double css_w = 0, css_h = 0;
+  emscripten_get_element_css_size("#canvas", &css_w, &css_h);
+  app.side_panels = css_w >= 720;  // a phone: the 3D view gets the width; View > Side panels (P) shows them
   app.host.presets = presets();
   app.host.files = false;
   app.host.can_quit = false;
@@ -262,8 +289,9 @@ int main(int argc, char** argv) {
     js_message(("cannot start: " + *e).c_str());
     return 1;
   }
-  std::string message = open_preset(web, argc > 1 ? argv[1] : kDefaultPreset);
-  if (message.rfind("opened ", 0) != 0) {
+  bool loaded = false;
+  std::string message = open_preset(web, argc > 1 ? argv[1] : kDefaultPreset, &loaded);
+  if (!loaded) {
     open_preset(web, kDefaultPreset);
     web.app.host.message = message;  // the status bar says why the asked preset is not shown
     js_message(message.c_str());

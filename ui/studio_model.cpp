@@ -175,9 +175,9 @@ void update_derived(Studio& s) {
 }
 
 namespace {
-Snapshot snapshot(const Studio& s) { return {s.doc, s.run.planner, s.run.last}; }
+Snapshot snapshot(const Studio& s) { return {s.doc, s.run.planner, s.run.last, s.scene_path}; }
 void restore(Studio& s, const Snapshot& x) {
-  s.doc = x.doc, s.run.planner = x.planner, s.run.last = x.last;
+  s.doc = x.doc, s.run.planner = x.planner, s.run.last = x.last, s.scene_path = x.scene_path;
   s.run.playing = false;
   update_derived(s);
 }

@@ -67,6 +67,7 @@ struct Snapshot {
   Document doc;
   PlannerState planner;
   std::optional<PlanStep> last;
+  std::string scene_path;  // undoing past an opened scene gives back the previous scene's file name
 };
 struct History {
   std::vector<Snapshot> undo, redo;

@@ -283,6 +283,7 @@ void keyboard(StudioApp& app) {
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) s.run.playing = !s.run.playing;
   if (ImGui::IsKeyPressed('N', false)) planner_step(s);
   if (ImGui::IsKeyPressed('R', false)) planner_reset(s);
+  if (ImGui::IsKeyPressed('P', false)) app.side_panels = !app.side_panels;
   if (ImGui::IsKeyPressed('1', false)) set_view(app, PresetView::front);
   if (ImGui::IsKeyPressed('2', false)) set_view(app, PresetView::side);
   if (ImGui::IsKeyPressed('3', false)) set_view(app, PresetView::top);
@@ -297,6 +298,9 @@ void keyboard(StudioApp& app) {
 }
 
 // ------------------------------------------------------------------ panels ----------------------------
+
+// The side panels' width: 340 display pixels, at most 28 % of the frame; none when they are hidden.
+float side_width(const StudioApp& app) { return app.side_panels ? std::min(340.0f, ImGui::GetIO().DisplaySize.x * 0.28f) : 0.0f; }
 
 void menu_bar(StudioApp& app) {
   Studio& s = app.studio;
@@ -363,6 +367,15 @@ void menu_bar(StudioApp& app) {
     if (ImGui::MenuItem("Side", "2")) set_view(app, PresetView::side);
     if (ImGui::MenuItem("Top (plane view of planar fingers)", "3")) set_view(app, PresetView::top);
     if (ImGui::MenuItem("Perspective", "4")) set_view(app, PresetView::iso);
+    ImGui::Separator();
+    ImGui::MenuItem("Side panels", "P", &app.side_panels);
+    tip("The Scene and Shape panels; hidden, the 3D view takes the whole width (narrow screens start so)");
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Planner")) {
+    if (ImGui::MenuItem(s.run.playing ? "Pause" : "Play", "Space")) s.run.playing = !s.run.playing;
+    if (ImGui::MenuItem("Step", "N")) planner_step(s);
+    if (ImGui::MenuItem("Reset", "R")) planner_reset(s);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -624,6 +637,13 @@ void status_bar(StudioApp& app, int height_px) {
   if (!app.host.message.empty()) {
     ImGui::SameLine();
     ImGui::TextColored(ImVec4(0.6f, 0.8f, 1, 1), "| %s", app.host.message.c_str());
+    if (ImGui::IsItemHovered()) {  // a message longer than the bar: all of it on hover
+      ImGui::BeginTooltip();
+      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
+      ImGui::TextUnformatted(app.host.message.c_str());
+      ImGui::PopTextWrapPos();
+      ImGui::EndTooltip();
+    }
   }
   ImGui::End();
 }
@@ -640,7 +660,7 @@ void help_window(StudioApp& app) {
       "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
-      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, Delete removes the selected obstacle, "
+      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, Delete removes the selected obstacle, "
       "Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
       "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).",
       app.host.files ? "Ctrl+S save, F12 screenshot" : "Ctrl+S download the scene");
@@ -649,20 +669,23 @@ void help_window(StudioApp& app) {
 
 }  // namespace
 
-std::string open_scene(StudioApp& app, const std::string& path) {
+std::string open_scene(StudioApp& app, const std::string& path, bool* loaded) {
   bool ok = false;
+  if (loaded) *loaded = false;
   const std::string text = read_file(path, ok);
   if (!ok) return "cannot read " + path;
-  return load_scene_text(app, text, path);
+  return load_scene_text(app, text, path, loaded);
 }
 
-std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path) {
+std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path, bool* loaded) {
+  if (loaded) *loaded = false;
   Result<Json> j = parse_json_text(text, path);
   if (!j) return j.error().message();
   Result<Scene> sc = scene_from_json(*j);
   if (!sc) return path + ": " + sc.error().message();
+  if (loaded) *loaded = true;
   History keep = app.studio.history;
-  keep.undo.push_back({app.studio.doc, app.studio.run.planner, app.studio.run.last});
+  keep.undo.push_back({app.studio.doc, app.studio.run.planner, app.studio.run.last, app.studio.scene_path});
   app.studio = make_studio(*sc);
   app.studio.history = keep;
   app.studio.scene_path = path;
@@ -750,7 +773,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   } else {  // the 3D viewport: between the side panels, below the menu bar, above the status bar
     const ImGuiIO& io = ImGui::GetIO();
     const float sx = io.DisplayFramebufferScale.x, sy = io.DisplayFramebufferScale.y;
-    const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
+    const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = side_width(app);
     app.view.vx = static_cast<int>(side * sx), app.view.vy = static_cast<int>(top * sy);
     app.view.vw = std::max(1, static_cast<int>((io.DisplaySize.x - 2 * side) * sx));
     app.view.vh = std::max(1, static_cast<int>((io.DisplaySize.y - top - bottom) * sy));
@@ -766,7 +789,8 @@ void studio_frame(StudioApp& app, int width, int height) {
     return;
   }
   menu_bar(app);
-  const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = std::min(340.0f, io.DisplaySize.x * 0.28f);
+  const float top = ImGui::GetFrameHeight(), bottom = ImGui::GetFrameHeight() * 1.4f, side = side_width(app);
+  if (side > 0) {
   ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
   ImGui::Begin("Scene", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
@@ -781,6 +805,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   if (ImGui::CollapsingHeader("Pressures", ImGuiTreeNodeFlags_DefaultOpen)) pressures_panel(app);
   if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) plots_panel(app);
   ImGui::End();
+  }
   status_bar(app, height);
   help_window(app);
   // ghost branches' energies next to their curves

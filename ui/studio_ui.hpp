@@ -39,6 +39,7 @@ struct StudioApp {
   Host host;
   bool show_help = false;
   bool panels = true;        // off: the 3D view fills the frame (phstudio render --panels off)
+  bool side_panels = true;   // the Scene and Shape panels (off: menu and status bars only)
   bool inextensible = true;  // the drag mode (Ctrl held: the other one)
   // drag in progress (view state)
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
@@ -49,10 +50,11 @@ struct StudioApp {
 void set_view(StudioApp& app, PresetView v);
 
 // Loads a scene file into the app (studio, camera, recent files). An error message, or "".
-std::string open_scene(StudioApp& app, const std::string& path);
+// `loaded` (optional) says whether the scene was replaced.
+std::string open_scene(StudioApp& app, const std::string& path, bool* loaded = nullptr);
 std::string save_scene(StudioApp& app, const std::string& path);
 // Loads a scene from its JSON text (path names it in messages and becomes the scene's path).
-std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path);
+std::string load_scene_text(StudioApp& app, const std::string& text, const std::string& path, bool* loaded = nullptr);
 
 // One frame at a framebuffer of width x height pixels: ImGui::NewFrame() .. render. The GL context is
 // current and the platform's ImGui backend has begun its frame.

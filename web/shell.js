@@ -6,21 +6,46 @@
   const canvas = document.getElementById('canvas');
   const status = document.getElementById('status');
 
+  // The preset of #preset=NAME (percent-decoded; a malformed escape is passed on as typed, and the
+  // studio then says there is no such preset).
   function presetOfHash() {
     const m = /(?:^#|&)preset=([^&]*)/.exec(location.hash);
-    return m ? decodeURIComponent(m[1]) : null;
+    if (!m) return null;
+    try {
+      return decodeURIComponent(m[1]);
+    } catch (e) {
+      return m[1];
+    }
   }
 
-  // A string into the WebAssembly heap (malloc'ed: scenes may be larger than the stack), for f(ptr).
+  // A string into the WebAssembly heap as UTF-8 (malloc'ed: scenes may be larger than the stack), for
+  // f(ptr). TextEncoder turns a lone surrogate into U+FFFD instead of merging it with its neighbour.
+  const encoder = new TextEncoder();
   function withString(text, f) {
-    const n = Module.lengthBytesUTF8(text) + 1;
-    const p = Module._malloc(n);
+    const bytes = encoder.encode(text);
+    const p = Module._malloc(bytes.length + 1);
     try {
-      Module.stringToUTF8(text, p, n);
+      Module.HEAPU8.set(bytes, p);
+      Module.HEAPU8[p + bytes.length] = 0;
       return f(p);
     } finally {
       Module._free(p);
     }
+  }
+
+  // A scene or a script as JSON text: a string as it is, an object checked first, so that NaN or
+  // Infinity (which JSON.stringify would turn into null) is named, not misreported.
+  function jsonText(value, what) {
+    if (typeof value === 'string') return value;
+    if (value === null || typeof value !== 'object')
+      throw new Error(`${what}: needs JSON text or an object, got ${value === null ? 'null' : typeof value}`);
+    const walk = (v, path) => {
+      if (typeof v === 'number' && !Number.isFinite(v)) throw new Error(`${path}: must be a finite number, got ${v}`);
+      if (typeof v === 'bigint') throw new Error(`${path}: must be a number, got a BigInt`);
+      if (v && typeof v === 'object') for (const k of Object.keys(v)) walk(v[k], Array.isArray(v) ? `${path}[${k}]` : path ? `${path}.${k}` : k);
+    };
+    walk(value, '');
+    return JSON.stringify(value);
   }
 
   function show(text) {
@@ -114,6 +139,13 @@
   }
   for (const type of ['touchstart', 'touchmove', 'touchend', 'touchcancel']) window.addEventListener(type, onTouch, { capture: true, passive: false });
 
+  // A button released outside the canvas (or the window) still ends the drag: the emulation listens
+  // for mouseup on the canvas only.
+  window.addEventListener('mouseup', (e) => {
+    if (e.target === canvas) return;
+    canvas.dispatchEvent(new MouseEvent('mouseup', { bubbles: true, cancelable: true, clientX: e.clientX, clientY: e.clientY, button: e.button, buttons: e.buttons }));
+  }, true);
+
   const initial = presetOfHash();
   window.Module = {
     canvas,
@@ -131,8 +163,8 @@
         state: () => Module.UTF8ToString(Module._phstudio_state()),
         // Loads a scene (JSON text or an object); throws an Error naming the problem, keeping the scene.
         loadScene(json, name) {
-          const text = typeof json === 'string' ? json : JSON.stringify(json);
-          const why = withString(name || 'scene.json', (n) => call((t) => Module.UTF8ToString(Module._phstudio_load_scene(t, n)), text));
+          const text = jsonText(json, 'loadScene');
+          const why = withString(String(name || 'scene.json'), (n) => call((t) => Module.UTF8ToString(Module._phstudio_load_scene(t, n)), text));
           if (why) throw new Error(why);
         },
         // Opens a shipped preset by name ("finger_two"); throws if there is none.
@@ -142,8 +174,9 @@
         },
         presets: () => JSON.parse(Module.UTF8ToString(Module._phstudio_presets())),
         // Runs phstudio --script actions at once ([{"action": "play", "steps": 50}, ...]); throws on failure.
+        // All or nothing: when an action fails, none of the script is kept.
         script(actions) {
-          const text = typeof actions === 'string' ? actions : JSON.stringify(actions);
+          const text = jsonText(actions, 'script');
           const why = call((p) => Module.UTF8ToString(Module._phstudio_script(p)), text);
           if (why) throw new Error(why);
         },

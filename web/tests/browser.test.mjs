@@ -275,3 +275,104 @@ test('script() runs the studio script actions and names the one that fails', asy
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+// ------------------------------------------------------------------ hostile input, found in review ----
+
+test('text that is not ASCII, and malformed links, never break state()', async () => {
+  const { context, page, errors } = await open('#preset=100%');  // a malformed percent-escape
+  let s = await state(page);
+  assert.match(s.message, /no preset named '100%'/);
+  const def = JSON.parse(fs.readFileSync(path.join(SCENES, 'three_obstacles.json'), 'utf8'));
+  assert.equal(s.scene.name, def.name);
+  const why = await page.evaluate(() => { try { window.phstudio.openPreset('a' + 'é'.repeat(40)); return ''; } catch (e) { return e.message; } });
+  assert.match(why, /^no preset named 'aé+\.\.\.'/);
+  s = await state(page);  // the message was cut inside the name: still valid JSON, still a string
+  assert.match(s.message, /^no preset named/);
+  await page.setInputFiles('#phstudio-file', { name: 'photo.png', mimeType: 'image/png', buffer: Buffer.from([0x89, 0x50, 0x4e, 0x47, 0xc3, 0xa9, 0xff, 0xfe, 0x00, 0x01]) });
+  await page.waitForFunction(() => /photo\.png/.test(JSON.parse(window.phstudio.state()).message), null, { timeout: 10000 });
+  assert.equal((await state(page)).scene.name, def.name);
+  await page.evaluate(() => { location.hash = '#preset=%zz'; });
+  await frames(page, 3);
+  assert.match((await state(page)).message, /no preset named '%zz'/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('loadScene and script refuse bad arguments by name, and a failing script changes nothing', async () => {
+  const { context, page, errors } = await open();
+  const attempt = (f, ...args) => page.evaluate(([f, args]) => { try { window.phstudio[f](...args); return ''; } catch (e) { return e.message; } }, [f, args]);
+  const scene = (await state(page)).scene;
+  assert.match(await attempt('loadScene', {}, 'opened y'), /opened y: version: is required/);  // a name is not a verdict
+  assert.equal(await page.evaluate(() => { try { window.phstudio.loadScene(undefined); return ''; } catch (e) { return e.message; } }),
+    'loadScene: needs JSON text or an object, got undefined');
+  assert.equal(await page.evaluate((sc) => { sc.target.point[0] = NaN; try { window.phstudio.loadScene(sc); return ''; } catch (e) { return e.message; } }, scene),
+    'target.point[0]: must be a finite number, got NaN');
+  assert.equal(await page.evaluate((sc) => { sc.robot.length = Infinity; try { window.phstudio.loadScene(sc); return ''; } catch (e) { return e.message; } }, scene),
+    'robot.length: must be a finite number, got Infinity');
+  const before = await state(page);
+  const why = await attempt('script', [{ action: 'target', to: [0.5, 0.5, 0.5] }, { action: 'delete_obstacle', index: 99 }]);
+  assert.match(why, /^script\[1\] \(delete_obstacle\): .*\(nothing of the script was applied\)$/);
+  const after = await state(page);
+  assert.deepEqual(after.scene, before.scene);
+  assert.match(after.message, /script\[1\]/);  // said in the status bar too
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('quick key taps are all seen, one step each', async () => {
+  const { context, page, errors } = await open();
+  await page.focus('#canvas');
+  for (let i = 0; i < 10; ++i) await page.keyboard.press('n');
+  await frames(page, 3);
+  assert.equal((await state(page)).planner.step, 10);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a drag released outside the window ends there', async () => {
+  const { context, page, errors } = await open();
+  const s0 = await state(page);
+  const [tx, ty] = s0.screen.target;
+  await page.mouse.move(tx, ty);
+  await frames(page, 2);
+  await page.mouse.down();
+  await frames(page, 2);
+  for (let i = 1; i <= 8; ++i) {
+    await page.mouse.move(tx, ty + (900 - ty) * i / 8);  // below the 800 px window
+    await frames(page, 1);
+  }
+  await page.mouse.up();
+  await frames(page, 2);
+  const released = (await state(page)).scene.target.point;
+  await page.mouse.move(tx - 100, ty - 100);  // no button: the target must stay
+  await frames(page, 4);
+  assert.deepEqual((await state(page)).scene.target.point, released);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('after undo past an opened preset, Ctrl+S names the download after the scene shown', async () => {
+  const { context, page, errors } = await open();
+  await page.evaluate(() => window.phstudio.openPreset('finger_two'));
+  await page.focus('#canvas');
+  await page.keyboard.press('Control+z');
+  await frames(page, 3);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.keyboard.press('Control+s')]);
+  assert.equal(download.suggestedFilename(), 'three_obstacles.json');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('on a phone the 3D view takes the whole width and shows the arm and the target', async () => {
+  const { context, page, errors } = await open('', { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true });
+  const s = await state(page);
+  assert.deepEqual(s.canvas, [1170, 2532]);
+  const [vx, vy, vw, vh] = s.screen.viewport;
+  assert.equal(vx, 0);
+  assert.equal(vw, 390);
+  const inside = ([x, y]) => x > vx && x < vx + vw && y > vy && y < vy + vh;
+  assert.ok(inside(s.screen.target), `the target at ${s.screen.target} is outside the view ${s.screen.viewport}`);
+  for (const p of s.screen.gl_polygon) assert.ok(inside(p), `a GL point at ${p} is outside the view`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
