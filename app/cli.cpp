@@ -308,7 +308,10 @@ void print_help(std::ostream& out) {
          "  phstudio [SCENE.json] [--script FILE] [--dump-state FILE] [--screenshot FILE] [--size WxH] [--headless] [--frames N]\n"
          "  opens the interactive studio (default scene: assets/scenes/three_obstacles.json); without a display, or with\n"
          "  --headless, renders the same frames offscreen (EGL) and prints a summary. --script replays UI actions\n"
-         "  (ui/script.hpp), --dump-state writes the final state as JSON, --frames N renders N headless frames.\n";
+         "  (ui/script.hpp), --dump-state writes the final state as JSON, --frames N renders N headless frames.\n"
+         "\nthe hardware bridge (docs/bridge-protocol.md):\n"
+         "  rig-sim\ta simulated rig on a UDP port: a finger, two-phalange finger or CBHA, with fault injection\n"
+         "  bridge\tthe console's closed loop to a rig without a window, logged, with a JSON summary\n";
 }
 
 }  // namespace

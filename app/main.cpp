@@ -2,6 +2,7 @@
 #include <string>
 #include <vector>
 
+#include "app/bridge_main.hpp"
 #include "app/cli.hpp"
 #include "app/studio_main.hpp"
 
@@ -23,5 +24,7 @@ int main(int argc, char** argv) {
     }
     return ph::studio::render(rest, std::cout, std::cerr);
   }
+  if (args[0] == "rig-sim") return ph::studio::rig_sim({args.begin() + 1, args.end()}, std::cout, std::cerr);
+  if (args[0] == "bridge") return ph::studio::bridge({args.begin() + 1, args.end()}, std::cout, std::cerr);
   return ph::cli::run(args, std::cin, std::cout, std::cerr);
 }

@@ -11,21 +11,6 @@ namespace {
 
 constexpr int kSamples = 33;
 
-// The turn of the tangent between two arc lengths of a Bezier curve, summed over 64 steps (signed
-// about +z, unsigned off the plane; no wrap at pi), as the rig's bend sensors measure it.
-double turn(const std::vector<Vec3>& cp, double s0, double s1) {
-  std::vector<double> at;
-  for (int i = 0; i <= 128; ++i) at.push_back(s0 + (s1 - s0) * i / 128.0);
-  const std::vector<Vec3> p = bezier_points_at_arc_lengths(cp, at);
-  double sum = 0.0;
-  for (std::size_t i = 2; i < p.size(); ++i) {
-    const Vec3 a = (p[i - 1] - p[i - 2]).normalized(), b = (p[i] - p[i - 1]).normalized(), x = a.cross(b);
-    sum += std::atan2(x.z() < 0 ? -x.norm() : x.norm(), a.dot(b));
-  }
-  // the chords' directions miss half a step's turn at each end
-  return sum * 128.0 / 127.0;
-}
-
 }  // namespace
 
 Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std::vector<RodSegment>& segments) {
@@ -37,15 +22,38 @@ Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std:
   g.reachable = inv->achievable;
   g.messages = inv->messages;
   for (const SegmentInverse& si : inv->segments) g.feedforward.insert(g.feedforward.end(), si.pressures.begin(), si.pressures.end());
-  double s0 = 0.0, L = 0.0;
-  for (const RodSegment& seg : segments) L += seg.length;
+  Result<RodSolution> rod = solve_rod(with_pressures(segments, *inv), {});
+  if (!rod) return Error{"model", "", "the forward rod under the inverse's pressures: " + rod.error().message()};
+  const double L = rod->s.back();
+  for (int i = 0; i < kSamples; ++i) g.s.push_back(L * i / (kSamples - 1));
+  g.desired = bezier_points_at_arc_lengths(control_points, g.s);
+  for (double x : g.s) g.points.push_back(rod_point_at(*rod, x));
+  g.bend = segment_bends(*rod, segments);
+  g.model_error = shape_error(g.points, g.desired);
+  return g;
+}
+
+std::vector<double> segment_bends(const RodSolution& rod, const std::vector<RodSegment>& segments) {
+  std::vector<double> out;
+  double s0 = 0.0;
   for (const RodSegment& seg : segments) {
-    g.bend.push_back(turn(control_points, s0, s0 + seg.length));
+    double turn = 0.0;
+    for (std::size_t i = 1; i < rod.s.size(); ++i) {
+      if (rod.s[i] <= s0 + 1e-12 || rod.s[i - 1] >= s0 + seg.length - 1e-12) continue;
+      const Vec3 a = rotate(rod.frames[i - 1], Vec3::UnitX()), b = rotate(rod.frames[i], Vec3::UnitX()), x = a.cross(b);
+      turn += std::atan2(x.z() < 0 ? -x.norm() : x.norm(), a.dot(b));
+    }
+    out.push_back(turn);
     s0 += seg.length;
   }
-  for (int i = 0; i < kSamples; ++i) g.s.push_back(L * i / (kSamples - 1));
-  g.points = bezier_points_at_arc_lengths(control_points, g.s);
-  return g;
+  return out;
+}
+
+Vec3 rod_point_at(const RodSolution& rod, double s) {
+  const auto it = std::lower_bound(rod.s.begin(), rod.s.end(), s);
+  const std::size_t i = std::clamp<std::size_t>(it - rod.s.begin(), 1, rod.s.size() - 1);
+  const double a = std::clamp((s - rod.s[i - 1]) / (rod.s[i] - rod.s[i - 1]), 0.0, 1.0);
+  return (1 - a) * rod.points[i - 1] + a * rod.points[i];
 }
 
 bool trim_applies(const ShapeGoal& g) {
@@ -54,7 +62,8 @@ bool trim_applies(const ShapeGoal& g) {
   return !g.segments.empty();
 }
 
-std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::vector<double>& measured_bend, double dt) {
+std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::vector<double>& measured_bend, double dt,
+                                   const std::vector<double>& commanded) {
   const std::size_t n = g.feedforward.size();
   if (trim.integral.size() != n) trim.integral.assign(n, 0.0);
   if (trim_applies(g) && measured_bend.size() == g.segments.size() && dt > 0) {
@@ -64,6 +73,8 @@ std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::ve
       // the bend per pascal about +z of a chamber at angle phi: Psi (-cos phi) l / (E I)
       const double gain = -std::cos(ch.angle) * ch.moment_arm * seg.length / (seg.E * seg.I);
       if (!(std::abs(gain) > 0) || !std::isfinite(measured_bend[i])) continue;
+      const double last_target = std::clamp(g.feedforward[i] + trim.integral[i], seg.pressure_min, seg.pressure_max);
+      if (commanded.size() == n && std::abs(commanded[i] - last_target) > 1.0) continue;  // slew-limited: no windup
       trim.integral[i] += (g.bend[i] - measured_bend[i]) / gain * dt / trim.time_constant;
       const double span = seg.pressure_max - seg.pressure_min;
       trim.integral[i] = std::clamp(trim.integral[i], -span, span);

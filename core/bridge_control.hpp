@@ -17,17 +17,29 @@
 
 namespace ph::bridge {
 
+// What the console commands: the desired shape (a PH curve), the pressures the inverse model gives
+// it, and the model's shape under those pressures (the forward rod: what the arm should take, since a
+// few constant-curvature segments cannot follow a PH curve exactly). The loop drives the arm to the
+// model's shape; its distance from the desired shape is the model's own error (thesis 4.5).
 struct ShapeGoal {
   std::vector<RodSegment> segments;
   std::vector<Vec3> control_points;   // the desired shape, rod frame (Bezier)
   std::vector<double> feedforward;    // Pa per channel (the inverse's in-range pressures)
-  std::vector<double> bend;           // desired turn of the tangent over each segment (rad, signed about +z)
   std::vector<double> s;              // comparison arc lengths (0 .. L, 33 samples)
-  std::vector<Vec3> points;           // the desired shape at s
+  std::vector<Vec3> desired;          // the desired shape at s
+  std::vector<Vec3> points;           // the model's shape at s (forward rod under the feed-forward)
+  std::vector<double> bend;           // the model's turn over each segment (rad, as segment_bends)
+  ShapeError model_error;             // model against desired
   bool reachable = true;
   std::vector<std::string> messages;  // the inverse's, for unreachable segments
 };
 Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std::vector<RodSegment>& segments);
+
+// The tangent's turn over each segment of a rod, summed sample by sample (a bend sensor integrates
+// curvature: no wrap at pi), signed about +z (the plane of a planar arm), unsigned off it.
+std::vector<double> segment_bends(const RodSolution& rod, const std::vector<RodSegment>& segments);
+// The rod at arc length s (linear between its samples).
+Vec3 rod_point_at(const RodSolution& rod, double s);
 
 struct Trim {
   std::vector<double> integral;  // Pa per channel, added to the feed-forward
@@ -36,9 +48,11 @@ struct Trim {
 // Whether the trim applies: one chamber per segment, every segment (planar fingers).
 bool trim_applies(const ShapeGoal& g);
 // The target set-points now: feed-forward plus the trim, advanced by dt on the measured bends (no
-// change when `measured` has the wrong count or dt <= 0). The integral is kept within each channel's
-// range so it never winds up past what the regulator can give.
-std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::vector<double>& measured_bend, double dt);
+// change when `measured` has the wrong count or dt <= 0). Anti-windup: a channel integrates only while
+// the last command (`commanded`, as sent; empty: always) has caught up with its last target, not while
+// the slew limit holds it back; and the integral stays within the channel's range.
+std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::vector<double>& measured_bend, double dt,
+                                   const std::vector<double>& commanded = {});
 
 struct MeasuredShape {
   std::vector<Vec3> control_points;  // the PH quintic p_0 .. p_5

@@ -1,5 +1,7 @@
 #include "core/rig_model.hpp"
 
+#include "core/bridge_control.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -26,28 +28,12 @@ void capture(RigState& s, const RigConfig& c) {
   const RodSolution& rod = *r;
   s.backbone = rod.points;
   const double L = rod.s.back();
-  const auto at = [&](double sq) {  // the backbone at arc length sq (linear between samples)
-    const auto it = std::lower_bound(rod.s.begin(), rod.s.end(), sq);
-    const std::size_t i = std::clamp<std::size_t>(it - rod.s.begin(), 1, rod.s.size() - 1);
-    const double a = (sq - rod.s[i - 1]) / (rod.s[i] - rod.s[i - 1]);
-    return Vec3((1 - a) * rod.points[i - 1] + a * rod.points[i]);
-  };
   s.markers.clear();
-  for (double f : {0.25, 0.5, 0.75, 1.0}) s.markers.push_back(at(f * L));
+  for (double f : {0.25, 0.5, 0.75, 1.0}) s.markers.push_back(rod_point_at(rod, f * L));
   s.markers.push_back(rod.points.back() + kTipCluster * rotate(rod.frames.back(), Vec3::UnitX()));
   for (Vec3& m : s.markers) m += Vec3(marker_noise(s.rng), marker_noise(s.rng), marker_noise(s.rng));
-  s.bend.clear();
-  double s0 = 0.0;
-  for (const RodSegment& g : c.segments) {  // the tangent's turn over the segment, summed sample by sample
-    double turn = 0.0;                        // (a bend sensor integrates curvature: no wrap at pi)
-    for (std::size_t i = 1; i < rod.s.size(); ++i) {
-      if (rod.s[i] <= s0 + 1e-12 || rod.s[i - 1] >= s0 + g.length - 1e-12) continue;
-      const Vec3 a = rotate(rod.frames[i - 1], Vec3::UnitX()), b = rotate(rod.frames[i], Vec3::UnitX()), x = a.cross(b);
-      turn += std::atan2(x.z() < 0 ? -x.norm() : x.norm(), a.dot(b));  // signed about +z (a planar arm's plane)
-    }
-    s.bend.push_back(turn + bend_noise(s.rng));
-    s0 += g.length;
-  }
+  s.bend = segment_bends(rod, c.segments);
+  for (double& b : s.bend) b += bend_noise(s.rng);
 }
 
 }  // namespace

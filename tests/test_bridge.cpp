@@ -515,7 +515,7 @@ LoopResult closed_loop(const std::string& arm, const std::vector<double>& shape_
     con = receive(con, Result<Telemetry>(last), now).state;
     if (k == 5) con = request(con, Request::arm, now, sc).state;
     if (k == 6) con = request(con, Request::run, now, sc).state;
-    const std::vector<double> target = control_target(goal, trim, last.bend, con.mode == Mode::run ? 1e-3 : 0.0);
+    const std::vector<double> target = control_target(goal, trim, last.bend, con.mode == Mode::run ? 1e-3 : 0.0, con.commanded);
     const Tick t = tick(con, target, now, sc);
     con = t.state;
     rig_command(rig, t.command, now, rc);
