@@ -60,3 +60,10 @@ target_link_libraries(phstudio_render_tests PRIVATE GTest::gtest GTest::gtest_ma
 target_compile_definitions(phstudio_render_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_render_tests phstudio)
 gtest_discover_tests(phstudio_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
+# The hardware bridge against real rig-sim processes on loopback (docs/bridge-protocol.md).
+add_executable(phstudio_bridge_tests test_bridge_processes.cpp)
+target_link_libraries(phstudio_bridge_tests PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(phstudio_bridge_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(phstudio_bridge_tests phstudio)
+gtest_discover_tests(phstudio_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)

@@ -1,0 +1,309 @@
+// The bridge against a real `phstudio rig-sim` process on loopback (docs/bridge-protocol.md): the
+// closed loop, faults, malformed packets, the log, the e-stop. Each test starts its own rig on a free
+// port and reads the console's JSON summary and JSON Lines log.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+using nlohmann::json;
+
+namespace {
+
+const std::string kExe = PHSTUDIO_EXE;
+const std::string kSrc = PHSTUDIO_SOURCE_DIR;
+
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "phbridge_" + std::to_string(getpid()) + "_" + name; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// A rig-sim in the background; its first line says where it listens.
+struct Rig {
+  std::string out, address;
+  explicit Rig(const std::string& options, double duration) {
+    out = tmp("rig_" + std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".out");
+    const std::string cmd = kExe + " rig-sim --bind 127.0.0.1:0 --duration " + std::to_string(duration) + " " + options + " > " + out + " 2>&1 &";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+    for (int i = 0; i < 200 && address.empty(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      const std::string text = slurp(out);
+      const std::size_t nl = text.find('\n');
+      if (nl != std::string::npos) address = json::parse(text.substr(0, nl))["listening"];
+    }
+    EXPECT_FALSE(address.empty()) << slurp(out);
+  }
+  // its summary, the last line, once it has stopped
+  json summary() {
+    for (int i = 0; i < 300; ++i) {
+      const std::string text = slurp(out);
+      const std::size_t a = text.find('\n');
+      if (a != std::string::npos && a + 1 < text.size() && text.back() == '\n') return json::parse(text.substr(a + 1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ADD_FAILURE() << "rig-sim never stopped: " << slurp(out);
+    return json::object();
+  }
+};
+
+struct BridgeRun {
+  int code = -1;
+  json summary;
+  std::vector<json> log;
+  std::string err;
+};
+
+BridgeRun bridge(const Rig& rig, const std::string& options, bool with_log = true) {
+  BridgeRun r;
+  const std::string out = tmp("bridge.out"), err = tmp("bridge.err"), log = tmp("bridge.log");
+  std::remove(log.c_str());
+  const std::string cmd = kExe + " bridge --rig " + rig.address + " " + options + (with_log ? " --log " + log : "") + " > " + out + " 2> " + err;
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.err = slurp(err);
+  if (r.code == 0) r.summary = json::parse(slurp(out));
+  std::ifstream f(log);
+  for (std::string line; std::getline(f, line);) r.log.push_back(json::parse(line));
+  return r;
+}
+
+std::vector<json> lines(const BridgeRun& r, const std::string& dir) {
+  std::vector<json> out;
+  for (const json& l : r.log)
+    if (l.value("dir", "") == dir) out.push_back(l);
+  return out;
+}
+
+std::vector<json> events(const BridgeRun& r) {
+  std::vector<json> out;
+  for (const json& l : r.log)
+    if (l.contains("event")) out.push_back(l);
+  return out;
+}
+
+// Every command within [0, limit] and, between two commands of the armed modes, within the slew rate.
+void expect_commands_safe(const BridgeRun& r, double limit, double slew) {
+  std::optional<json> prev;
+  for (const json& tx : lines(r, "tx")) {
+    const json& p = tx["packet"];
+    const std::string mode = p["mode"];
+    for (const json& x : p["pressures"]) {
+      ASSERT_GE(x.get<double>(), 0.0);
+      ASSERT_LE(x.get<double>(), limit);
+      if (mode != "armed" && mode != "run" && mode != "hold") {
+        ASSERT_EQ(x.get<double>(), 0.0) << mode;
+      }
+    }
+    if (prev && (mode == "armed" || mode == "run" || mode == "hold")) {
+      const double dt = p["t"].get<double>() - (*prev)["packet"]["t"].get<double>();
+      for (std::size_t i = 0; i < p["pressures"].size(); ++i)
+        ASSERT_LE(std::abs(p["pressures"][i].get<double>() - (*prev)["packet"]["pressures"][i].get<double>()), slew * dt * (1 + 1e-9) + 1e-6) << tx.dump();
+    }
+    prev = tx;
+  }
+}
+
+const std::string kFinger = kSrc + "/assets/scenes/finger_one.json";
+
+}  // namespace
+
+TEST(BridgeProcesses, TheClosedLoopBringsTheFingerToItsShapeAndLogsEveryPacket) {
+  Rig rig("--robot finger", 5);
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json& s = r.summary;
+  EXPECT_LT(s["final_tip_error"].get<double>(), 2e-3) << s.dump();
+  EXPECT_LT(s["final_shape_error"].get<double>(), 2e-3);
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_EQ(s["mode"], "run");
+  EXPECT_GT(s["sent"].get<int>(), 3500);  // 1 kHz for 4 s
+  EXPECT_GT(s["received"].get<int>(), 3500);
+  // the log holds exactly the packets sent and received
+  EXPECT_EQ(s["logged_sent"], s["sent"]);
+  EXPECT_EQ(s["logged_received"], s["received"]);
+  EXPECT_EQ(lines(r, "tx").size(), s["sent"].get<std::size_t>());
+  EXPECT_EQ(lines(r, "rx").size(), s["received"].get<std::size_t>());
+  expect_commands_safe(r, 150000.0, 1e5);
+  double max = 0;
+  for (const json& tx : lines(r, "tx")) max = std::max(max, tx["packet"]["pressures"][0].get<double>());
+  EXPECT_EQ(s["max_command"][0].get<double>(), max);
+  const json rs = rig.summary();
+  EXPECT_EQ(rs["received"], s["sent"]);  // loopback loses nothing
+}
+
+TEST(BridgeProcesses, UnderLossDelayAndSilenceTheLimitsHoldTheWatchdogTripsAndOnlyARearmRecovers) {
+  Rig rig("--robot finger --faults drop=0.2,delay=0.03,jitter=0.01,silence=2.0@2.5", 7.5);
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 6.5 --actions arm@0.05,run@0.1,arm@5.2,run@5.3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  expect_commands_safe(r, 150000.0, 1e5);
+  EXPECT_EQ(r.summary["watchdog_trips"], 1) << r.summary.dump();
+  // the trip comes within the 100 ms period (and one 1 ms loop) of the last accepted telemetry
+  double last_rx = 0, trip = -1, rearm = -1;
+  for (const json& l : r.log) {
+    if (l.value("verdict", "") == "accepted" && trip < 0) last_rx = l["t"];
+    if (l.contains("event") && l["event"].get<std::string>().rfind("watchdog:", 0) == 0) trip = l["t"];
+    if (l.contains("event") && l["event"] == "arm: hold -> armed") rearm = l["t"];
+  }
+  ASSERT_GT(trip, 0);
+  EXPECT_GT(trip - last_rx, 0.1);
+  EXPECT_LT(trip - last_rx, 0.1 + 0.005);
+  ASSERT_GT(rearm, trip);
+  for (const json& tx : lines(r, "tx")) {
+    const double t = tx["t"];
+    if (t > trip && t < rearm) {
+      ASSERT_EQ(tx["packet"]["mode"], "hold") << tx.dump();
+    }
+  }
+  bool ran_again = false;
+  for (const json& e : events(r)) ran_again = ran_again || (e["t"].get<double>() > rearm && e["event"] == "run: armed -> run");
+  EXPECT_TRUE(ran_again);
+  EXPECT_EQ(r.summary["mode"], "run");
+}
+
+TEST(BridgeProcesses, DuplicatedReorderedAndCorruptTelemetryIsCountedAndDropped) {
+  Rig rig("--robot finger2 --faults duplicate=0.05,reorder=0.05,corrupt=0.02", 3.5);
+  BridgeRun r = bridge(rig, "--scene " + kSrc + "/assets/scenes/finger_two.json --duration 2.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json& s = r.summary;
+  EXPECT_GT(s["duplicate"].get<int>(), 0) << s.dump();
+  EXPECT_GT(s["out_of_order"].get<int>(), 0);
+  EXPECT_GT(s["malformed"].get<int>(), 0);
+  EXPECT_EQ(s["accepted"].get<int>() + s["duplicate"].get<int>() + s["out_of_order"].get<int>() + s["stale"].get<int>() + s["malformed"].get<int>(),
+            s["received"].get<int>());
+  EXPECT_EQ(s["watchdog_trips"], 0);
+  expect_commands_safe(r, 150000.0, 1e5);
+}
+
+TEST(BridgeProcesses, TheF64CodecRunsTheSameLoop) {
+  Rig rig("--robot finger", 4);
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 3 --codec f64", false);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(r.summary["accepted"].get<int>(), 2500);
+  EXPECT_EQ(r.summary["malformed"], 0);
+  EXPECT_LT(r.summary["final_tip_error"].get<double>(), 2e-3) << r.summary.dump();
+}
+
+TEST(BridgeProcesses, AnEstopVentsWithinOnePeriodAndStaysVentedUntilReset) {
+  Rig rig("--robot finger", 4);
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 3 --actions arm@0.05,run@0.1,estop@1.5,arm@1.8,run@1.9,reset@2.3,arm@2.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  double estop = -1, reset = -1;
+  for (const json& e : events(r)) {
+    if (e["event"] == "estop: run -> estop") estop = e["t"];
+    if (e["event"] == "reset: estop -> idle") reset = e["t"];
+  }
+  ASSERT_GT(estop, 0);
+  ASSERT_GT(reset, estop);
+  bool first = true;
+  for (const json& tx : lines(r, "tx")) {
+    const double t = tx["t"];
+    if (t < estop || t >= reset) continue;
+    if (first) {
+      EXPECT_LE(t - estop, 1e-3 + 1e-9);  // the very next command, in the same period
+    }
+    first = false;
+    ASSERT_EQ(tx["packet"]["mode"], "estop");
+    ASSERT_EQ(tx["packet"]["pressures"][0], 0.0);
+  }
+  bool refused = false;
+  for (const json& e : events(r)) refused = refused || e["event"].get<std::string>().rfind("arm: the e-stop is latched", 0) == 0;
+  EXPECT_TRUE(refused);
+  // the rig vented: its measured pressure 0.2 s after the e-stop is below 1 % of what it was
+  double before = 0, after = -1;
+  for (const json& rx : lines(r, "rx")) {
+    if (!rx.contains("packet")) continue;
+    const double t = rx["t"], p = rx["packet"]["pressures"][0];
+    if (t < estop) before = p;
+    if (t > estop + 0.2 && after < 0) after = p;
+  }
+  EXPECT_GT(before, 20000.0);
+  EXPECT_LT(after, 0.01 * before);
+  EXPECT_EQ(r.summary["mode"], "armed");  // re-armed after the reset, never restarted by it
+}
+
+namespace {
+
+struct Udp {
+  int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  explicit Udp(const std::string& address) {
+    const std::size_t c = address.rfind(':');
+    to.sin_family = AF_INET;
+    to.sin_port = htons(static_cast<unsigned short>(std::stoi(address.substr(c + 1))));
+    inet_pton(AF_INET, address.substr(0, c).c_str(), &to.sin_addr);
+  }
+  ~Udp() { close(fd); }
+  void send(const std::string& b) { sendto(fd, b.data(), b.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to); }
+  std::string receive(int ms) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, ms) <= 0) return "";
+    char buf[2048];
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    return n > 0 ? std::string(buf, n) : "";
+  }
+};
+
+std::string doubles(std::initializer_list<double> v) {
+  std::string out;
+  for (double x : v) out.append(reinterpret_cast<const char*>(&x), 8);
+  return out;
+}
+
+}  // namespace
+
+TEST(BridgeProcesses, TheRigCountsAndDropsMalformedPacketsAndKeepsAnswering) {
+  Rig rig("--robot finger", 1.5);
+  Udp u(rig.address);
+  const std::string valid = R"({"type":"command","seq":1,"t":0,"mode":"idle","pressures":[0]})";
+  u.send(valid.substr(0, 30));                                          // truncated JSON
+  u.send(std::string(2000, '{'));                                       // oversized
+  u.send(doubles({1346917204.0, 2, 1, 1, 0, 0, 1, 0}));                 // f64, wrong version
+  u.send(doubles({1346917204.0, 1, 1, 1, 0, 0, 3, 0}));                 // f64, says 3 channels, has 1
+  std::string corrupt = valid;
+  corrupt[20] = '\xff';
+  u.send(corrupt);                                                      // corrupted byte
+  u.send(std::string("\0\0\0", 3));                                     // tiny binary
+  EXPECT_EQ(u.receive(300), "");                                        // none of them answered
+  u.send(valid);
+  const json t = json::parse(u.receive(1000));
+  EXPECT_EQ(t["type"], "telemetry");
+  EXPECT_EQ(t["ack"], 1);
+  const json s = rig.summary();
+  EXPECT_EQ(s["malformed"], 6) << s.dump();
+  EXPECT_EQ(s["accepted"], 1);
+}
+
+TEST(BridgeProcesses, BadOptionsExitTwoWithOneLine) {
+  Rig rig("--robot finger", 2);
+  for (const std::string& opt : {std::string("--scene ") + kFinger + " --codec xml", std::string("--scene ") + kFinger + " --actions fly@1",
+                                 std::string("--scene /nonexistent.json"), std::string("--scene ") + kFinger + " --duration -1",
+                                 std::string("--scene ") + kSrc + "/assets/scenes/one_obstacle.json --rate 0"}) {
+    BridgeRun r = bridge(rig, opt, false);
+    EXPECT_EQ(r.code, 2) << opt;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("phstudio bridge: ", 0), 0u) << r.err;
+  }
+  for (const std::string opt : {"--robot arm", "--faults drop=2", "--faults silence=2", "--bind 1.2.3:4", "--stiffness 0"}) {
+    const int status = std::system((kExe + " rig-sim " + opt + " > /dev/null 2> " + tmp("rig.err")).c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2) << opt;
+    const std::string e = slurp(tmp("rig.err"));
+    EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
+  }
+}
