@@ -10,6 +10,7 @@ endif()
 
 option(PHSTUDIO_TESTS "Build the test suite" ON)
 option(PHSTUDIO_BENCH "Build the benchmarks" ON)
+option(PHSTUDIO_FUZZ "Build only core/ and the libFuzzer targets (clang; make fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -38,6 +39,13 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+
+if(PHSTUDIO_FUZZ)  # make fuzz: core and the fuzz targets, instrumented (tests/fuzz/)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_subdirectory(core)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # Every executable lands in build/: build/phstudio, build/phstudio_tests, build/phstudio_bench.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -4,6 +4,7 @@
 # Also: make build (everything into build/), make bench (Google Benchmark, phstudio_bench),
 #       make web (the browser demo into build/web/), make serve-web, make bench-web (WebAssembly vs native).
 
+SHELL    := /bin/bash
 BUILD    ?= build
 JOBS     ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
@@ -11,7 +12,7 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 # Debian packages the build and the tests need.
 PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
             emscripten libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth \
-            chromium python3 xz-utils
+            chromium python3 xz-utils clang-14 libclang-rt-14-dev
 # Commands that may come from elsewhere than Debian (Node.js's own packages bring npm): installed from
 # Debian only when missing.
 COMMANDS := npm:npm
@@ -23,7 +24,7 @@ EMENV     := NODE_PATH=/usr/share/nodejs
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test run bench clean update-golden web web-test-deps serve-web bench-web
+.PHONY: all deps build test run bench clean update-golden web web-test-deps serve-web bench-web fuzz
 
 all: build
 
@@ -92,4 +93,19 @@ update-golden: build
 	  env -u DISPLAY $(BUILD)/phstudio render assets/scenes/$$scene.json --out tests/golden/$$name.png \
 	    --size 320x240 --steps $$steps --view $$view --panels off > /dev/null || exit 1; \
 	  echo "tests/golden/$$name.png"; \
+	done
+
+# libFuzzer on the packet decoders and the scene parser (clang 14, address and undefined-behaviour
+# sanitizers), FUZZ_SECONDS each (default 60), from tests/fuzz/seeds/. A crash is written to
+# tests/fuzz/regressions/TARGET-crash-*: commit it, and ctest (FuzzRegressions) replays it for ever.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	cmake -S . -B $(BUILD)/fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHSTUDIO_FUZZ=ON > /dev/null
+	cmake --build $(BUILD)/fuzz -j $(JOBS)
+	@for t in command telemetry scene; do \
+	  mkdir -p $(BUILD)/fuzz/corpus-$$t; \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  $(BUILD)/fuzz/tests/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -print_final_stats=1 \
+	    -artifact_prefix=tests/fuzz/regressions/$$t- $(BUILD)/fuzz/corpus-$$t tests/fuzz/seeds/$$t 2>&1 | grep -E "^(#[0-9]|stat::number_of_executed_units|==|SUMMARY|artifact)" | tail -4; \
+	  test $${PIPESTATUS[0]} -eq 0 || exit 1; \
 	done

@@ -17,6 +17,7 @@ add_executable(phstudio_tests
   test_eb_inverse.cpp
   test_mechanics_cases.cpp
   test_bridge.cpp
+  test_fuzz_regressions.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -67,3 +68,10 @@ target_link_libraries(phstudio_bridge_tests PRIVATE GTest::gtest GTest::gtest_ma
 target_compile_definitions(phstudio_bridge_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_bridge_tests phstudio)
 gtest_discover_tests(phstudio_bridge_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
+# A rig client written from the protocol document alone, in Python's standard library.
+find_program(PHSTUDIO_PYTHON3 python3)
+if(PHSTUDIO_PYTHON3)
+  add_test(NAME BridgeProtocol.APythonClientFromTheDocumentTalksToRigSim
+           COMMAND ${PHSTUDIO_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/rig_client.py $<TARGET_FILE:phstudio>)
+endif()
