@@ -15,6 +15,7 @@
 #include <random>
 #include <sstream>
 
+#include "app/bridge_console.hpp"
 #include "app/udp.hpp"
 #include "core/bridge_control.hpp"
 #include "core/bridge_protocol.hpp"
@@ -84,49 +85,6 @@ std::optional<Codec> codec_of(const std::string& s) {
   if (s == "f64") return Codec::f64;
   return std::nullopt;
 }
-
-// ------------------------------------------------------------------ JSON of packets (the log) --------
-
-OrderedJson command_json(const Command& c) {
-  OrderedJson j;
-  j["seq"] = c.seq, j["t"] = c.t, j["mode"] = mode_name(c.mode), j["pressures"] = c.pressures;
-  return j;
-}
-
-OrderedJson telemetry_json(const Telemetry& t) {
-  OrderedJson j;
-  j["seq"] = t.seq, j["t"] = t.t, j["ack"] = t.ack, j["pressures"] = t.pressures, j["bend"] = t.bend, j["forces"] = t.forces;
-  OrderedJson m = OrderedJson::array();
-  for (const Vec3& p : t.markers) m.push_back(vec_json(p));
-  j["markers"] = m, j["faults"] = t.faults;
-  return j;
-}
-
-std::string hex(const std::string& b, std::size_t n = 48) {
-  static const char* d = "0123456789abcdef";
-  std::string out;
-  for (std::size_t i = 0; i < std::min(n, b.size()); ++i) out += d[static_cast<unsigned char>(b[i]) >> 4], out += d[static_cast<unsigned char>(b[i]) & 15];
-  return out;
-}
-
-// JSON Lines, flushed as written: a crash loses nothing before the last line.
-struct Log {
-  std::FILE* f = nullptr;
-  long tx = 0, rx = 0, events = 0;
-  ~Log() {
-    if (f) std::fclose(f);
-  }
-  void line(const OrderedJson& j) {
-    if (!f) return;
-    const std::string s = j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
-    std::fputs(s.c_str(), f);
-    std::fflush(f);
-  }
-  void event(double t, const std::string& what) {
-    ++events;
-    line(OrderedJson{{"t", t}, {"event", what}});
-  }
-};
 
 // ------------------------------------------------------------------ rig-sim ---------------------------
 
@@ -374,90 +332,40 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   for (const RodSegment& g : goal->segments)
     for (std::size_t i = 0; i < g.chambers.size(); ++i) sc.p_min.push_back(std::min(0.0, g.pressure_min)), sc.p_max.push_back(g.pressure_max);
   if (auto e = check_config(sc)) return err << "phstudio bridge: " << e->message() << "\n", kInvalid;
-  Log log;
-  if (a.v.count("log")) {
-    log.f = std::fopen(a.v["log"].c_str(), "w");
-    if (!log.f) return err << "phstudio bridge: --log: cannot write '" << a.v["log"] << "'\n", kInvalid;
-  }
-  net::UdpSocket sock;
-  std::optional<net::Address> any = net::parse_address("0.0.0.0:0", why);
-  if (!sock.open(*any, why)) return err << "phstudio bridge: " << why << "\n", kFailed;
+  ConsoleOptions opts{*rig, *codec, sc, *goal, a.v.count("log") ? a.v["log"] : ""};
+  ConsoleLoop loop;
+  if (!loop.open(opts, why)) return err << "phstudio bridge: " << why << "\n", why.rfind("cannot write", 0) == 0 ? kInvalid : kFailed;
   std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal);
-
-  ConsoleState con = initial_state(sc);
-  Trim trim;
-  std::optional<Telemetry> last;  // the last accepted telemetry
-  std::vector<double> max_command(sc.p_max.size(), 0.0), periods;
-  long sent = 0, received = 0, foreign = 0, refused_outgoing = 0;
+  std::vector<double> periods;
   std::size_t next_action = 0;
   const double t0 = mono_s(), period = 1.0 / rate;
-  double prev_start = t0, prev_tick = 0;
-  log.event(0.0, "start: rig " + rig->text() + ", codec " + (*codec == Codec::json ? "json" : "f64") + ", " + std::to_string(sc.p_max.size()) + " channels");
-  std::string bytes;
-  net::Address from;
+  double prev_start = t0;
   for (long k = 0; !g_stop; ++k) {
     const double start = mono_s();
     if (k > 0) periods.push_back(start - prev_start);
     prev_start = start;
     const double now = start - t0;
     if (now >= duration) break;
-    while (sock.receive(bytes, from, 0.0, kMaxDatagram + 1)) {  // every datagram that came
-      if (!(from == *rig)) {
-        ++foreign;
-        continue;
-      }
-      ++received;
-      const Result<Telemetry> t = decode_telemetry(bytes, *codec);
-      const Reception r = receive(con, t, now);
-      con = r.state;
-      OrderedJson line{{"t", now}, {"dir", "rx"}, {"bytes", bytes.size()}};
-      const char* verdicts[] = {"accepted", "duplicate", "out_of_order", "stale", "malformed"};
-      line["verdict"] = verdicts[static_cast<int>(r.verdict)];
-      if (t) line["packet"] = telemetry_json(*t);
-      else line["error"] = t.error().message(), line["hex"] = hex(bytes);
-      ++log.rx;
-      log.line(line);
-      if (r.verdict == Verdict::accepted) last = *t;
-    }
-    // the operator's requests, each retried every period until it is accepted or the next one is due
+    // the operator's timeline: a refused request is retried every period until the next one is due
     while (next_action < actions->size() && (*actions)[next_action].at <= now) {
-      const Action& act = (*actions)[next_action];
-      const Transition tr = request(con, act.request, now, sc);
       const bool later_due = next_action + 1 < actions->size() && (*actions)[next_action + 1].at <= now;
-      if (tr.refused && !later_due) break;  // try again next period
-      con = tr.state;
-      log.event(now, tr.refused ? *tr.refused + " (given up: the next request is due)" : tr.event);
+      const Transition tr = request(loop.state(), (*actions)[next_action].request, now, sc);
+      if (tr.refused && !later_due) break;  // again next period (not logged until given up or taken)
+      loop.apply((*actions)[next_action].request, now);
       ++next_action;
     }
-    const std::vector<double> target =
-        control_target(*goal, trim, last ? last->bend : std::vector<double>{}, con.mode == Mode::run ? now - prev_tick : 0.0, con.commanded);
-    prev_tick = now;
-    Tick tk = tick(con, target, now, sc);
-    con = tk.state;
-    for (const std::string& e : tk.events) log.event(now, e);
-    Command cmd = tk.command;
-    if (std::optional<Error> e = check_outgoing(cmd, sc)) {  // never sent: a vent instead
-      ++refused_outgoing;
-      log.event(now, "refused before sending: " + e->message() + "; vent sent");
-      cmd.mode = Mode::vent, std::fill(cmd.pressures.begin(), cmd.pressures.end(), 0.0);
-      con = request(con, Request::vent, now, sc).state;
-    }
-    Result<std::string> enc = encode(cmd, *codec);
-    if (enc && sock.send(*rig, *enc)) {
-      ++sent;
-      ++log.tx;
-      log.line(OrderedJson{{"t", now}, {"dir", "tx"}, {"packet", command_json(cmd)}});
-      for (std::size_t i = 0; i < max_command.size(); ++i) max_command[i] = std::max(max_command[i], cmd.pressures[i]);
-    }
+    loop.step(now);
     sleep_until(t0 + (k + 1) * period);
   }
+  const ConsoleState& con = loop.state();
+  const std::optional<Telemetry>& last = loop.last();
   // the measured shape at the end, against the model's
   OrderedJson sum;
-  sum["sent"] = sent, sum["received"] = received, sum["logged_sent"] = log.tx, sum["logged_received"] = log.rx;
+  sum["sent"] = loop.sent, sum["received"] = loop.received, sum["logged_sent"] = loop.log().tx, sum["logged_received"] = loop.log().rx;
   sum["accepted"] = con.counters.accepted, sum["duplicate"] = con.counters.duplicate, sum["out_of_order"] = con.counters.out_of_order,
-  sum["stale"] = con.counters.stale, sum["malformed"] = con.counters.malformed, sum["foreign"] = foreign;
-  sum["max_command"] = max_command;
-  sum["watchdog_trips"] = con.counters.watchdog_trips, sum["clamps"] = con.counters.clamps, sum["refused_before_sending"] = refused_outgoing;
+  sum["stale"] = con.counters.stale, sum["malformed"] = con.counters.malformed, sum["foreign"] = loop.foreign;
+  sum["max_command"] = loop.max_command;
+  sum["watchdog_trips"] = con.counters.watchdog_trips, sum["clamps"] = con.counters.clamps, sum["refused_before_sending"] = loop.refused_outgoing;
   sum["mode"] = mode_name(con.mode);
   sum["feedforward"] = goal->feedforward;
   sum["commanded"] = con.commanded;
@@ -473,7 +381,7 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   for (double p : periods) jitter.push_back(std::abs(p - period));
   sum["period_us"] = {{"p50", 1e6 * percentile(periods, 0.5)}, {"p99", 1e6 * percentile(periods, 0.99)}, {"max", 1e6 * percentile(periods, 1.0)}};
   sum["jitter_us"] = {{"p50", 1e6 * percentile(jitter, 0.5)}, {"p99", 1e6 * percentile(jitter, 0.99)}};
-  log.event(mono_s() - t0, "stop");
+  loop.event(mono_s() - t0, "stop");
   out << dump_pretty(sum) << "\n";
   return 0;
 }

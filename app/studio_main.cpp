@@ -20,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/bridge_console.hpp"
 #include "core/json_io.hpp"
 #include "core/scene_json.hpp"
 #include "ui/screenshot.hpp"
@@ -298,7 +299,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   app->host.recent = {scene_path};
   app->host.clock_us = now_us;
   app->host.files = true;
-  app->host.key_f1 = GLFW_KEY_F1, app->host.key_f12 = GLFW_KEY_F12;
+  app->host.key_f1 = GLFW_KEY_F1, app->host.key_f12 = GLFW_KEY_F12, app->host.key_estop = GLFW_KEY_F9;
+  BridgeSession bridge_session;  // the Bridge panel's link (a 1 kHz thread once connected)
+  app->host.bridge = &bridge_session;
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -375,6 +378,8 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   state["frames"] = frame_ms.size();
   state["frame_ms_median"] = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
   state["message"] = app->host.message;
+  state["bridge"] = ui::bridge_state_json(*app);
+  bridge_session.disconnect();  // vents the rig
   app->renderer.shutdown();
   platform.reset();
   ImGui::DestroyContext();

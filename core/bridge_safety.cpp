@@ -95,11 +95,13 @@ Transition request(const ConsoleState& s, Request r, double now, const SafetyCon
       return t;
     }
     case Request::run:
+      if (s.estop_latched) return refuse(s, r, "the e-stop is latched (reset first)");
       if (s.mode != Mode::armed && s.mode != Mode::hold) return refuse(s, r, std::string("arm first (now ") + mode_name(s.mode) + ")");
       if (s.watchdog_tripped) return refuse(s, r, "the watchdog tripped: re-arm first");
       if (!link_live(s, now, c)) return refuse(s, r, "no live telemetry");
       return go(s, r, Mode::run);
     case Request::hold:
+      if (s.estop_latched) return refuse(s, r, "the e-stop is latched (reset first)");
       if (!armed(s.mode)) return refuse(s, r, std::string("nothing to hold in ") + mode_name(s.mode));
       return go(s, r, Mode::hold);
   }

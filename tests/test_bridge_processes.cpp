@@ -307,3 +307,57 @@ TEST(BridgeProcesses, BadOptionsExitTwoWithOneLine) {
     EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 1) << e;
   }
 }
+
+// The studio's Bridge panel (headless, EGL): a script connects, arms, runs and e-stops through the same
+// calls as the panel's buttons and F9; the session's log then replays in a second studio.
+TEST(BridgeProcesses, TheStudioConsoleDrivesTheRigEstopsItAndReplaysItsLog) {
+  Rig rig("--robot finger", 10);
+  const std::string log = tmp("studio.log"), script = tmp("studio_script.json"), state = tmp("studio_state.json");
+  {
+    std::ofstream f(script);
+    f << json::array({{{"action", "bridge"}, {"request", "connect"}, {"rig", rig.address}, {"log", log}},
+                      {{"action", "frames"}, {"count", 20}},
+                      {{"action", "bridge"}, {"request", "arm"}},
+                      {{"action", "frames"}, {"count", 5}},
+                      {{"action", "bridge"}, {"request", "run"}},
+                      {{"action", "frames"}, {"count", 100}},
+                      {{"action", "bridge"}, {"request", "estop"}},
+                      {{"action", "frames"}, {"count", 10}},
+                      {{"action", "bridge"}, {"request", "run"}},
+                      {{"action", "frames"}, {"count", 10}}})
+             .dump();
+  }
+  const std::string base = "env -u DISPLAY " + kExe + " " + kSrc + "/assets/scenes/finger_one.json --size 640x400 --script ";
+  ASSERT_EQ(std::system((base + script + " --dump-state " + state + " > /dev/null").c_str()), 0);
+  const json b = json::parse(slurp(state))["bridge"];
+  EXPECT_EQ(b["mode"], "estop") << b.dump();
+  EXPECT_GT(b["accepted"].get<int>(), 100);
+  EXPECT_EQ(b["commanded"][0], 0.0);
+  std::vector<std::string> ev = b["events"];
+  EXPECT_NE(std::find(ev.begin(), ev.end(), "estop: run -> estop"), ev.end());
+  EXPECT_NE(std::find(ev.begin(), ev.end(), "run: the e-stop is latched (reset first)"), ev.end());
+  // in the log: from the e-stop on, every command is estop with zero pressure
+  std::ifstream f(log);
+  double estop = -1;
+  int after = 0;
+  for (std::string line; std::getline(f, line);) {
+    const json l = json::parse(line);
+    if (l.value("event", "") == "estop: run -> estop") estop = l["t"];
+    if (estop >= 0 && l.value("dir", "") == "tx") {
+      ++after;
+      ASSERT_EQ(l["packet"]["mode"], "estop");
+      ASSERT_EQ(l["packet"]["pressures"][0], 0.0);
+    }
+  }
+  EXPECT_GT(after, 5);
+  // replay: the recording drives the view only
+  {
+    std::ofstream g(script);
+    g << json::array({{{"action", "bridge"}, {"request", "replay"}, {"file", log}}, {{"action", "frames"}, {"count", 3}}}).dump();
+  }
+  ASSERT_EQ(std::system((base + script + " --dump-state " + state + " > /dev/null").c_str()), 0);
+  const json r = json::parse(slurp(state))["bridge"];
+  EXPECT_EQ(r["connected"], false);
+  EXPECT_GT(r["replay"]["received"].get<int>(), 100) << r.dump();
+  EXPECT_GT(r["replay"]["duration"].get<double>(), 0.5);
+}

@@ -219,6 +219,8 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
       sphere(g.on_top, gl[k], (hot ? 0.034 : 0.025) * L, c, 10);
     }
   }
+  if (!v.measured_curve.empty()) polyline(g.lines, v.measured_curve, {0.2f, 0.95f, 1.0f, 1});  // measured (the Bridge panel)
+  for (const Vec3& m : v.measured_markers) sphere(g.on_top, m, 0.015 * L, {1.0f, 0.55f, 0.1f, 1}, 8);
   if (o.bezier_polygon) {
     polyline(g.lines, d.control_points, {0.55f, 0.75f, 1.0f, 1});
     for (const Vec3& p : d.control_points) g.points.push_back(vert(p, Vec3::UnitZ(), {0.55f, 0.75f, 1.0f, 1}));

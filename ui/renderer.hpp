@@ -37,6 +37,8 @@ struct ViewState {
   bool boundary_flash = false;           // the last drag stopped at the realizable boundary
   // The 3D viewport inside the framebuffer (pixels, origin top left), between the side panels.
   int vx = 0, vy = 0, vw = 1, vh = 1;
+  // The Bridge panel's measured shape (world frame): the rig's markers and the PH curve through them.
+  std::vector<Vec3> measured_markers, measured_curve;
 };
 
 // RGBA of the curvature colour map at kappa / kappa_max (0 blue, 0.5 green, 1 orange; above 1 magenta:

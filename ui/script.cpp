@@ -120,10 +120,23 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
   } else if (a.action == "frames") {
     TRY(fields({"count"}, {"count"}));
     TRY(int_field(j, path, "count", 1, 10000, a.count));
+  } else if (a.action == "bridge") {  // the Bridge panel: connect, replay, disconnect, or a request
+    TRY(fields({"request", "rig", "codec", "log", "file"}, {"request"}));
+    TRY(string_field(j, path, "request", a.name));
+    static const char* const requests[] = {"connect", "disconnect", "replay", "arm", "run", "hold", "vent", "estop", "reset", "disarm"};
+    if (std::find(std::begin(requests), std::end(requests), a.name) == std::end(requests))
+      return Error{path + ".request", show(j["request"]), "is not a bridge request (connect, disconnect, replay, arm, run, hold, vent, estop, reset, disarm)"};
+    if (a.name == "connect") TRY(string_field(j, path, "rig", a.rig));
+    if (a.name == "replay") TRY(string_field(j, path, "file", a.file));
+    if (j.contains("log")) TRY(string_field(j, path, "log", a.log));
+    if (j.contains("codec")) {
+      TRY(string_field(j, path, "codec", a.codec));
+      if (a.codec != "json" && a.codec != "f64") return Error{path + ".codec", show(j["codec"]), "must be \"json\" or \"f64\""};
+    }
   } else {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
-                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene)"};
+                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge)"};
   }
   return a;
 }

@@ -12,7 +12,10 @@
 //    {"action": "undo"}, {"action": "redo"}, {"action": "select_branch", "index": i},
 //    {"action": "view", "preset": "front"|"side"|"top"|"iso"}, {"action": "overlay", "name": "ghosts", "on": true},
 //    {"action": "screenshot", "file": "out.png"}, {"action": "frames", "count": n},
-//    {"action": "save_scene", "file": "s.json"}]
+//    {"action": "save_scene", "file": "s.json"},
+//    {"action": "bridge", "request": "connect", "rig": "127.0.0.1:5005", "codec": "json", "log": "x.log"},
+//    {"action": "bridge", "request": "arm"|"run"|"hold"|"vent"|"estop"|"reset"|"disarm"|"disconnect"},
+//    {"action": "bridge", "request": "replay", "file": "x.log"}]
 #include <string>
 #include <variant>
 #include <vector>
@@ -35,6 +38,7 @@ struct ScriptAction {
   DragKind mode = DragKind::inextensible;
   PresetView view = PresetView::iso;
   std::string name, file;
+  std::string rig, codec, log;  // bridge
   bool on = true;
 };
 

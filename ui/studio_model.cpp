@@ -33,6 +33,11 @@ Vec3 base_direction(const Studio& s) { return hodograph(s.doc.shape.curve, 0.0).
 
 }  // namespace
 
+Vec3 rod_to_world(const Studio& s, const Vec3& p) {
+  const Vec3 base = s.derived.control_points.empty() ? Vec3::Zero() : s.derived.control_points.front();
+  return base + to_rod_frame(base_direction(s)).transpose() * p;
+}
+
 std::vector<Vec3> rod_frame_control_points(const Studio& s, const Derived& d) {
   const Eigen::Matrix3d R = to_rod_frame(base_direction(s));
   std::vector<Vec3> P;

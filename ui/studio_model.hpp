@@ -118,6 +118,8 @@ ArmShape planner_shape(const PlanStep& step, const PlannerState& state);
 // The arm's shape as the actuator's rod sees it (core/rod.hpp: base at the origin, pointing along +x):
 // the septic's Bezier points, the input of the inverse pressures.
 std::vector<Vec3> rod_frame_control_points(const Studio& s, const Derived& d);
+// A point of the rod frame in the world (the inverse of that transform).
+Vec3 rod_to_world(const Studio& s, const Vec3& p);
 
 // The studio's state as JSON (--dump-state and window.phstudio.state()): length, prescribed_length,
 // control_points, gl_polygon, energy, tip, tip_error, planner {step, reached, stalled, collided},

@@ -273,6 +273,8 @@ void keyboard(StudioApp& app) {
   ImGuiIO& io = ImGui::GetIO();
   Studio& s = app.studio;
   if (app.host.key_f1 >= 0 && ImGui::IsKeyPressed(app.host.key_f1, false)) app.show_help = !app.show_help;
+  // the e-stop: before anything that a text field could swallow
+  if (app.host.key_estop >= 0 && ImGui::IsKeyPressed(app.host.key_estop, false) && app.host.bridge) app.host.bridge->request(bridge::Request::estop);
   if (io.WantTextInput) return;
   if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
@@ -715,6 +717,22 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     }
     app.host.message = save_scene(app, a.file);
     if (app.host.message.rfind("saved ", 0) != 0) message = app.host.message;
+  } else if (a.action == "bridge") {
+    if (a.name == "connect") {
+      app.bridge.connect.rig = a.rig, app.bridge.connect.log = a.log;
+      app.bridge.connect.codec = a.codec == "f64" ? bridge::Codec::f64 : bridge::Codec::json;
+      message = bridge_connect(app);
+    } else if (a.name == "replay") {
+      message = bridge_load_replay(app, a.file);
+    } else if (!app.host.bridge) {
+      message = "bridge: no rig link here";
+    } else if (a.name == "disconnect") {
+      app.host.bridge->disconnect();
+    } else {
+      for (bridge::Request r : {bridge::Request::arm, bridge::Request::run, bridge::Request::hold, bridge::Request::vent, bridge::Request::estop,
+                                bridge::Request::reset, bridge::Request::disarm})
+        if (a.name == bridge::request_name(r)) app.host.bridge->request(r);
+    }
   } else if (a.action == "overlay") {
     Overlays& ov = app.view.overlays;
     bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
@@ -782,6 +800,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   Studio& s = app.studio;
   if (s.run.playing)
     for (int k = 0; k < s.run.steps_per_frame && s.run.playing; ++k) planner_step(s);
+  bridge_frame(app);
   const ImGuiIO& io = ImGui::GetIO();
   if (!app.panels) {
     ImGui::Render();
@@ -797,6 +816,10 @@ void studio_frame(StudioApp& app, int width, int height) {
   if (ImGui::CollapsingHeader("Planner", ImGuiTreeNodeFlags_DefaultOpen)) planner_panel(app);
   scene_panel(app);
   if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) overlays_panel(app);
+  if (app.host.bridge || app.host.files) {  // a browser has neither a rig link nor log files
+    if (ImGui::CollapsingHeader("Bridge", app.bridge.snap.connected ? ImGuiTreeNodeFlags_DefaultOpen : 0)) bridge_panel(app);
+    tip("The hardware console: a rig's pressures and markers live, or a recorded session (docs/bridge-protocol.md)");
+  }
   ImGui::End();
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - side, top), ImGuiCond_Always);
   ImGui::SetNextWindowSize(ImVec2(side, io.DisplaySize.y - top - bottom), ImGuiCond_Always);

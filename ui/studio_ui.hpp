@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ui/bridge_panel.hpp"
 #include "ui/renderer.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
@@ -30,6 +31,8 @@ struct Host {
   std::string screenshot_path;       // write the frame to this PNG
   bool quit = false;
   std::string message;               // a one-line notice shown in the status bar
+  BridgeHost* bridge = nullptr;      // the link to a rig (the desktop); none: the Bridge panel replays only
+  int key_estop = -1;                // F9: the e-stop, whatever has focus
 };
 
 struct StudioApp {
@@ -44,7 +47,19 @@ struct StudioApp {
   // drag in progress (view state)
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
   std::string open_path, save_path;  // the File menu's path fields
+  BridgeUi bridge;                   // the Bridge panel
 };
+
+// The Bridge panel's per-frame work (ui/bridge_ui.cpp): the link's snapshot, the goal following the
+// arm, the measured shape for the view, the replay's clock; and the panel itself.
+void bridge_frame(StudioApp& app);
+void bridge_panel(StudioApp& app);
+// Connects to app.bridge.connect.rig with the arm's shape and the actuator's limits: "" or why not.
+std::string bridge_connect(StudioApp& app);
+// Loads a recorded session for replay: "" or why not.
+std::string bridge_load_replay(StudioApp& app, const std::string& path);
+// The Bridge panel's state for --dump-state.
+OrderedJson bridge_state_json(const StudioApp& app);
 
 // A preset view framing the scene in the current viewport.
 void set_view(StudioApp& app, PresetView v);

@@ -1,0 +1,97 @@
+#pragma once
+// The console's loop, one period at a time: read every datagram from the rig, apply the operator's
+// requests, compute the target (core/bridge_control), tick the safety logic (core/bridge_safety),
+// check, encode, send, log. `phstudio bridge` runs it on the main thread; the studio's Bridge panel
+// runs it on a 1 kHz thread of its own (BridgeSession) and reads snapshots.
+#include <atomic>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/udp.hpp"
+#include "core/bridge_control.hpp"
+#include "core/bridge_safety.hpp"
+#include "ui/bridge_panel.hpp"
+
+namespace ph::studio {
+
+// JSON Lines, flushed as written: a crash loses nothing before the last line.
+struct BridgeLog {
+  std::FILE* f = nullptr;
+  long tx = 0, rx = 0, events = 0;
+  BridgeLog() = default;
+  BridgeLog(const BridgeLog&) = delete;
+  BridgeLog& operator=(const BridgeLog&) = delete;
+  ~BridgeLog();
+  void line(const OrderedJson& j);
+  void event(double t, const std::string& what);
+};
+
+struct ConsoleOptions {
+  net::Address rig;
+  bridge::Codec codec = bridge::Codec::json;
+  bridge::SafetyConfig safety;
+  bridge::ShapeGoal goal;
+  std::string log_path;  // "" : no log
+};
+
+class ConsoleLoop {
+ public:
+  // Opens the socket and the log; false with the reason.
+  bool open(const ConsoleOptions& o, std::string& why);
+  // One period at the console's time `now` (s since the loop started).
+  void step(double now);
+  // Queues an operator's request (taken at the next step).
+  void request(bridge::Request r) { pending_.push_back(r); }
+  // Applies one now and logs it; the transition says whether it was refused.
+  bridge::Transition apply(bridge::Request r, double now);
+  void set_goal(const bridge::ShapeGoal& g) { options_.goal = g, trim_ = {}; }
+
+  const bridge::ConsoleState& state() const { return con_; }
+  const std::optional<bridge::Telemetry>& last() const { return last_; }
+  const ConsoleOptions& options() const { return options_; }
+  const BridgeLog& log() const { return log_; }
+  long sent = 0, received = 0, foreign = 0, refused_outgoing = 0;
+  std::vector<double> max_command;
+  std::deque<std::pair<double, std::string>> events;  // the latest 50, for the panel
+  double rx_rate = 0, tx_rate = 0, latency_ms = 0;    // over the last second
+  void event(double t, const std::string& what);
+
+ private:
+  ConsoleOptions options_;
+  net::UdpSocket sock_;
+  BridgeLog log_;
+  bridge::ConsoleState con_;
+  bridge::Trim trim_;
+  std::optional<bridge::Telemetry> last_;
+  std::deque<bridge::Request> pending_;
+  std::map<std::uint64_t, double> sent_at_;  // seq -> time, for the latency of acks
+  std::deque<double> rx_times_, tx_times_;
+  double prev_tick_ = 0;
+};
+
+// The studio's link to a rig: a ConsoleLoop on its own 1 kHz thread, with snapshots for the panel.
+class BridgeSession : public ui::BridgeHost {
+ public:
+  ~BridgeSession() override;
+  std::string connect(const ui::BridgeConnect& c, const bridge::ShapeGoal& goal, const bridge::SafetyConfig& safety) override;
+  void disconnect() override;
+  void request(bridge::Request r) override;
+  void set_goal(const bridge::ShapeGoal& g) override;
+  ui::BridgeSnapshot snapshot() const override;
+
+ private:
+  void run();
+  mutable std::mutex mutex_;
+  std::unique_ptr<ConsoleLoop> loop_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  ui::BridgeSnapshot snap_;
+};
+
+}  // namespace ph::studio
