@@ -323,7 +323,9 @@ test('quick key taps are all seen, one step each', async () => {
   const { context, page, errors } = await open();
   await page.focus('#canvas');
   for (let i = 0; i < 10; ++i) await page.keyboard.press('n');
-  await frames(page, 3);
+  // the taps queue up and are handed over one change per frame: ten steps, then no more
+  await page.waitForFunction(() => JSON.parse(window.phstudio.state()).planner.step >= 10, null, { timeout: 20000 });
+  await frames(page, 10);
   assert.equal((await state(page)).planner.step, 10);
   assert.deepEqual(errors, []);
   await context.close();
