@@ -89,21 +89,23 @@ Transition ConsoleLoop::apply(Request r, double now) {
 void ConsoleLoop::step(double now) {
   std::string bytes;
   net::Address from;
-  while (sock_.receive(bytes, from, 0.0, kMaxDatagram + 1)) {  // every datagram that came
-    if (!(from == options_.rig)) {
+  std::size_t size = 0;
+  while (sock_.receive(bytes, from, 0.0, kMaxDatagram + 1, &size)) {  // every datagram that came
+    ++received;
+    ++log_.rx;
+    if (!(from == options_.rig)) {  // not the rig's: logged, counted, never used
       ++foreign;
+      log_.line(OrderedJson{{"t", now}, {"dir", "rx"}, {"bytes", size}, {"verdict", "foreign"}, {"from", from.text()}, {"hex", hex(bytes)}});
       continue;
     }
-    ++received;
-    const Result<Telemetry> t = decode_telemetry(bytes, options_.codec);
+    const Result<Telemetry> t = size > kMaxDatagram ? Result<Telemetry>(Error{"datagram", std::to_string(size) + " bytes", "must be at most 1472 bytes"})
+                                                     : decode_telemetry(bytes, options_.codec);
     const Reception r = receive(con_, t, now);
     con_ = r.state;
-    OrderedJson line{{"t", now}, {"dir", "rx"}, {"bytes", bytes.size()}};
-    const char* verdicts[] = {"accepted", "duplicate", "out_of_order", "stale", "malformed"};
-    line["verdict"] = verdicts[static_cast<int>(r.verdict)];
+    OrderedJson line{{"t", now}, {"dir", "rx"}, {"bytes", size}};
+    line["verdict"] = verdict_name(r.verdict);
     if (t) line["packet"] = telemetry_json(*t);
     else line["error"] = t.error().message(), line["hex"] = hex(bytes);
-    ++log_.rx;
     log_.line(line);
     if (r.verdict == Verdict::accepted) {
       last_ = *t;
@@ -129,7 +131,10 @@ void ConsoleLoop::step(double now) {
     con_ = bridge::request(con_, Request::vent, now, options_.safety).state;
   }
   Result<std::string> enc = encode(cmd, options_.codec);
-  if (enc && sock_.send(options_.rig, *enc)) {
+  if (!enc || !sock_.send(options_.rig, *enc)) {  // the state moved on; the rig did not hear it
+    ++send_failures;
+    event(now, "command " + std::to_string(cmd.seq) + " not sent: " + (enc ? std::string("the socket refused it") : enc.error().message()));
+  } else {
     ++sent;
     ++log_.tx;
     log_.line(OrderedJson{{"t", now}, {"dir", "tx"}, {"packet", command_json(cmd)}});

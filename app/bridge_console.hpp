@@ -56,7 +56,7 @@ class ConsoleLoop {
   const std::optional<bridge::Telemetry>& last() const { return last_; }
   const ConsoleOptions& options() const { return options_; }
   const BridgeLog& log() const { return log_; }
-  long sent = 0, received = 0, foreign = 0, refused_outgoing = 0;
+  long sent = 0, received = 0, foreign = 0, refused_outgoing = 0, send_failures = 0;
   std::vector<double> max_command;
   std::deque<std::pair<double, std::string>> events;  // the latest 50, for the panel
   double rx_rate = 0, tx_rate = 0, latency_ms = 0;    // over the last second

@@ -52,7 +52,7 @@ std::string asset(const std::string& rel) {
   return std::string(PHSTUDIO_ASSET_DIR) + "/" + rel;
 }
 
-// Options as --name value pairs; every name must be in `known`.
+// Options as --name value pairs; every name must be in `known`, and given once.
 struct Args {
   std::map<std::string, std::string> v;
   std::string error;
@@ -61,6 +61,10 @@ Args parse_args(const std::vector<std::string>& args, const std::vector<std::str
   Args a;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& k = args[i];
+    if (a.v.count(k.size() > 2 ? k.substr(2) : k)) {
+      a.error = cmd + ": " + k + " is given twice";
+      return a;
+    }
     if (std::find(known.begin(), known.end(), k) == known.end()) {
       a.error = cmd + ": unknown option '" + k + "' (phstudio " + cmd + " --help)";
       return a;
@@ -74,7 +78,9 @@ Args parse_args(const std::vector<std::string>& args, const std::vector<std::str
   return a;
 }
 
+// A decimal number (no hex, no inf or nan) within [lo, hi].
 bool number(const std::string& s, double lo, double hi, double& out) {
+  if (s.empty() || s.find_first_not_of("0123456789.eE+-") != std::string::npos) return false;
   char* end = nullptr;
   out = std::strtod(s.c_str(), &end);
   return !s.empty() && !*end && std::isfinite(out) && out >= lo && out <= hi;
@@ -91,15 +97,19 @@ std::optional<Codec> codec_of(const std::string& s) {
 // --faults drop=0.2,delay=0.03,jitter=0.01,duplicate=0.05,reorder=0.05,corrupt=0.01,silence=2.0@5
 struct Faults {
   double drop = 0, delay = 0, jitter = 0, duplicate = 0, reorder = 0, corrupt = 0, silence = 0, silence_at = 0;
+  double blackout = 0, blackout_at = 0;  // both ways: commands ignored too
 };
 
 std::optional<Faults> parse_faults(const std::string& s, std::string& why) {
   Faults f;
   std::stringstream ss(s);
   std::string item;
+  std::vector<std::string> seen;
   while (std::getline(ss, item, ',')) {
     const std::size_t eq = item.find('=');
     const std::string k = item.substr(0, eq), v = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) return why = "--faults " + k + ": given twice", std::nullopt;
+    seen.push_back(k);
     double x = 0;
     const auto prob = [&](double& out) {
       if (!number(v, 0, 1, x)) return why = "--faults " + k + ": must be a probability from 0 to 1, got '" + v + "'", false;
@@ -118,12 +128,14 @@ std::optional<Faults> parse_faults(const std::string& s, std::string& why) {
     else if (k == "corrupt") ok = prob(f.corrupt);
     else if (k == "delay") ok = secs(f.delay, v);
     else if (k == "jitter") ok = secs(f.jitter, v);
-    else if (k == "silence") {
+    else if (k == "silence" || k == "blackout") {
       const std::size_t at = v.find('@');
-      ok = at != std::string::npos && secs(f.silence, v.substr(0, at)) && secs(f.silence_at, v.substr(at + 1));
-      if (at == std::string::npos) why = "--faults silence: must be DURATION@START (seconds), got '" + v + "'";
+      double& d = k == "silence" ? f.silence : f.blackout;
+      double& t = k == "silence" ? f.silence_at : f.blackout_at;
+      ok = at != std::string::npos && secs(d, v.substr(0, at)) && secs(t, v.substr(at + 1));
+      if (at == std::string::npos) why = "--faults " + k + ": must be DURATION@START (seconds), got '" + v + "'";
     } else {
-      why = "--faults: unknown fault '" + k + "' (drop, delay, jitter, duplicate, reorder, corrupt, silence)";
+      why = "--faults: unknown fault '" + k + "' (drop, delay, jitter, duplicate, reorder, corrupt, silence, blackout)";
     }
     if (!ok) return std::nullopt;
   }
@@ -138,8 +150,12 @@ struct Outgoing {
 
 }  // namespace
 
+bool wants_help(const std::vector<std::string>& args) {
+  return std::find(args.begin(), args.end(), "--help") != args.end() || std::find(args.begin(), args.end(), "-h") != args.end();
+}
+
 int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+  if (wants_help(args)) {
     out << "phstudio rig-sim [--bind HOST:PORT] [--robot finger|finger2|cbha] [--faults LIST] [--seed N] [--stiffness F] [--duration S]\n"
            "  a simulated rig (docs/bridge-protocol.md): answers each command with telemetry, in the command's codec\n";
     return 0;
@@ -155,7 +171,7 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::optional<Faults> faults = parse_faults(a.v.count("faults") ? a.v["faults"] : "", why);
   if (!faults) return err << "phstudio rig-sim: " << why << "\n", kInvalid;
   double seed = 1, stiffness = 1, duration = 0;
-  if (a.v.count("seed") && !number(a.v["seed"], 0, 1e15, seed)) return err << "phstudio rig-sim: --seed must be an integer from 0, got '" << a.v["seed"] << "'\n", kInvalid;
+  if (a.v.count("seed") && (!number(a.v["seed"], 0, 1e15, seed) || seed != std::floor(seed))) return err << "phstudio rig-sim: --seed must be an integer from 0, got '" << a.v["seed"] << "'\n", kInvalid;
   if (a.v.count("stiffness") && !number(a.v["stiffness"], 0.2, 5, stiffness))
     return err << "phstudio rig-sim: --stiffness must be a factor from 0.2 to 5, got '" << a.v["stiffness"] << "'\n", kInvalid;
   if (a.v.count("duration") && !number(a.v["duration"], 0, 1e6, duration))
@@ -183,7 +199,8 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::deque<Outgoing> queue;  // telemetry waiting for its (delayed) send time
   std::optional<Outgoing> held;  // reorder: this one goes after the next
-  long received = 0, malformed = 0, sent = 0, dropped = 0, silenced = 0;
+  long received = 0, malformed = 0, sent = 0, dropped = 0, silenced = 0, watched = 0, sessions = 0, blacked_out = 0;
+  std::optional<net::Address> controller;  // the console whose commands the rig takes (one at a time)
   const double t0 = mono_s();
   std::string bytes;
   net::Address from;
@@ -204,13 +221,28 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     ++received;
     const double t = mono_s() - t0;
+    if (t >= faults->blackout_at && t < faults->blackout_at + faults->blackout) {  // the link is cut both ways
+      ++blacked_out;
+      continue;
+    }
     const Codec codec = !bytes.empty() && bytes[0] == '{' ? Codec::json : Codec::f64;
     Result<Command> cmd = decode_command(bytes, codec);
     if (!cmd) {
       ++malformed;
       continue;
     }
-    rig_command(rig, *cmd, t, rc);
+    // One controlling console: another one's commands are answered (it may watch) but not taken, until
+    // the controller has been silent for the rig's watchdog period; then the newcomer's session starts.
+    const bool controller_active = controller && rig.last_command_time && t - *rig.last_command_time <= rc.watchdog;
+    if (!controller || !(*controller == from)) {
+      if (controller_active) {
+        ++watched;
+      } else {
+        controller = from, ++sessions;
+        rig_new_session(rig);
+      }
+    }
+    if (*controller == from) rig_command(rig, *cmd, t, rc);
     Result<std::string> reply = encode(rig_sample(rig, t, rc), codec);
     if (!reply) continue;
     if (t >= faults->silence_at && t < faults->silence_at + faults->silence) {
@@ -238,7 +270,7 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   }
   OrderedJson sum;
   sum["received"] = received, sum["malformed"] = malformed, sum["accepted"] = rig.accepted, sum["refused"] = rig.refused, sum["sent"] = sent,
-  sum["dropped"] = dropped, sum["silenced"] = silenced;
+  sum["dropped"] = dropped, sum["silenced"] = silenced, sum["blacked_out"] = blacked_out, sum["watched"] = watched, sum["sessions"] = sessions;
   out << sum.dump() << std::endl;
   return 0;
 }
@@ -287,7 +319,7 @@ void sleep_until(double t_abs) {
 }  // namespace
 
 int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+  if (wants_help(args)) {
     out << "phstudio bridge --rig HOST:PORT --scene SCENE.json [--duration S] [--log FILE] [--codec json|f64] [--rate HZ]\n"
            "                [--slew PA_PER_S] [--watchdog S] [--on-watchdog hold|vent] [--actions arm@0.05,run@0.1,...]\n"
            "  the console's closed loop without a window (docs/bridge-protocol.md); a JSON summary at the end\n";
@@ -300,6 +332,8 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (!a.v.count("scene")) return err << "phstudio bridge: --scene SCENE.json is required\n", kInvalid;
   const std::optional<net::Address> rig = net::parse_address(a.v["rig"], why);
   if (!rig) return err << "phstudio bridge: --rig " << why << "\n", kInvalid;
+  if (ntohs(rig->sa.sin_port) == 0 || rig->sa.sin_addr.s_addr == 0)
+    return err << "phstudio bridge: --rig must name a host and a port from 1 (a rig's address), got '" << a.v["rig"] << "'\n", kInvalid;
   const std::optional<Codec> codec = codec_of(a.v.count("codec") ? a.v["codec"] : "json");
   if (!codec) return err << "phstudio bridge: --codec must be json or f64, got '" << a.v["codec"] << "'\n", kInvalid;
   double duration = 5, rate = 1000;
@@ -309,6 +343,8 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (a.v.count("rate") && !number(a.v["rate"], 1, 5000, rate)) return err << "phstudio bridge: --rate must be from 1 to 5000 Hz, got '" << a.v["rate"] << "'\n", kInvalid;
   if (a.v.count("slew") && !number(a.v["slew"], 1, 1e7, sc.slew)) return err << "phstudio bridge: --slew must be from 1 to 1e7 Pa/s, got '" << a.v["slew"] << "'\n", kInvalid;
   if (a.v.count("watchdog") && !number(a.v["watchdog"], 0.001, 10, sc.watchdog)) return err << "phstudio bridge: --watchdog must be from 0.001 to 10 s, got '" << a.v["watchdog"] << "'\n", kInvalid;
+  if (1.0 / rate > 0.5 * sc.watchdog)
+    return err << "phstudio bridge: --rate " << rate << " Hz: the period must be under half the watchdog period (" << sc.watchdog << " s)\n", kInvalid;
   if (a.v.count("on-watchdog")) {
     const std::string w = a.v["on-watchdog"];
     if (w != "hold" && w != "vent") return err << "phstudio bridge: --on-watchdog must be hold or vent, got '" << w << "'\n", kInvalid;
@@ -365,7 +401,9 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   sum["accepted"] = con.counters.accepted, sum["duplicate"] = con.counters.duplicate, sum["out_of_order"] = con.counters.out_of_order,
   sum["stale"] = con.counters.stale, sum["malformed"] = con.counters.malformed, sum["foreign"] = loop.foreign;
   sum["max_command"] = loop.max_command;
-  sum["watchdog_trips"] = con.counters.watchdog_trips, sum["clamps"] = con.counters.clamps, sum["refused_before_sending"] = loop.refused_outgoing;
+  sum["jumps"] = con.counters.jumps, sum["implausible"] = con.counters.implausible;
+  sum["watchdog_trips"] = con.counters.watchdog_trips, sum["rig_fault_trips"] = con.counters.rig_fault_trips, sum["clamps"] = con.counters.clamps;
+  sum["refused_before_sending"] = loop.refused_outgoing, sum["send_failures"] = loop.send_failures;
   sum["mode"] = mode_name(con.mode);
   sum["feedforward"] = goal->feedforward;
   sum["commanded"] = con.commanded;

@@ -26,9 +26,9 @@ std::optional<Address> parse_address(const std::string& s, std::string& why) {
   std::string host = s.substr(0, colon);
   const std::string port = s.substr(colon + 1);
   if (host == "localhost") host = "127.0.0.1";
-  char* end = nullptr;
-  const long p = std::strtol(port.c_str(), &end, 10);
-  if (*end || p < 0 || p > 65535 || port.size() > 5) {
+  const bool digits = !port.empty() && port.size() <= 5 && port.find_first_not_of("0123456789") == std::string::npos;
+  const long p = digits ? std::strtol(port.c_str(), nullptr, 10) : -1;
+  if (!digits || p > 65535) {
     why = "the port must be an integer from 0 to 65535, got '" + port + "'";
     return std::nullopt;
   }
@@ -70,7 +70,7 @@ bool UdpSocket::send(const Address& to, const std::string& bytes) {
   return sendto(fd_, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to.sa), sizeof to.sa) == static_cast<ssize_t>(bytes.size());
 }
 
-bool UdpSocket::receive(std::string& bytes, Address& from, double timeout_s, std::size_t max) {
+bool UdpSocket::receive(std::string& bytes, Address& from, double timeout_s, std::size_t max, std::size_t* size) {
   pollfd p{fd_, POLLIN, 0};
   const int ms = timeout_s <= 0 ? 0 : static_cast<int>(std::ceil(timeout_s * 1e3));
   if (poll(&p, 1, ms) <= 0 || !(p.revents & POLLIN)) return false;
@@ -78,8 +78,8 @@ bool UdpSocket::receive(std::string& bytes, Address& from, double timeout_s, std
   socklen_t n = sizeof from.sa;
   const ssize_t got = recvfrom(fd_, bytes.data(), bytes.size(), MSG_TRUNC, reinterpret_cast<sockaddr*>(&from.sa), &n);
   if (got < 0) return false;
-  bytes.resize(std::min<std::size_t>(static_cast<std::size_t>(got), max));
-  if (static_cast<std::size_t>(got) > max) bytes.append(1, '\0');  // longer than max: still refused as oversized
+  bytes.resize(std::min<std::size_t>(static_cast<std::size_t>(got), max));  // longer than max: cut, still refused as oversized
+  if (size) *size = static_cast<std::size_t>(got);
   return true;
 }
 

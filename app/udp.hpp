@@ -26,9 +26,9 @@ class UdpSocket {
   bool open(const Address& local, std::string& why);
   Address local() const;
   bool send(const Address& to, const std::string& bytes);
-  // Waits up to timeout_s for a datagram; false when none came. Datagrams longer than `max` are read
-  // whole and reported with their true size in `truncated_size` (the caller refuses them).
-  bool receive(std::string& bytes, Address& from, double timeout_s, std::size_t max = 65536);
+  // Waits up to timeout_s for a datagram; false when none came. A datagram longer than `max` is cut
+  // to `max` bytes (so a caller with max = limit + 1 refuses it) and its true size is put in `size`.
+  bool receive(std::string& bytes, Address& from, double timeout_s, std::size_t max = 65536, std::size_t* size = nullptr);
 
  private:
   int fd_ = -1;

@@ -68,7 +68,20 @@ ConsoleState initial_state(const SafetyConfig& c) {
 }
 
 bool link_live(const ConsoleState& s, double now, const SafetyConfig& c) {
-  return s.last_telemetry_time && now - *s.last_telemetry_time <= c.watchdog;
+  return s.last_telemetry_time && now - *s.last_telemetry_time <= c.watchdog && s.last_ack_time && now - *s.last_ack_time <= c.watchdog;
+}
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::accepted: return "accepted";
+    case Verdict::duplicate: return "duplicate";
+    case Verdict::out_of_order: return "out_of_order";
+    case Verdict::stale: return "stale";
+    case Verdict::malformed: return "malformed";
+    case Verdict::jump: return "jump";
+    case Verdict::implausible: return "implausible";
+  }
+  return "?";
 }
 
 Transition request(const ConsoleState& s, Request r, double now, const SafetyConfig& c) {
@@ -89,10 +102,11 @@ Transition request(const ConsoleState& s, Request r, double now, const SafetyCon
     case Request::arm: {
       if (s.estop_latched) return refuse(s, r, "the e-stop is latched (reset first)");
       if (s.mode == Mode::armed || s.mode == Mode::run || (s.mode == Mode::hold && !s.watchdog_tripped)) return refuse(s, r, std::string("already armed (") + mode_name(s.mode) + ")");
-      if (!link_live(s, now, c)) return refuse(s, r, "no live telemetry (the rig must answer within the watchdog period, " + ms(c.watchdog) + ")");
+      if (!link_live(s, now, c))
+        return refuse(s, r, "no live link (the rig must answer and acknowledge this console's commands within the watchdog period, " + ms(c.watchdog) + ")");
       Transition t = go(s, r, Mode::armed);
-      t.state.watchdog_tripped = false;
-      return t;
+      t.state.watchdog_tripped = false;  // the set-points stay: from idle or vent they are zero; from a
+      return t;                          // hold the rig still holds them (had it vented, it says so: see tick)
     }
     case Request::run:
       if (s.estop_latched) return refuse(s, r, "the e-stop is latched (reset first)");
@@ -121,9 +135,32 @@ Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now)
     ++(out.verdict == Verdict::duplicate ? out.state.counters.duplicate : out.verdict == Verdict::out_of_order ? out.state.counters.out_of_order : out.state.counters.stale);
     return out;
   }
+  const auto plausible = [&](const Telemetry& x) {
+    for (double p : x.pressures)
+      if (std::abs(p) > 1e7) return false;
+    for (double b : x.bend)
+      if (std::abs(b) > 100) return false;
+    for (double f : x.forces)
+      if (std::abs(f) > 1e5) return false;
+    for (const Vec3& m : x.markers)
+      if (m.cwiseAbs().maxCoeff() > 100) return false;
+    return x.ack < s.next_seq;  // never ahead of what was sent
+  };
+  if (s.last_telemetry_seq && seq - *s.last_telemetry_seq > kMaxJump) {
+    out.verdict = Verdict::jump;
+    ++out.state.counters.jumps;
+    return out;
+  }
+  if (!plausible(*t)) {
+    out.verdict = Verdict::implausible;
+    ++out.state.counters.implausible;
+    return out;
+  }
   out.verdict = Verdict::accepted;
   out.state.last_telemetry_seq = seq;
   out.state.last_telemetry_time = now;
+  out.state.rig_faults = t->faults;
+  if (t->ack > s.last_ack) out.state.last_ack = t->ack, out.state.last_ack_time = now;  // a newer command of ours taken
   ++out.state.counters.accepted;
   return out;
 }
@@ -136,11 +173,25 @@ Tick tick(const ConsoleState& s0, const std::vector<double>& target, double now,
   if (armed(s.mode) && !s.watchdog_tripped && !link_live(s, now, c)) {  // the watchdog, once per trip
     const Mode to = c.on_watchdog == WatchdogAction::hold ? Mode::hold : Mode::vent;
     const double gap = s.last_telemetry_time ? now - *s.last_telemetry_time : INFINITY;
-    out.events.push_back("watchdog: no telemetry for " + (std::isfinite(gap) ? ms(gap) : std::string("ever")) + " (period " + ms(c.watchdog) + "): " +
-                         mode_name(s.mode) + " -> " + mode_name(to));
+    const bool heard = std::isfinite(gap) && gap <= c.watchdog;
+    const double ack_gap = s.last_ack_time ? now - *s.last_ack_time : INFINITY;
+    out.events.push_back(heard ? "watchdog: the rig has acknowledged no command for " + (std::isfinite(ack_gap) ? ms(ack_gap) : std::string("ever")) +
+                                     " (last ack " + std::to_string(s.last_ack) + ", period " + ms(c.watchdog) + "): " + mode_name(s.mode) + " -> " + mode_name(to)
+                               : "watchdog: no telemetry for " + (std::isfinite(gap) ? ms(gap) : std::string("ever")) + " (period " + ms(c.watchdog) + "): " +
+                                     mode_name(s.mode) + " -> " + mode_name(to));
     s.mode = to;
     s.watchdog_tripped = true;
     ++s.counters.watchdog_trips;
+  }
+  if (armed(s.mode) && !s.watchdog_tripped) {  // the rig let its pressure go: so does the console
+    for (const char* f : {"estop", "watchdog", "vented"})
+      if (std::find(s.rig_faults.begin(), s.rig_faults.end(), f) != s.rig_faults.end()) {
+        out.events.push_back(std::string("the rig reports '") + f + "': " + mode_name(s.mode) + " -> vent (arm again)");
+        s.mode = Mode::vent;
+        s.watchdog_tripped = true;
+        ++s.counters.rig_fault_trips;
+        break;
+      }
   }
   const double dt = s.last_command_time ? std::max(0.0, now - *s.last_command_time) : 0.0;
   if (!armed(s.mode)) {

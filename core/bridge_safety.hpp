@@ -34,7 +34,8 @@ const char* request_name(Request r);
 
 struct Counters {
   std::uint64_t accepted = 0, duplicate = 0, out_of_order = 0, stale = 0, malformed = 0;
-  std::uint64_t watchdog_trips = 0, clamps = 0, refused_targets = 0;
+  std::uint64_t jumps = 0, implausible = 0;  // a seq too far ahead; values no sensor gives
+  std::uint64_t watchdog_trips = 0, rig_fault_trips = 0, clamps = 0, refused_targets = 0;
 };
 
 struct ConsoleState {
@@ -44,12 +45,19 @@ struct ConsoleState {
   std::optional<double> last_telemetry_time;  // the console's clock when the last accepted one came
   std::optional<std::uint64_t> last_telemetry_seq;
   std::uint64_t next_seq = 1;
+  // the rig's acknowledgement: the newest command of this session it says it accepted, and when
+  std::uint64_t last_ack = 0;
+  std::optional<double> last_ack_time;
+  std::vector<std::string> rig_faults;       // of the last accepted telemetry
   std::vector<double> commanded;             // the last set-points sent (Pa)
   std::optional<double> last_command_time;
   Counters counters;
 };
 
 ConsoleState initial_state(const SafetyConfig& c);  // idle, zero set-points
+// Live: telemetry accepted, and a command of this session acknowledged, both within the watchdog
+// period. A rig that answers but ignores the commands (another console's session, a refused seq) is
+// not a live link.
 bool link_live(const ConsoleState& s, double now, const SafetyConfig& c);
 
 // An operator's request. `refused` says why when it is not allowed (the state is then unchanged).
@@ -62,9 +70,14 @@ Transition request(const ConsoleState& s, Request r, double now, const SafetyCon
 
 // A received datagram, decoded or not. Accepted telemetry feeds the watchdog; a duplicate, an
 // out-of-order (older than the last, by fewer than kStaleWindow) or a stale (older by more) one is
-// counted and dropped, as is a malformed one.
-enum class Verdict { accepted, duplicate, out_of_order, stale, malformed };
+// counted and dropped, as is a malformed one, one whose seq jumps more than kMaxJump ahead (a
+// corrupted seq would otherwise lock the link out), and one with values no sensor gives (implausible:
+// |pressure| > 1e7 Pa, |bend| > 100 rad, |force| > 1e5 N, a marker beyond 100 m, an ack ahead of
+// every command sent).
+enum class Verdict { accepted, duplicate, out_of_order, stale, malformed, jump, implausible };
+const char* verdict_name(Verdict v);
 constexpr std::uint64_t kStaleWindow = 64;
+constexpr std::uint64_t kMaxJump = 100000;  // 100 s at 1 kHz
 struct Reception {
   ConsoleState state;
   Verdict verdict;
@@ -73,7 +86,9 @@ Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now)
 
 // The command to send now, from the mode and, when running, the target set-points: clamped to the
 // limits (counted), moved toward at most slew * dt, a target with a non-finite value refused (the
-// last command kept, counted). The watchdog is checked first. `events` lists what happened.
+// last command kept, counted). The watchdog is checked first; then the rig's own faults: a rig that
+// reports "watchdog", "vented" or "estop" while the console is armed has let its pressure go, so the
+// console vents too and needs a new arm. `events` lists what happened.
 struct Tick {
   ConsoleState state;
   Command command;

@@ -67,17 +67,21 @@ bool rig_command(RigState& s, const Command& cmd, double now, const RigConfig& c
   s.last_seq = cmd.seq;
   s.last_command_time = now;
   s.mode = cmd.mode;
-  s.watchdog_vented = false;
+  bool all_zero = true;
+  for (double p : cmd.pressures) all_zero = all_zero && p == 0.0;
+  if (all_zero || !pressurised(cmd.mode)) s.watchdog_vented = false;  // the latch clears on a zero command
   const std::vector<double> max = rig_limits(c);
   s.overpressure = false;
   for (std::size_t i = 0; i < s.setpoint.size(); ++i) {
-    const double p = pressurised(cmd.mode) && std::isfinite(cmd.pressures[i]) ? cmd.pressures[i] : 0.0;
+    const double p = pressurised(cmd.mode) && !s.watchdog_vented && std::isfinite(cmd.pressures[i]) ? cmd.pressures[i] : 0.0;
     s.overpressure = s.overpressure || p > max[i] || p < 0.0;
     s.setpoint[i] = std::clamp(p, 0.0, max[i]);  // the rig's own hardware limit
   }
   ++s.accepted;
   return true;
 }
+
+void rig_new_session(RigState& s) { s.last_seq.reset(); }
 
 Telemetry rig_sample(RigState& s, double now, const RigConfig& c) {
   if (s.last_command_time && now - *s.last_command_time > c.watchdog && !s.watchdog_vented) {

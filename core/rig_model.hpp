@@ -10,7 +10,9 @@
 //   - sensors: a bend sensor per segment (the tangent's turn over it, noise 0.3 deg), motion capture at
 //     120 Hz (markers at a quarter, half and three quarters of the length and at the tip, plus a tip
 //     cluster marker 10 mm ahead along the tip's tangent; noise 0.35 mm), held between frames;
-//   - its own watchdog: no command for longer than its period -> vent, fault "watchdog".
+//   - its own watchdog: no command for longer than its period -> vent, faults "watchdog" and "vented",
+//     latched: the set-points stay zero until a command asks for zero on every channel (a console that
+//     re-armed), so a link that comes back never re-pressurises the arm by itself.
 #include <cstdint>
 #include <optional>
 #include <random>
@@ -61,6 +63,9 @@ RigState rig_start(const RigConfig& c);
 // A command arrives at time `now`: accepted when its seq is newer than the last one's and its channel
 // count is the rig's. Returns whether it was accepted.
 bool rig_command(RigState& s, const Command& cmd, double now, const RigConfig& c);
+
+// A new console session (another controlling console): its commands' seq start again.
+void rig_new_session(RigState& s);
 
 // Advances the regulators to `now` (the watchdog first), takes a motion-capture frame if one is due,
 // and returns the telemetry of this instant.

@@ -189,14 +189,18 @@ SafetyConfig config(WatchdogAction w = WatchdogAction::hold) {
   return c;
 }
 
-Telemetry telemetry(std::uint64_t seq) {
+Telemetry telemetry(std::uint64_t seq, std::uint64_t ack = 0) {
   Telemetry t;
   t.seq = seq;
+  t.ack = ack;
   return t;
 }
 
-// A console that has heard the rig at `now`.
-ConsoleState heard(ConsoleState s, std::uint64_t seq, double now) { return receive(s, telemetry(seq), now).state; }
+// A console that has heard the rig at `now`, the rig acknowledging the newest command sent.
+ConsoleState heard(ConsoleState s, std::uint64_t seq, double now) { return receive(s, telemetry(seq, s.next_seq - 1), now).state; }
+
+// A console that has sent its first (idle) command at `now`.
+ConsoleState started(const SafetyConfig& c, double now = 0.0) { return tick(initial_state(c), std::vector<double>(c.p_max.size(), 0.0), now, c).state; }
 
 }  // namespace
 
@@ -255,6 +259,7 @@ TEST(BridgeSafety, TheTransitionTableHoldsForEveryModeAndRequest) {
     for (bool live : {true, false}) {
       ConsoleState s = initial_state(c);
       s.mode = row.from, s.watchdog_tripped = row.tripped, s.estop_latched = row.from == M::estop;
+      s.next_seq = 2;  // command 1 went out
       if (live) s = heard(s, 1, 10.0 - 0.05);
       const Transition t = request(s, row.r, 10.0, c);
       const std::optional<Mode> want = live ? row.live : row.dead;
@@ -273,7 +278,7 @@ TEST(BridgeSafety, TheTransitionTableHoldsForEveryModeAndRequest) {
 TEST(BridgeSafety, NothingButZeroUnlessArmed) {
   const SafetyConfig c = config();
   for (Mode m : {Mode::idle, Mode::vent, Mode::estop}) {
-    ConsoleState s = heard(initial_state(c), 1, 0.0);
+    ConsoleState s = heard(started(c), 1, 0.0);
     s.mode = m, s.commanded = {1000.0, 2000.0};  // even with set-points left from before
     const Tick t = tick(s, {50000.0, 50000.0}, 0.01, c);
     EXPECT_EQ(t.command.pressures, (std::vector<double>{0.0, 0.0})) << mode_name(m);
@@ -285,7 +290,7 @@ TEST(BridgeSafety, NothingButZeroUnlessArmed) {
 // Running: the set-points move toward the target at the slew rate, never beyond the limits.
 TEST(BridgeSafety, RunTracksTheTargetWithinSlewAndLimits) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(initial_state(c), 1, 0.0);
+  ConsoleState s = heard(started(c), 1, 0.0);
   s = request(s, Request::arm, 0.0, c).state;
   s = request(s, Request::run, 0.0, c).state;
   s = tick(s, {0, 0}, 0.0, c).state;  // the first command
@@ -307,7 +312,7 @@ TEST(BridgeSafety, RunTracksTheTargetWithinSlewAndLimits) {
   EXPECT_DOUBLE_EQ(s.commanded[1], 100000.0);  // clamped to its 1 bar
   EXPECT_EQ(s.counters.clamps, 4000u);
   // after 1 s the first channel is at 50 kPa exactly (0.5 bar/s)
-  ConsoleState r = heard(initial_state(c), 1, 0.0);
+  ConsoleState r = heard(started(c), 1, 0.0);
   r = request(request(r, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
   r = tick(r, {0, 0}, 0.0, c).state;
   r = heard(r, 2, 0.999);
@@ -316,7 +321,7 @@ TEST(BridgeSafety, RunTracksTheTargetWithinSlewAndLimits) {
 
 TEST(BridgeSafety, ANonFiniteTargetIsRefusedAndTheLastSetPointsKept) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(initial_state(c), 1, 0.0);
+  ConsoleState s = heard(started(c), 1, 0.0);
   s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
   s = tick(s, {0, 0}, 0.0, c).state;
   s = heard(s, 2, 0.5);
@@ -344,7 +349,7 @@ TEST(BridgeSafety, TheLastCheckRefusesWhatTheLogicNeverSends) {
 TEST(BridgeSafety, TheWatchdogTripsAndOnlyARearmRecovers) {
   for (WatchdogAction action : {WatchdogAction::hold, WatchdogAction::vent}) {
     const SafetyConfig c = config(action);
-    ConsoleState s = heard(initial_state(c), 1, 0.0);
+    ConsoleState s = heard(started(c), 1, 0.0);
     s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
     s = tick(s, {0, 0}, 0.0, c).state;
     s = heard(s, 2, 1.0);
@@ -374,7 +379,7 @@ TEST(BridgeSafety, TheWatchdogTripsAndOnlyARearmRecovers) {
 
 TEST(BridgeSafety, AnEstopVentsAtOnceAndStaysVentedUntilReset) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(initial_state(c), 1, 0.0);
+  ConsoleState s = heard(started(c), 1, 0.0);
   s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
   s = tick(s, {0, 0}, 0.0, c).state;
   s = heard(s, 2, 1.0);
@@ -434,7 +439,7 @@ TEST(BridgeSafety, InvariantsHoldOverARandomSession) {
     for (int k = 0; k < 200000; ++k) {
       now += 1e-3 * (0.5 + u(rng));  // a jittery 1 kHz loop
       if (u(rng) < 0.0005) silent_until = now + 0.3 * u(rng);  // the rig goes silent
-      if (now > silent_until && u(rng) < 0.8) s = receive(s, telemetry(u(rng) < 0.05 ? seq : ++seq), now).state;
+      if (now > silent_until && u(rng) < 0.8) s = receive(s, telemetry(u(rng) < 0.05 ? seq : ++seq, s.next_seq - 1), now).state;
       if (u(rng) < 0.01) {
         const Request r = static_cast<Request>(static_cast<int>(u(rng) * 7) % 7);
         const Transition t = request(s, r, now, c);
@@ -580,4 +585,84 @@ TEST(BridgeLoop, TheRigQuantisesLagsClampsAndVentsOnItsOwn) {
   RigState a = rig_start(rc), b = rig_start(rc);
   for (RigState* r : {&a, &b}) rig_command(*r, Command{1, 0.0, Mode::run, {70000.0}}, 0.0, rc);
   for (int k = 1; k <= 100; ++k) EXPECT_EQ(rig_sample(a, k * 1e-3, rc).markers, rig_sample(b, k * 1e-3, rc).markers);
+}
+
+// Found in review: a rig that answers but ignores this console's commands (another session, a refused
+// seq) is not a live link; a seq jump or a value no sensor gives is dropped; a rig that vented itself
+// makes the console vent; the rig's own watchdog vent is latched until a zero command.
+TEST(BridgeSafety, ALinkIsLiveOnlyWhileTheRigAcknowledgesThisConsolesCommands) {
+  const SafetyConfig c = config();
+  ConsoleState s = started(c);
+  s = receive(s, telemetry(1, 0), 0.01).state;  // answered, but nothing acknowledged
+  EXPECT_FALSE(link_live(s, 0.01, c));
+  EXPECT_TRUE(request(s, Request::arm, 0.01, c).refused);
+  s = heard(s, 2, 0.02);  // acknowledges command 1
+  ASSERT_TRUE(link_live(s, 0.02, c));
+  s = request(request(s, Request::arm, 0.02, c).state, Request::run, 0.02, c).state;
+  std::uint64_t seq = 2;
+  for (int k = 1; k <= 200; ++k) {  // the rig keeps answering with the same ack: it ignores us
+    const double now = 0.02 + k * 1e-3;
+    s = receive(s, telemetry(++seq, 1), now).state;
+    const Tick t = tick(s, {1e4, 0}, now, c);
+    s = t.state;
+    for (const std::string& e : t.events)
+      if (e.rfind("watchdog", 0) == 0) EXPECT_EQ(e.substr(0, 54), "watchdog: the rig has acknowledged no command for 101 ");
+  }
+  EXPECT_EQ(s.counters.watchdog_trips, 1u);
+  EXPECT_EQ(s.mode, Mode::hold);
+}
+
+TEST(BridgeSafety, SeqJumpsAndImplausibleValuesAreDroppedWithoutLockingTheLinkOut) {
+  ConsoleState s = started(config());
+  s = heard(s, 10, 0.0);
+  EXPECT_EQ(receive(s, telemetry(10 + kMaxJump + 1, 1), 0.1).verdict, Verdict::jump);  // a corrupted seq
+  EXPECT_EQ(receive(s, telemetry(11, 1), 0.1).verdict, Verdict::accepted);          // the link goes on
+  Telemetry t = telemetry(11, 1);
+  t.bend = {1e6};
+  EXPECT_EQ(receive(s, t, 0.1).verdict, Verdict::implausible);
+  t = telemetry(11, 1), t.markers = {Vec3(0, 0, -2.08e205)};
+  EXPECT_EQ(receive(s, t, 0.1).verdict, Verdict::implausible);
+  t = telemetry(11, 1), t.pressures = {5e7};
+  EXPECT_EQ(receive(s, t, 0.1).verdict, Verdict::implausible);
+  EXPECT_EQ(receive(s, telemetry(11, 99), 0.1).verdict, Verdict::implausible);  // acks a command never sent
+  EXPECT_EQ(receive(s, telemetry(11, 1), 0.1).state.counters.accepted, 2u);
+}
+
+TEST(BridgeSafety, ARigThatVentedItselfMakesTheConsoleVentAndRearm) {
+  const SafetyConfig c = config();
+  ConsoleState s = heard(started(c), 1, 0.0);
+  s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
+  s = tick(s, {0, 0}, 0.0, c).state;
+  s = heard(s, 2, 0.5);
+  s = tick(s, {5e4, 0}, 0.5, c).state;
+  ASSERT_GT(s.commanded[0], 0.0);
+  Telemetry t = telemetry(3, s.next_seq - 1);
+  t.faults = {"watchdog", "vented"};
+  s = receive(s, t, 0.51).state;
+  const Tick k = tick(s, {5e4, 0}, 0.51, c);
+  EXPECT_EQ(k.command.mode, Mode::vent);
+  EXPECT_EQ(k.command.pressures, (std::vector<double>{0.0, 0.0}));
+  ASSERT_EQ(k.events.size(), 1u);
+  EXPECT_EQ(k.events[0], "the rig reports 'watchdog': run -> vent (arm again)");
+  EXPECT_EQ(k.state.counters.rig_fault_trips, 1u);
+  EXPECT_TRUE(request(k.state, Request::run, 0.51, c).refused);
+}
+
+TEST(BridgeLoop, TheRigsOwnWatchdogVentIsLatchedUntilAZeroCommand) {
+  RigConfig rc;
+  rc.segments = actuator("agilus_finger_1");
+  RigState rig = rig_start(rc);
+  rig_command(rig, Command{1, 0.0, Mode::run, {60000.0}}, 0.0, rc);
+  rig_sample(rig, 0.3, rc);
+  Telemetry t = rig_sample(rig, 0.3 + rc.watchdog + 0.01, rc);  // commands stopped: vented
+  EXPECT_EQ(rig.setpoint[0], 0.0);
+  rig_command(rig, Command{2, 1.0, Mode::hold, {60000.0}}, 1.0, rc);  // the link is back: still vented
+  EXPECT_EQ(rig.setpoint[0], 0.0);
+  t = rig_sample(rig, 1.01, rc);
+  EXPECT_NE(std::find(t.faults.begin(), t.faults.end(), "vented"), t.faults.end());
+  rig_command(rig, Command{3, 1.1, Mode::armed, {0.0}}, 1.1, rc);  // a re-armed console starts from zero
+  rig_command(rig, Command{4, 1.2, Mode::run, {6000.0}}, 1.2, rc);
+  EXPECT_EQ(rig.setpoint[0], 6000.0);
+  t = rig_sample(rig, 1.21, rc);
+  EXPECT_EQ(std::find(t.faults.begin(), t.faults.end(), "vented"), t.faults.end());
 }

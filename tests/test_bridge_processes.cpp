@@ -294,13 +294,20 @@ TEST(BridgeProcesses, BadOptionsExitTwoWithOneLine) {
   Rig rig("--robot finger", 2);
   for (const std::string& opt : {std::string("--scene ") + kFinger + " --codec xml", std::string("--scene ") + kFinger + " --actions fly@1",
                                  std::string("--scene /nonexistent.json"), std::string("--scene ") + kFinger + " --duration -1",
-                                 std::string("--scene ") + kSrc + "/assets/scenes/one_obstacle.json --rate 0"}) {
+                                 std::string("--scene ") + kSrc + "/assets/scenes/one_obstacle.json --rate 0",
+                                 std::string("--scene ") + kFinger + " --rate 5", std::string("--scene ") + kFinger + " --duration 1 --duration 2",
+                                 std::string("--scene ") + kFinger + " --duration 0x10"}) {
     BridgeRun r = bridge(rig, opt, false);
     EXPECT_EQ(r.code, 2) << opt;
+    if (r.code != 2) continue;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("phstudio bridge: ", 0), 0u) << r.err;
   }
-  for (const std::string opt : {"--robot arm", "--faults drop=2", "--faults silence=2", "--bind 1.2.3:4", "--stiffness 0"}) {
+  for (const std::string rig_address : {"127.0.0.1:0", "0.0.0.0:5005", "127.0.0.1: 5", "127.0.0.1:+5"}) {
+    const int status = std::system((kExe + " bridge --rig '" + rig_address + "' --scene " + kFinger + " > /dev/null 2> " + tmp("b.err")).c_str());
+    EXPECT_EQ(WEXITSTATUS(status), 2) << rig_address;
+  }
+  for (const std::string opt : {"--robot arm", "--faults drop=2", "--faults silence=2", "--bind 1.2.3:4", "--stiffness 0", "--seed 1.5", "--faults drop=0.1,drop=0.2", "--duration 0x10"}) {
     const int status = std::system((kExe + " rig-sim " + opt + " > /dev/null 2> " + tmp("rig.err")).c_str());
     EXPECT_EQ(WEXITSTATUS(status), 2) << opt;
     const std::string e = slurp(tmp("rig.err"));
@@ -360,4 +367,48 @@ TEST(BridgeProcesses, TheStudioConsoleDrivesTheRigEstopsItAndReplaysItsLog) {
   EXPECT_EQ(r["connected"], false);
   EXPECT_GT(r["replay"]["received"].get<int>(), 100) << r.dump();
   EXPECT_GT(r["replay"]["duration"].get<double>(), 0.5);
+}
+
+// Found in review: a second console session on the same rig must not run blind while the rig still
+// takes the first one's commands; it arms once the rig has made it the controller.
+TEST(BridgeProcesses, ASecondSessionOnTheSameRigArmsOnlyOnceTheRigTakesItsCommands) {
+  Rig rig("--robot finger", 5.5);
+  BridgeRun first = bridge(rig, "--scene " + kFinger + " --duration 1", false);
+  ASSERT_EQ(first.code, 0) << first.err;
+  BridgeRun second = bridge(rig, "--scene " + kFinger + " --duration 3 --actions arm@0.05,run@1.0");  // arm retried until run is due
+  ASSERT_EQ(second.code, 0) << second.err;
+  double armed = -1;
+  for (const json& e : events(second))
+    if (e["event"] == "arm: idle -> armed") armed = e["t"];
+  // arming (retried every period from 0.05 s) waited until the rig made this console its controller:
+  // its controller watchdog (0.5 s after the first session's last command) had to pass
+  EXPECT_GT(armed, 0.4);
+  EXPECT_EQ(second.summary["mode"], "run");
+  EXPECT_LT(second.summary["max_command"][0].get<double>(), 1.2 * second.summary["commanded"][0].get<double>()) << second.summary.dump();
+  EXPECT_LT(second.summary["final_tip_error"].get<double>(), 2e-3);
+  EXPECT_EQ(rig.summary()["sessions"], 2);
+}
+
+// A blackout both ways for longer than the rig's watchdog: the rig vents itself and stays vented when
+// the link comes back; the console vents on the rig's report and runs again only after two arms.
+TEST(BridgeProcesses, AfterABlackoutTheRigStaysVentedUntilTheConsoleRearms) {
+  Rig rig("--robot finger --faults blackout=0.8@1.2", 5);
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4 --actions arm@0.05,run@0.1,arm@2.6,arm@2.9,run@3.0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.summary["watchdog_trips"], 1) << r.summary.dump();
+  EXPECT_EQ(r.summary["rig_fault_trips"], 1);
+  double last_run = -1;
+  for (const json& e : events(r))
+    if (e["event"] == "run: armed -> run") last_run = e["t"];
+  ASSERT_GT(last_run, 2.9);
+  // between the link's return and the last run, the rig's pressure stays vented
+  for (const json& rx : lines(r, "rx")) {
+    if (!rx.contains("packet")) continue;
+    const double t = rx["t"];
+    if (t > 2.2 && t < last_run) {
+      ASSERT_LT(rx["packet"]["pressures"][0].get<double>(), 3000.0) << rx.dump();
+    }
+  }
+  EXPECT_EQ(r.summary["mode"], "run");
+  expect_commands_safe(r, 150000.0, 1e5);
 }
