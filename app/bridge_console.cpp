@@ -100,7 +100,7 @@ void ConsoleLoop::step(double now) {
     }
     const Result<Telemetry> t = size > kMaxDatagram ? Result<Telemetry>(Error{"datagram", std::to_string(size) + " bytes", "must be at most 1472 bytes"})
                                                      : decode_telemetry(bytes, options_.codec);
-    const Reception r = receive(con_, t, now);
+    const Reception r = receive(con_, t, now, options_.safety.watchdog);
     con_ = r.state;
     OrderedJson line{{"t", now}, {"dir", "rx"}, {"bytes", size}};
     line["verdict"] = verdict_name(r.verdict);
@@ -132,9 +132,12 @@ void ConsoleLoop::step(double now) {
   }
   Result<std::string> enc = encode(cmd, options_.codec);
   if (!enc || !sock_.send(options_.rig, *enc)) {  // the state moved on; the rig did not hear it
-    ++send_failures;
-    event(now, "command " + std::to_string(cmd.seq) + " not sent: " + (enc ? std::string("the socket refused it") : enc.error().message()));
+    if (!failing_) event(now, "command " + std::to_string(cmd.seq) + " not sent: " + (enc ? std::string("the socket refused it") : enc.error().message()) +
+                           " (further failures counted, logged when sending resumes)");
+    ++send_failures, failing_ = true;
   } else {
+    if (failing_) event(now, "sending resumed (" + std::to_string(send_failures) + " commands not sent so far)");
+    failing_ = false;
     ++sent;
     ++log_.tx;
     log_.line(OrderedJson{{"t", now}, {"dir", "tx"}, {"packet", command_json(cmd)}});

@@ -73,6 +73,7 @@ class ConsoleLoop {
   std::map<std::uint64_t, double> sent_at_;  // seq -> time, for the latency of acks
   std::deque<double> rx_times_, tx_times_;
   double prev_tick_ = 0;
+  bool failing_ = false;
 };
 
 // The studio's link to a rig: a ConsoleLoop on its own 1 kHz thread, with snapshots for the panel.

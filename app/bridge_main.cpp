@@ -108,6 +108,7 @@ std::optional<Faults> parse_faults(const std::string& s, std::string& why) {
   while (std::getline(ss, item, ',')) {
     const std::size_t eq = item.find('=');
     const std::string k = item.substr(0, eq), v = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (k.empty()) return why = "--faults: an empty entry in '" + s + "'", std::nullopt;
     if (std::find(seen.begin(), seen.end(), k) != seen.end()) return why = "--faults " + k + ": given twice", std::nullopt;
     seen.push_back(k);
     double x = 0;
@@ -168,7 +169,9 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   const std::string robot = a.v.count("robot") ? a.v["robot"] : "finger";
   const std::map<std::string, std::string> presets = {{"finger", "agilus_finger_1"}, {"finger2", "agilus_finger_2"}, {"cbha", "cbha"}};
   if (!presets.count(robot)) return err << "phstudio rig-sim: --robot must be finger, finger2 or cbha, got '" << robot << "'\n", kInvalid;
-  std::optional<Faults> faults = parse_faults(a.v.count("faults") ? a.v["faults"] : "", why);
+  const std::string fault_list = a.v.count("faults") ? a.v["faults"] : "";
+  if (!fault_list.empty() && fault_list.back() == ',') return err << "phstudio rig-sim: --faults: an empty entry in '" << fault_list << "'\n", kInvalid;
+  std::optional<Faults> faults = parse_faults(fault_list, why);
   if (!faults) return err << "phstudio rig-sim: " << why << "\n", kInvalid;
   double seed = 1, stiffness = 1, duration = 0;
   if (a.v.count("seed") && (!number(a.v["seed"], 0, 1e15, seed) || seed != std::floor(seed))) return err << "phstudio rig-sim: --seed must be an integer from 0, got '" << a.v["seed"] << "'\n", kInvalid;
@@ -243,7 +246,9 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       }
     }
     if (*controller == from) rig_command(rig, *cmd, t, rc);
-    Result<std::string> reply = encode(rig_sample(rig, t, rc), codec);
+    Telemetry tel = rig_sample(rig, t, rc);
+    if (!(*controller == from)) tel.ack = 0;  // a watcher: answered, never acknowledged
+    Result<std::string> reply = encode(tel, codec);
     if (!reply) continue;
     if (t >= faults->silence_at && t < faults->silence_at + faults->silence) {
       ++silenced;
@@ -332,7 +337,7 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   if (!a.v.count("scene")) return err << "phstudio bridge: --scene SCENE.json is required\n", kInvalid;
   const std::optional<net::Address> rig = net::parse_address(a.v["rig"], why);
   if (!rig) return err << "phstudio bridge: --rig " << why << "\n", kInvalid;
-  if (ntohs(rig->sa.sin_port) == 0 || rig->sa.sin_addr.s_addr == 0)
+  if (ntohs(rig->sa.sin_port) == 0 || rig->sa.sin_addr.s_addr == 0 || rig->sa.sin_addr.s_addr == 0xFFFFFFFFu)
     return err << "phstudio bridge: --rig must name a host and a port from 1 (a rig's address), got '" << a.v["rig"] << "'\n", kInvalid;
   const std::optional<Codec> codec = codec_of(a.v.count("codec") ? a.v["codec"] : "json");
   if (!codec) return err << "phstudio bridge: --codec must be json or f64, got '" << a.v["codec"] << "'\n", kInvalid;
@@ -375,7 +380,8 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   std::vector<double> periods;
   std::size_t next_action = 0;
   const double t0 = mono_s(), period = 1.0 / rate;
-  double prev_start = t0;
+  double prev_start = t0, last_sample = -1;
+  std::vector<ShapeError> settled;
   for (long k = 0; !g_stop; ++k) {
     const double start = mono_s();
     if (k > 0) periods.push_back(start - prev_start);
@@ -391,6 +397,12 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
       ++next_action;
     }
     loop.step(now);
+    // the settled shape: sampled every 50 ms over the last 0.5 s (the median takes out marker noise
+    // and the trim's cycling between two regulator steps)
+    if (now >= duration - 0.5 && now - last_sample >= 0.05 && loop.last()) {
+      last_sample = now;
+      if (Result<MeasuredShape> m = measured_shape(loop.last()->markers, *goal)) settled.push_back(m->error);
+    }
     sleep_until(t0 + (k + 1) * period);
   }
   const ConsoleState& con = loop.state();
@@ -401,7 +413,7 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   sum["accepted"] = con.counters.accepted, sum["duplicate"] = con.counters.duplicate, sum["out_of_order"] = con.counters.out_of_order,
   sum["stale"] = con.counters.stale, sum["malformed"] = con.counters.malformed, sum["foreign"] = loop.foreign;
   sum["max_command"] = loop.max_command;
-  sum["jumps"] = con.counters.jumps, sum["implausible"] = con.counters.implausible;
+  sum["jumps"] = con.counters.jumps, sum["implausible"] = con.counters.implausible, sum["resyncs"] = con.counters.resyncs;
   sum["watchdog_trips"] = con.counters.watchdog_trips, sum["rig_fault_trips"] = con.counters.rig_fault_trips, sum["clamps"] = con.counters.clamps;
   sum["refused_before_sending"] = loop.refused_outgoing, sum["send_failures"] = loop.send_failures;
   sum["mode"] = mode_name(con.mode);
@@ -409,7 +421,15 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   sum["commanded"] = con.commanded;
   sum["model_error"] = {{"mean", goal->model_error.mean}, {"max", goal->model_error.max}, {"tip", goal->model_error.tip}};
   Result<MeasuredShape> m = last ? measured_shape(last->markers, *goal) : Result<MeasuredShape>(Error{"telemetry", "", "none accepted"});
-  if (m) {
+  if (!settled.empty()) {
+    const auto median = [&](double ShapeError::*f) {
+      std::vector<double> v;
+      for (const ShapeError& e : settled) v.push_back(e.*f);
+      return percentile(v, 0.5);
+    };
+    sum["final_shape_error"] = median(&ShapeError::mean), sum["final_max_error"] = median(&ShapeError::max), sum["final_tip_error"] = median(&ShapeError::tip);
+    sum["final_samples"] = settled.size();
+  } else if (m) {
     sum["final_shape_error"] = m->error.mean, sum["final_max_error"] = m->error.max, sum["final_tip_error"] = m->error.tip;
   } else {
     sum["final_shape_error"] = nullptr, sum["final_max_error"] = nullptr, sum["final_tip_error"] = nullptr;

@@ -75,7 +75,9 @@ std::vector<double> control_target(const ShapeGoal& g, Trim& trim, const std::ve
       if (!(std::abs(gain) > 0) || !std::isfinite(measured_bend[i])) continue;
       const double last_target = std::clamp(g.feedforward[i] + trim.integral[i], seg.pressure_min, seg.pressure_max);
       if (commanded.size() == n && std::abs(commanded[i] - last_target) > 1.0) continue;  // slew-limited: no windup
-      trim.integral[i] += (g.bend[i] - measured_bend[i]) / gain * dt / trim.time_constant;
+      const double error_pa = (g.bend[i] - measured_bend[i]) / gain;  // the bend error as a pressure
+      if (trim.deadband > 0 && std::abs(error_pa) <= trim.deadband) continue;
+      trim.integral[i] += error_pa * dt / trim.time_constant;
       const double span = seg.pressure_max - seg.pressure_min;
       trim.integral[i] = std::clamp(trim.integral[i], -span, span);
     }

@@ -44,6 +44,9 @@ Vec3 rod_point_at(const RodSolution& rod, double s);
 struct Trim {
   std::vector<double> integral;  // Pa per channel, added to the feed-forward
   double time_constant = 0.4;    // s: how fast a bend error is integrated away
+  // No integration while the bend error is worth at most this pressure (0: none). A deadband stops
+  // the cycling between two regulator steps but leaves an error up to its size; off by default.
+  double deadband = 0.0;         // Pa
 };
 // Whether the trim applies: one chamber per segment, every segment (planar fingers).
 bool trim_applies(const ShapeGoal& g);

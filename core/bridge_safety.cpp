@@ -122,14 +122,16 @@ Transition request(const ConsoleState& s, Request r, double now, const SafetyCon
   return refuse(s, r, "unknown request");
 }
 
-Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now) {
+Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now, double resync_after) {
   Reception out{s, Verdict::malformed};
   if (!t) {
     ++out.state.counters.malformed;
     return out;
   }
   const std::uint64_t seq = t->seq;
-  if (s.last_telemetry_seq && seq <= *s.last_telemetry_seq) {
+  const bool resync = s.last_telemetry_time && now - *s.last_telemetry_time > resync_after;
+  if (resync) out.state.last_telemetry_seq.reset(), ++out.state.counters.resyncs;
+  if (!resync && s.last_telemetry_seq && seq <= *s.last_telemetry_seq) {
     const std::uint64_t last = *s.last_telemetry_seq;
     out.verdict = seq == last ? Verdict::duplicate : last - seq < kStaleWindow ? Verdict::out_of_order : Verdict::stale;
     ++(out.verdict == Verdict::duplicate ? out.state.counters.duplicate : out.verdict == Verdict::out_of_order ? out.state.counters.out_of_order : out.state.counters.stale);
@@ -146,7 +148,7 @@ Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now)
       if (m.cwiseAbs().maxCoeff() > 100) return false;
     return x.ack < s.next_seq;  // never ahead of what was sent
   };
-  if (s.last_telemetry_seq && seq - *s.last_telemetry_seq > kMaxJump) {
+  if (!resync && s.last_telemetry_seq && seq - *s.last_telemetry_seq > kMaxJump) {
     out.verdict = Verdict::jump;
     ++out.state.counters.jumps;
     return out;
@@ -183,7 +185,7 @@ Tick tick(const ConsoleState& s0, const std::vector<double>& target, double now,
     s.watchdog_tripped = true;
     ++s.counters.watchdog_trips;
   }
-  if (armed(s.mode) && !s.watchdog_tripped) {  // the rig let its pressure go: so does the console
+  if (armed(s.mode) && link_live(s, now, c)) {  // the rig let its pressure go (also in a watchdog hold): so does the console
     for (const char* f : {"estop", "watchdog", "vented"})
       if (std::find(s.rig_faults.begin(), s.rig_faults.end(), f) != s.rig_faults.end()) {
         out.events.push_back(std::string("the rig reports '") + f + "': " + mode_name(s.mode) + " -> vent (arm again)");

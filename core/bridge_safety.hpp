@@ -7,6 +7,7 @@
 // once, latched until an explicit reset, which returns to idle and never restarts anything. The
 // watchdog: no telemetry for longer than its period while armed, running or holding -> hold or vent
 // (configurable), an alarm, and running again needs a new arm.
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -34,7 +35,7 @@ const char* request_name(Request r);
 
 struct Counters {
   std::uint64_t accepted = 0, duplicate = 0, out_of_order = 0, stale = 0, malformed = 0;
-  std::uint64_t jumps = 0, implausible = 0;  // a seq too far ahead; values no sensor gives
+  std::uint64_t jumps = 0, implausible = 0, resyncs = 0;  // a seq too far ahead; values no sensor gives
   std::uint64_t watchdog_trips = 0, rig_fault_trips = 0, clamps = 0, refused_targets = 0;
 };
 
@@ -82,7 +83,10 @@ struct Reception {
   ConsoleState state;
   Verdict verdict;
 };
-Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now);
+// `resync_after`: when nothing has been accepted for this long (the watchdog period), the next
+// well-formed telemetry is taken whatever its seq (a corrupted seq can no longer lock the link out;
+// the watchdog has tripped by then, so running again needs a new arm anyway).
+Reception receive(const ConsoleState& s, const Result<Telemetry>& t, double now, double resync_after = INFINITY);
 
 // The command to send now, from the mode and, when running, the target set-points: clamped to the
 // limits (counted), moved toward at most slew * dt, a target with a non-finite value refused (the

@@ -81,7 +81,11 @@ bool rig_command(RigState& s, const Command& cmd, double now, const RigConfig& c
   return true;
 }
 
-void rig_new_session(RigState& s) { s.last_seq.reset(); }
+void rig_new_session(RigState& s) {
+  s.last_seq.reset();
+  s.watchdog_vented = true;  // a new controller starts vented: nothing it sends pressurises until it asks for zero
+  std::fill(s.setpoint.begin(), s.setpoint.end(), 0.0);
+}
 
 Telemetry rig_sample(RigState& s, double now, const RigConfig& c) {
   if (s.last_command_time && now - *s.last_command_time > c.watchdog && !s.watchdog_vented) {

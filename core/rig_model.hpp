@@ -64,7 +64,8 @@ RigState rig_start(const RigConfig& c);
 // count is the rig's. Returns whether it was accepted.
 bool rig_command(RigState& s, const Command& cmd, double now, const RigConfig& c);
 
-// A new console session (another controlling console): its commands' seq start again.
+// A new console session (another controlling console): its commands' seq start again, and the rig
+// vents, latched as by its watchdog, until the new console commands zero on every channel.
 void rig_new_session(RigState& s);
 
 // Advances the regulators to `now` (the watchdog first), takes a motion-capture frame if one is due,

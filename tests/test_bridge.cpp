@@ -666,3 +666,12 @@ TEST(BridgeLoop, TheRigsOwnWatchdogVentIsLatchedUntilAZeroCommand) {
   t = rig_sample(rig, 1.21, rc);
   EXPECT_EQ(std::find(t.faults.begin(), t.faults.end(), "vented"), t.faults.end());
 }
+
+TEST(BridgeSafety, AfterAWatchdogPeriodWithoutTelemetryTheSeqResynchronises) {
+  ConsoleState s = heard(started(config()), 60000, 0.0);  // a corrupted seq, under the jump limit
+  EXPECT_EQ(receive(s, telemetry(12, 1), 0.05, 0.1).verdict, Verdict::stale);
+  const Reception r = receive(s, telemetry(13, 1), 0.15, 0.1);  // nothing accepted for 150 ms
+  EXPECT_EQ(r.verdict, Verdict::accepted);
+  EXPECT_EQ(r.state.counters.resyncs, 1u);
+  EXPECT_EQ(receive(r.state, telemetry(14, 1), 0.16, 0.1).verdict, Verdict::accepted);
+}

@@ -390,17 +390,18 @@ TEST(BridgeProcesses, ASecondSessionOnTheSameRigArmsOnlyOnceTheRigTakesItsComman
 }
 
 // A blackout both ways for longer than the rig's watchdog: the rig vents itself and stays vented when
-// the link comes back; the console vents on the rig's report and runs again only after two arms.
+// the link comes back; the console, in its watchdog hold, vents on the rig's report, and runs again
+// only after a new arm, from zero.
 TEST(BridgeProcesses, AfterABlackoutTheRigStaysVentedUntilTheConsoleRearms) {
   Rig rig("--robot finger --faults blackout=0.8@1.2", 5);
-  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4 --actions arm@0.05,run@0.1,arm@2.6,arm@2.9,run@3.0");
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4 --actions arm@0.05,run@0.1,arm@2.6,run@3.0");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.summary["watchdog_trips"], 1) << r.summary.dump();
   EXPECT_EQ(r.summary["rig_fault_trips"], 1);
   double last_run = -1;
   for (const json& e : events(r))
     if (e["event"] == "run: armed -> run") last_run = e["t"];
-  ASSERT_GT(last_run, 2.9);
+  ASSERT_GT(last_run, 2.95);
   // between the link's return and the last run, the rig's pressure stays vented
   for (const json& rx : lines(r, "rx")) {
     if (!rx.contains("packet")) continue;
@@ -411,4 +412,22 @@ TEST(BridgeProcesses, AfterABlackoutTheRigStaysVentedUntilTheConsoleRearms) {
   }
   EXPECT_EQ(r.summary["mode"], "run");
   expect_commands_safe(r, 150000.0, 1e5);
+}
+
+// A second console while the first one controls the rig: answered (it may watch), never acknowledged,
+// so it never arms and never commands anything but zero.
+TEST(BridgeProcesses, AWatchingConsoleNeverArms) {
+  Rig rig("--robot finger", 4.5);
+  const std::string first_out = tmp("first.out");
+  ASSERT_EQ(std::system((kExe + " bridge --rig " + rig.address + " --scene " + kFinger + " --duration 3.5 > " + first_out + " 2>&1 &").c_str()), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  BridgeRun watcher = bridge(rig, "--scene " + kFinger + " --duration 2 --actions arm@0.05,run@1.9");
+  ASSERT_EQ(watcher.code, 0) << watcher.err;
+  EXPECT_EQ(watcher.summary["mode"], "idle") << watcher.summary.dump();
+  EXPECT_EQ(watcher.summary["max_command"][0], 0.0);
+  EXPECT_GT(watcher.summary["accepted"].get<int>(), 1000);  // it hears the rig
+  for (int i = 0; i < 100 && slurp(first_out).find("final_tip_error") == std::string::npos; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const json first = json::parse(slurp(first_out));
+  EXPECT_EQ(first["mode"], "run");
+  EXPECT_LT(first["final_tip_error"].get<double>(), 2e-3) << first.dump();  // the controller was not disturbed
 }
