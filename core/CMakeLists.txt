@@ -26,6 +26,7 @@ add_library(phcore STATIC
   bridge_control.cpp
   rig_model.cpp
   bridge_log.cpp
+  gripper.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(phcore PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -1,0 +1,222 @@
+#include "core/gripper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <optional>
+
+#include "core/gauss_lobatto.hpp"
+#include "core/ph_curve.hpp"
+#include "core/septic.hpp"
+#include "core/shape_error.hpp"
+#include "core/validation.hpp"
+
+namespace ph::gripper {
+namespace {
+
+using V2 = Eigen::Vector2d;
+constexpr double kPi = 3.14159265358979323846;
+
+// The polyline's point and unit tangent at arc length s (beyond its end: along its last segment).
+std::pair<V2, V2> at_length(const std::vector<V2>& p, double s) {
+  double acc = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const double l = (p[i] - p[i - 1]).norm();
+    if (l <= 0) continue;
+    const V2 t = (p[i] - p[i - 1]) / l;
+    if (acc + l >= s || i + 1 == p.size()) return {p[i - 1] + (s - acc) * t, t};
+    acc += l;
+  }
+  return {p.back(), V2(0, -1)};
+}
+
+double distance_to_polyline(const V2& q, const std::vector<V2>& p) {
+  double best = INFINITY;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const V2 d = p[i] - p[i - 1];
+    const double a = d.squaredNorm() > 0 ? std::clamp((q - p[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (q - (p[i - 1] + a * d)).norm());
+  }
+  return best;
+}
+
+// Inside the cap: the region bounded by the meridian, the line from its rim to the axis, and the axis.
+bool inside(const V2& q, const std::vector<V2>& m) {
+  std::vector<V2> poly = m;
+  poly.emplace_back(0.0, m.back().y());
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y() > q.y()) != (poly[j].y() > q.y()) &&
+        q.x() < (poly[j].x() - poly[i].x()) * (q.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+      in = !in;
+  return in;
+}
+
+CapProfile conic_cap(double a, double c, double zc, double theta_rim, int samples) {
+  CapProfile cap;
+  for (int i = 0; i <= samples; ++i) {
+    const double th = theta_rim * i / samples;
+    cap.meridian.emplace_back(a * std::sin(th), zc + c * std::cos(th));
+  }
+  return cap;
+}
+
+}  // namespace
+
+CapProfile spherical_cap(double R, double zc, double theta_rim, int samples) { return conic_cap(R, R, zc, theta_rim, samples); }
+CapProfile ellipsoidal_cap(double a, double c, double zc, double theta_rim, int samples) { return conic_cap(a, c, zc, theta_rim, samples); }
+
+Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 3) return Error{"contour", std::to_string(points.size()) + " points", "needs at least 3 (rho, z) points"};
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite() || points[i].x() < 0) return Error{"contour[" + std::to_string(i) + "]", "", "must be finite with rho >= 0"};
+  if (points.front().x() > 1e-9) return Error{"contour[0]", format_number(points.front().x()), "must start on the axis (rho = 0): the cap's top"};
+  for (std::size_t i = 1; i < points.size(); ++i)
+    if ((points[i] - points[i - 1]).norm() < 1e-9) return Error{"contour[" + std::to_string(i) + "]", "", "repeats the point before it"};
+  CapProfile cap;
+  cap.meridian = points;
+  return cap;
+}
+
+std::size_t widest(const CapProfile& cap) {
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < cap.meridian.size(); ++i)
+    if (cap.meridian[i].x() > cap.meridian[k].x()) k = i;
+  return k;
+}
+
+namespace {
+Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness, double margin);
+}
+
+// The septic follows the contact path within a millimetre or two and may cut into the cap by a
+// fraction of that: the path is offset by a growing margin until the finger clears the cap.
+Result<FingerGoal> finger_goal(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness) {
+  double margin = 0.0;
+  for (int k = 0;; ++k) {
+    Result<FingerGoal> g = finger_goal_at(cap, segments, thickness, margin);
+    if (!g || g->clearance >= 0.0 || k == 8) return g;
+    margin += -g->clearance + 2e-5;
+  }
+}
+
+namespace {
+Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness, double margin) {
+  const std::vector<V2>& m = cap.meridian;
+  if (m.size() < 3) return Error{"cap", "", "has no meridian"};
+  if (!(thickness > 0)) return Error{"thickness", format_number(thickness), "must be positive"};
+  FingerGoal g;
+  for (const RodSegment& s : segments) g.length += s.length;
+  const double L = g.length, h = 0.5 * thickness;
+  g.margin = margin;
+  // the contact path: the meridian offset by t/2 along its outward normal, from the widest point on
+  const std::size_t k0 = widest(cap);
+  std::vector<V2> offset;
+  for (std::size_t i = k0; i < m.size(); ++i) {
+    const V2 d = m[std::min(i + 1, m.size() - 1)] - m[i == 0 ? 0 : i - 1];
+    const V2 n = V2(-d.y(), d.x()).normalized();  // the tangent turned by +90 deg: outward for a meridian top-down
+    offset.push_back(m[i] + (h + margin) * n);
+  }
+  g.base_u = offset.front().x();
+  if (offset.front().y() >= 0) return Error{"cap", format_number(offset.front().y()), "its widest point must lie below the palm (z < 0)"};
+  g.path.emplace_back(g.base_u, 0.0);
+  g.path.insert(g.path.end(), offset.begin(), offset.end());
+  g.contact_start = -offset.front().y();
+  {  // the path to the finger's length exactly: cut there, or continued along the rim's tangent
+    std::vector<V2> cut = {g.path.front()};
+    double acc = 0.0;
+    for (std::size_t i = 1; i < g.path.size() && acc < L; ++i) {
+      const double l = (g.path[i] - g.path[i - 1]).norm();
+      if (acc + l >= L) {
+        cut.push_back(g.path[i - 1] + (L - acc) / l * (g.path[i] - g.path[i - 1]));
+        acc = L;
+      } else {
+        cut.push_back(g.path[i]);
+        acc += l;
+      }
+    }
+    if (acc < L) cut.push_back(cut.back() + (L - acc) * (cut.back() - cut[cut.size() - 2]).normalized());
+    g.path = cut;
+  }
+  if (g.contact_start >= L) return Error{"finger", format_number(L), "is too short to reach the cap's widest point (" + format_rounded(g.contact_start, 6) + " m below the palm)"};
+  // A planar PH septic: p'(xi) = w(xi)^2 with w a complex cubic (u + i w coordinates), so its speed
+  // |w|^2 is a polynomial and its length exact. w(0) is fixed by the base tangent; w_1..w_3 are the
+  // least-squares fit of sqrt(L) exp(i theta(L xi) / 2) over 129 samples, theta the contact path's
+  // (unwrapped) tangent angle; w is then scaled so the length is exactly L.
+  using C = std::complex<double>;
+  std::vector<double> theta;
+  const int n = 128;
+  for (int k = 0; k <= n; ++k) {
+    const V2 t = at_length(g.path, L * k / n).second;
+    double a = std::atan2(t.y(), t.x());
+    if (!theta.empty()) a += 2 * kPi * std::round((theta.back() - a) / (2 * kPi));
+    theta.push_back(a);
+  }
+  const auto bern3 = [](int i, double x) {
+    static const double c[] = {1, 3, 3, 1};
+    return c[i] * std::pow(1 - x, 3 - i) * std::pow(x, i);
+  };
+  const C w0 = std::sqrt(L) * std::exp(C(0, theta.front() / 2));
+  Eigen::MatrixXcd A(n + 1, 3);
+  Eigen::VectorXcd b(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double x = static_cast<double>(k) / n;
+    for (int i = 1; i <= 3; ++i) A(k, i - 1) = bern3(i, x);
+    b(k) = std::sqrt(L) * std::exp(C(0, theta[k] / 2)) - w0 * bern3(0, x);
+  }
+  const Eigen::VectorXcd sol = A.colPivHouseholderQr().solve(b);
+  std::vector<C> w = {w0, sol(0), sol(1), sol(2)};
+  // the hodograph w^2 in Bernstein form (degree 6), and its length by 8-point Gauss-Legendre (exact)
+  const auto hodo = [&](const std::vector<C>& ww) {
+    static const double c3[] = {1, 3, 3, 1}, c6[] = {1, 6, 15, 20, 15, 6, 1};
+    std::vector<C> h(7, C(0, 0));
+    for (int i = 0; i <= 3; ++i)
+      for (int j = 0; j <= 3; ++j) h[i + j] += c3[i] * c3[j] / c6[i + j] * ww[i] * ww[j];
+    return h;
+  };
+  const auto speed_integral = [&](const std::vector<C>& ww) {
+    static const double x8[] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                                0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+    static const double w8[] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                                0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+    double sum = 0;
+    for (int q = 0; q < 8; ++q) {
+      const double x = 0.5 * (1 + x8[q]);
+      C v(0, 0);
+      for (int i = 0; i <= 3; ++i) v += bern3(i, x) * ww[i];
+      sum += 0.5 * w8[q] * std::norm(v);
+    }
+    return sum;
+  };
+  const double scale = std::sqrt(L / speed_integral(w));
+  for (C& x : w) x *= scale;
+  const std::vector<C> hw = hodo(w);
+  g.control_points = {Vec3(g.base_u, 0, 0)};
+  for (int k = 0; k < 7; ++k) g.control_points.push_back(g.control_points.back() + Vec3(hw[k].real(), hw[k].imag(), 0) / 7.0);
+  const auto curve_points = [&](const std::vector<double>& s) { return bezier_points_at_arc_lengths(g.control_points, s); };
+  // conformity over the contact part, clearance over the whole finger
+  std::vector<double> s_all, s_contact;
+  for (int i = 0; i <= 200; ++i) s_all.push_back(L * i / 200.0);
+  for (int i = 0; i <= 100; ++i) s_contact.push_back(g.contact_start + (L - g.contact_start) * i / 100.0);
+  double sum = 0.0;
+  for (const Vec3& q : curve_points(s_contact)) {
+    const double d = distance_to_polyline(q.head<2>(), g.path);
+    sum += d, g.conformity_max = std::max(g.conformity_max, d);
+  }
+  g.conformity_mean = sum / static_cast<double>(s_contact.size());
+  g.clearance = INFINITY;
+  for (const Vec3& q : curve_points(s_all)) {
+    const double d = distance_to_polyline(q.head<2>(), m);
+    g.clearance = std::min(g.clearance, inside(q.head<2>(), m) ? -d - h : d - h);
+  }
+  // the rod frame: x along the base tangent (down), y toward the axis (the bending side)
+  for (const Vec3& q : g.control_points) g.rod_control_points.emplace_back(-q.y(), g.base_u - q.x(), -q.z());  // right-handed
+  g.rod_control_points.front() = Vec3::Zero();
+  Result<InverseSolution> inv = inverse_pressures(g.rod_control_points, segments, {});
+  if (!inv) return Error{"finger", "", "the inverse pressures: " + inv.error().message()};
+  g.pressures = *inv;
+  return g;
+}
+}  // namespace
+
+}  // namespace ph::gripper

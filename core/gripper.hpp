@@ -1,0 +1,66 @@
+#pragma once
+// The three-finger gripper of thesis chapter 5 (math-spec 7), first part: the mushroom cap, and each
+// finger's desired shape for a form-enclosure grasp with its conformity error and phalange pressures.
+//
+// Frames. The gripper's axis is the world z axis, the palm at z = 0, the fingers hanging down (base
+// tangent -z). The cap is axisymmetric about the same axis, below the palm. Each finger bends in the
+// vertical plane through the axis at its azimuth: in-plane coordinates (u, w) = (distance from the
+// axis, height).
+//
+// The construction (docs: the header is the reference until the gripper's document exists):
+//   1. The cap's meridian (rho, z), from its top (rho = 0) down its outside past its widest point to
+//      its rim (a mushroom cap curls in under its widest point).
+//   2. The contact path: the meridian offset outward by half the finger's thickness, from the widest
+//      point down to the rim, continued straight along the rim's tangent; above it, a vertical segment
+//      from the finger's base, which sits at the widest offset radius (the grasp's opening).
+//   3. The desired shape: a planar PH septic of length exactly L from the base pose, p'(xi) = w(xi)^2
+//      with w a complex cubic fitted (least squares, w(0) fixed by the base tangent) to
+//      sqrt(L) exp(i theta / 2), theta the contact path's tangent angle at s = L xi. Its conformity
+//      error is its distance to the contact path over the part that touches the cap (mean, max). It
+//      must not come closer to the cap than half the finger's thickness: where it would, the path is
+//      offset by a margin until it does not. (The quintic Hermite interpolant of the end poses alone
+//      misses the path by 13-29 mm; this septic by 1-2 mm.)
+//   4. The pressures: the inverse Euler-Bernoulli model per phalange (core/eb_inverse).
+#include <string>
+#include <vector>
+
+#include "core/eb_inverse.hpp"
+#include "core/ikm.hpp"
+#include "core/result.hpp"
+
+namespace ph::gripper {
+
+struct CapProfile {
+  std::vector<Eigen::Vector2d> meridian;  // (rho, z) from the top (rho = 0) to the rim, m
+};
+// A spherical cap: radius R, centre height zc, from the top to the polar angle theta_rim (> pi/2: the
+// rim curls under the widest point).
+CapProfile spherical_cap(double R, double zc, double theta_rim, int samples = 96);
+// A flatter, ellipsoidal cap: semi-axes a (radial) and c (vertical).
+CapProfile ellipsoidal_cap(double a, double c, double zc, double theta_rim, int samples = 96);
+// A contour as an image pipeline would give it: (rho, z) points, top first; refused when it does not
+// start on the axis, is not finite, or doubles back on itself.
+Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points);
+
+// The widest point of the meridian (largest rho): its index.
+std::size_t widest(const CapProfile& cap);
+
+struct FingerGoal {
+  double length = 0.0;
+  double base_u = 0.0;               // the base's distance from the axis (the widest offset radius)
+  std::vector<Eigen::Vector2d> path; // the contact path (u, w) by arc length from the base, to length L
+  double contact_start = 0.0;        // arc length where the path meets the cap
+  std::vector<Vec3> control_points;  // the desired PH quintic in the plane's (u, w, 0) coordinates
+  double conformity_mean = 0.0, conformity_max = 0.0;  // m, over the contact part
+  double clearance = 0.0;            // the closest approach of the centreline to the cap minus t/2 (m), >= 0
+  double margin = 0.0;               // the extra offset of the path that made it so (m)
+  InverseSolution pressures;         // per phalange
+  std::vector<Vec3> rod_control_points;  // the same shape in the rod frame of core/rod.hpp
+};
+
+// The finger of `segments` (its phalanges; the thickness t is the cross-section's height, given) on
+// `cap`. Refuses a finger shorter than the way down to the cap, a cap whose offset path has no
+// point at arc length L, or a PH curve the IKM cannot build.
+Result<FingerGoal> finger_goal(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness);
+
+}  // namespace ph::gripper
