@@ -36,9 +36,16 @@ std::string hex(const std::string& b, std::size_t n = 48) {
   return out;
 }
 
+}  // namespace
+
 double mono_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-}  // namespace
+void sleep_until(double t_abs) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(t_abs);
+  ts.tv_nsec = static_cast<long>((t_abs - static_cast<double>(ts.tv_sec)) * 1e9);
+  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
 
 BridgeLog::~BridgeLog() {
   if (f) std::fclose(f);
@@ -75,6 +82,7 @@ bool ConsoleLoop::open(const ConsoleOptions& o, std::string& why) {
 
 void ConsoleLoop::event(double t, const std::string& what) {
   log_.event(t, what);
+  ++event_count;
   events.emplace_back(t, what);
   if (events.size() > 50) events.pop_front();
 }
@@ -204,6 +212,7 @@ ui::BridgeSnapshot BridgeSession::snapshot() const {
 
 void BridgeSession::run() {
   const double t0 = mono_s();
+  long copied_events = -1;
   for (long k = 0; !stop_; ++k) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -215,13 +224,12 @@ void BridgeSession::run() {
       snap_.rx_rate = loop_->rx_rate, snap_.tx_rate = loop_->tx_rate, snap_.latency_ms = loop_->latency_ms;
       snap_.loss = loop_->tx_rate > 0 ? std::max(0.0, 1.0 - loop_->rx_rate / loop_->tx_rate) : 0.0;
       snap_.sent = loop_->sent, snap_.received = loop_->received;
-      snap_.events.assign(loop_->events.begin(), loop_->events.end());
+      if (loop_->event_count != copied_events) {  // the strings only when there are new ones
+        snap_.events.assign(loop_->events.begin(), loop_->events.end());
+        copied_events = loop_->event_count;
+      }
     }
-    const double next = t0 + (k + 1) * 1e-3;
-    timespec ts;
-    ts.tv_sec = static_cast<time_t>(next);
-    ts.tv_nsec = static_cast<long>((next - static_cast<double>(ts.tv_sec)) * 1e9);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+    sleep_until(t0 + (k + 1) * 1e-3);
   }
 }
 

@@ -20,6 +20,10 @@
 
 namespace ph::studio {
 
+// The monotonic clock (s) and an absolute sleep on it: the loops' timing.
+double mono_s();
+void sleep_until(double t_abs);
+
 // JSON Lines, flushed as written: a crash loses nothing before the last line.
 struct BridgeLog {
   std::FILE* f = nullptr;
@@ -59,6 +63,7 @@ class ConsoleLoop {
   long sent = 0, received = 0, foreign = 0, refused_outgoing = 0, send_failures = 0;
   std::vector<double> max_command;
   std::deque<std::pair<double, std::string>> events;  // the latest 50, for the panel
+  long event_count = 0;                               // every event so far
   double rx_rate = 0, tx_rate = 0, latency_ms = 0;    // over the last second
   void event(double t, const std::string& what);
 

@@ -2,10 +2,8 @@
 // protocol, safety logic, rig model and closed loop. Real UDP sockets, a real clock.
 #include "app/bridge_main.hpp"
 
-#include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <deque>
@@ -36,7 +34,6 @@ constexpr int kInvalid = 2, kFailed = 1;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-double mono_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 std::string read_text(const std::string& path, bool& ok) {
   std::ifstream f(path, std::ios::binary);
@@ -314,12 +311,6 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
 }
 
-void sleep_until(double t_abs) {
-  timespec ts;
-  ts.tv_sec = static_cast<time_t>(t_abs);
-  ts.tv_nsec = static_cast<long>((t_abs - static_cast<double>(ts.tv_sec)) * 1e9);
-  clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
-}
 
 }  // namespace
 
@@ -370,8 +361,8 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   const ui::Studio studio = ui::make_studio(*scene);
   Result<ShapeGoal> goal = shape_goal(ui::rod_frame_control_points(studio, studio.derived), scene->actuator->segments);
   if (!goal) return err << "phstudio bridge: " << scene_path << ": " << goal.error().message() << "\n", kInvalid;
-  for (const RodSegment& g : goal->segments)
-    for (std::size_t i = 0; i < g.chambers.size(); ++i) sc.p_min.push_back(std::min(0.0, g.pressure_min)), sc.p_max.push_back(g.pressure_max);
+  const SafetyConfig limits = safety_for(goal->segments);
+  sc.p_min = limits.p_min, sc.p_max = limits.p_max;
   if (auto e = check_config(sc)) return err << "phstudio bridge: " << e->message() << "\n", kInvalid;
   ConsoleOptions opts{*rig, *codec, sc, *goal, a.v.count("log") ? a.v["log"] : ""};
   ConsoleLoop loop;

@@ -33,6 +33,14 @@ Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std:
   return g;
 }
 
+SafetyConfig safety_for(const std::vector<RodSegment>& segments) {
+  SafetyConfig c;
+  for (const RodSegment& g : segments)
+    for (std::size_t i = 0; i < g.chambers.size(); ++i) c.p_min.push_back(std::min(0.0, g.pressure_min)), c.p_max.push_back(g.pressure_max);
+  c.slew = 1e5;  // 1 bar/s (docs/bridge-protocol.md)
+  return c;
+}
+
 std::vector<double> segment_bends(const RodSolution& rod, const std::vector<RodSegment>& segments) {
   std::vector<double> out;
   double s0 = 0.0;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/bridge_protocol.hpp"
+#include "core/bridge_safety.hpp"
 #include "core/eb_inverse.hpp"
 #include "core/shape_error.hpp"
 
@@ -34,6 +35,10 @@ struct ShapeGoal {
   std::vector<std::string> messages;  // the inverse's, for unreachable segments
 };
 Result<ShapeGoal> shape_goal(const std::vector<Vec3>& control_points, const std::vector<RodSegment>& segments);
+
+// The console's safety configuration for an actuator: one channel per chamber, base segment first,
+// limited to [min(0, pressure_min), pressure_max]; slew 1 bar/s and watchdog 100 ms by default.
+SafetyConfig safety_for(const std::vector<RodSegment>& segments);
 
 // The tangent's turn over each segment of a rod, summed sample by sample (a bend sensor integrates
 // curvature: no wrap at pi), signed about +z (the plane of a planar arm), unsigned off it.

@@ -202,6 +202,13 @@ ConsoleState heard(ConsoleState s, std::uint64_t seq, double now) { return recei
 // A console that has sent its first (idle) command at `now`.
 ConsoleState started(const SafetyConfig& c, double now = 0.0) { return tick(initial_state(c), std::vector<double>(c.p_max.size(), 0.0), now, c).state; }
 
+// A console armed and running on a live link at t = 0, its first run command (zero) sent.
+ConsoleState running(const SafetyConfig& c) {
+  ConsoleState s = heard(started(c), 1, 0.0);
+  s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
+  return tick(s, std::vector<double>(c.p_max.size(), 0.0), 0.0, c).state;
+}
+
 }  // namespace
 
 TEST(BridgeSafety, ConfigurationIsChecked) {
@@ -321,9 +328,7 @@ TEST(BridgeSafety, RunTracksTheTargetWithinSlewAndLimits) {
 
 TEST(BridgeSafety, ANonFiniteTargetIsRefusedAndTheLastSetPointsKept) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(started(c), 1, 0.0);
-  s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
-  s = tick(s, {0, 0}, 0.0, c).state;
+  ConsoleState s = running(c);
   s = heard(s, 2, 0.5);
   s = tick(s, {1e5, 1e4}, 0.5, c).state;
   const std::vector<double> kept = s.commanded;
@@ -349,9 +354,7 @@ TEST(BridgeSafety, TheLastCheckRefusesWhatTheLogicNeverSends) {
 TEST(BridgeSafety, TheWatchdogTripsAndOnlyARearmRecovers) {
   for (WatchdogAction action : {WatchdogAction::hold, WatchdogAction::vent}) {
     const SafetyConfig c = config(action);
-    ConsoleState s = heard(started(c), 1, 0.0);
-    s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
-    s = tick(s, {0, 0}, 0.0, c).state;
+    ConsoleState s = running(c);
     s = heard(s, 2, 1.0);
     s = tick(s, {3e4, 0}, 1.0, c).state;  // 30 kPa after 1 s
     const std::vector<double> held = s.commanded;
@@ -379,9 +382,7 @@ TEST(BridgeSafety, TheWatchdogTripsAndOnlyARearmRecovers) {
 
 TEST(BridgeSafety, AnEstopVentsAtOnceAndStaysVentedUntilReset) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(started(c), 1, 0.0);
-  s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
-  s = tick(s, {0, 0}, 0.0, c).state;
+  ConsoleState s = running(c);
   s = heard(s, 2, 1.0);
   s = tick(s, {1e5, 1e5}, 1.0, c).state;
   ASSERT_GT(s.commanded[0], 0.0);
@@ -606,7 +607,9 @@ TEST(BridgeSafety, ALinkIsLiveOnlyWhileTheRigAcknowledgesThisConsolesCommands) {
     const Tick t = tick(s, {1e4, 0}, now, c);
     s = t.state;
     for (const std::string& e : t.events)
-      if (e.rfind("watchdog", 0) == 0) EXPECT_EQ(e.substr(0, 54), "watchdog: the rig has acknowledged no command for 101 ");
+      if (e.rfind("watchdog", 0) == 0) {
+        EXPECT_EQ(e.substr(0, 54), "watchdog: the rig has acknowledged no command for 101 ");
+      }
   }
   EXPECT_EQ(s.counters.watchdog_trips, 1u);
   EXPECT_EQ(s.mode, Mode::hold);
@@ -630,9 +633,7 @@ TEST(BridgeSafety, SeqJumpsAndImplausibleValuesAreDroppedWithoutLockingTheLinkOu
 
 TEST(BridgeSafety, ARigThatVentedItselfMakesTheConsoleVentAndRearm) {
   const SafetyConfig c = config();
-  ConsoleState s = heard(started(c), 1, 0.0);
-  s = request(request(s, Request::arm, 0.0, c).state, Request::run, 0.0, c).state;
-  s = tick(s, {0, 0}, 0.0, c).state;
+  ConsoleState s = running(c);
   s = heard(s, 2, 0.5);
   s = tick(s, {5e4, 0}, 0.5, c).state;
   ASSERT_GT(s.commanded[0], 0.0);

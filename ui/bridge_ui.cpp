@@ -24,13 +24,7 @@ Result<ShapeGoal> goal_of(const Studio& s) {
   return shape_goal(rod_frame_control_points(s, s.derived), s.doc.scene.actuator->segments);
 }
 
-SafetyConfig safety_of(const Studio& s) {
-  SafetyConfig c;
-  for (const RodSegment& g : s.doc.scene.actuator->segments)
-    for (std::size_t i = 0; i < g.chambers.size(); ++i) c.p_min.push_back(std::min(0.0, g.pressure_min)), c.p_max.push_back(g.pressure_max);
-  c.slew = 1e5;  // 1 bar/s (docs/bridge-protocol.md)
-  return c;
-}
+SafetyConfig safety_of(const Studio& s) { return safety_for(s.doc.scene.actuator->segments); }
 
 // The measured shape (rod frame) of a telemetry's markers, drawn in the world.
 void show_measured(StudioApp& app, const std::optional<Telemetry>& t) {
