@@ -11,9 +11,11 @@
 #include <sstream>
 
 #include "core/gl_json.hpp"
+#include "core/grasp_json.hpp"
 #include "core/ikm_json.hpp"
 #include "core/rod_json.hpp"
 #include "core/scene_json.hpp"
+#include "ui/grasp_model.hpp"
 
 namespace ph::cli {
 namespace {
@@ -261,6 +263,60 @@ int run_eb_inverse(const std::vector<std::string>& args, std::istream& in, std::
   return mechanics_command(args, in, out, err, eb_inverse_json);
 }
 
+// grasp [SCENE.json] [--samples]: the gripper's summary; --samples adds the regulation every 0.1 s.
+int run_grasp(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> files;
+  bool samples = false;
+  for (const std::string& a : args) {
+    if (a == "--samples") {
+      if (samples) return invalid(err, "--samples: given twice");
+      samples = true;
+    } else if (a.rfind("--", 0) == 0) {
+      return invalid(err, "unknown option '" + a + "' (phstudio grasp --help)");
+    } else {
+      files.push_back(a);
+    }
+  }
+  if (files.size() > 1) return invalid(err, "grasp takes one scene file, got " + std::to_string(files.size()));
+  std::string text, why, source = "standard input";
+  bool ok = false;
+  if (files.size() == 1) {
+    source = files[0];
+    std::error_code ec;
+    if (std::filesystem::is_directory(files[0], ec)) return invalid(err, "cannot read input file '" + files[0] + "': it is a directory");
+    std::ifstream f(files[0], std::ios::binary);
+    if (!f) return invalid(err, "cannot read input file '" + files[0] + "'");
+    ok = read_all(f, text, why);
+  } else {
+    ok = read_all(in, text, why);
+  }
+  if (!ok) return invalid(err, "the input in " + source + " " + why);
+  Result<gripper::GraspScene> scene = ui::load_grasp_text(text, source);
+  if (!scene) return invalid(err, scene.error().message());
+  Result<gripper::GraspResult> r = gripper::simulate_grasp(*scene);
+  if (!r) return invalid(err, r.error().message());
+  OrderedJson j = gripper::grasp_summary_json(*scene, *r);
+  if (samples) {
+    OrderedJson list = OrderedJson::array();
+    const int every = std::max(1, static_cast<int>(std::lround(0.1 / scene->control.dt)));
+    for (std::size_t n = 0; n < r->samples.size(); n += every) {
+      const gripper::GraspSample& s = r->samples[n];
+      OrderedJson o;
+      o["t"] = s.t;
+      o["cap_shift"] = {s.cap_shift.x(), s.cap_shift.y()};
+      o["push"] = vec_json(s.push);
+      OrderedJson fsr = OrderedJson::array(), p = OrderedJson::array(), bend = OrderedJson::array();
+      for (const gripper::FingerSample& f : s.fingers) fsr.push_back(f.fsr), p.push_back(f.pressures), bend.push_back(f.bend);
+      o["fsr"] = fsr;
+      o["pressures"] = p;
+      o["bend"] = bend;
+      list.push_back(o);
+    }
+    j["samples"] = list;
+  }
+  return emit(j, out, err);
+}
+
 const Subcommand kSubcommands[] = {
     {"ikm", "length-constrained PH quintic through two poses (inverse kinematics, thesis 3.2)",
      "usage: phstudio ikm [FILE]\n"
@@ -292,6 +348,13 @@ const Subcommand kSubcommands[] = {
      "  the origin along +x) and writes {\"backbone\", \"tip\", \"control_points\" (the PH quintic of the\n"
      "  rod's tip pose and length), \"ph_error\", ...}. See docs/mechanics.md.\n",
      run_eb_forward},
+    {"grasp", "three-finger gripper grasping a mushroom cap: goals, APF approach, contact, force regulation (thesis 5)",
+     "usage: phstudio grasp [SCENE.json] [--samples]\n"
+     "  Reads a grasp scene (docs/gripper.md; presets in assets/grasps) and writes {\"holds\", \"messages\",\n"
+     "  \"fingers\": [{\"name\", \"length\", \"pressures\" (Pa), \"conformity_error\" (m), \"contact_force\" (N),\n"
+     "  \"reachable\", \"approach\", ...}], \"cap_shift\"}. --samples adds the regulation every 0.1 s.\n"
+     "  Paths in the scene (\"gripper\", \"actuator\") are relative to the file that names them.\n",
+     run_grasp},
     {"eb-inverse", "chamber pressures that give a desired PH shape (inverse Euler-Bernoulli, thesis 4.3.2)",
      "usage: phstudio eb-inverse [FILE]\n"
      "  Reads {\"control_points\": [[x,y,z], ...], \"segments\": [...] or a preset path, loads as for\n"

@@ -27,6 +27,10 @@ add_library(phcore STATIC
   rig_model.cpp
   bridge_log.cpp
   gripper.cpp
+  grasp.cpp
+  grasp_approach.cpp
+  finger_contact.cpp
+  grasp_json.cpp
 )
 target_include_directories(phcore PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(phcore PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -30,12 +30,18 @@ std::pair<V2, V2> at_length(const std::vector<V2>& p, double s) {
   return {p.back(), V2(0, -1)};
 }
 
-double distance_to_polyline(const V2& q, const std::vector<V2>& p) {
+// The distance from q to a polyline, and the polyline's closest point.
+double distance_to_polyline(const V2& q, const std::vector<V2>& p, V2* closest = nullptr) {
   double best = INFINITY;
   for (std::size_t i = 1; i < p.size(); ++i) {
     const V2 d = p[i] - p[i - 1];
     const double a = d.squaredNorm() > 0 ? std::clamp((q - p[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (q - (p[i - 1] + a * d)).norm());
+    const V2 c = p[i - 1] + a * d;
+    const double dist = (q - c).norm();
+    if (dist < best) {
+      best = dist;
+      if (closest) *closest = c;
+    }
   }
   return best;
 }
@@ -61,7 +67,47 @@ CapProfile conic_cap(double a, double c, double zc, double theta_rim, int sample
   return cap;
 }
 
+double bern3(int i, double x) {
+  static const double c[] = {1, 3, 3, 1};
+  return c[i] * std::pow(1 - x, 3 - i) * std::pow(x, i);
+}
+
+std::complex<double> eval_cubic(const Preimage& w, double x) {
+  std::complex<double> v(0, 0);
+  for (int i = 0; i <= 3; ++i) v += bern3(i, x) * w[i];
+  return v;
+}
+
 }  // namespace
+
+std::vector<Vec3> septic_control_points(const Vec3& base, const Preimage& w) {
+  // the hodograph w^2 in Bernstein form (degree 6): h_k = sum_{i+j=k} C(3,i) C(3,j) / C(6,k) w_i w_j
+  static const double c3[] = {1, 3, 3, 1}, c6[] = {1, 6, 15, 20, 15, 6, 1};
+  std::complex<double> h[7] = {};
+  for (int i = 0; i <= 3; ++i)
+    for (int j = 0; j <= 3; ++j) h[i + j] += c3[i] * c3[j] / c6[i + j] * w[i] * w[j];
+  std::vector<Vec3> p = {base};
+  for (int k = 0; k < 7; ++k) p.push_back(p.back() + Vec3(h[k].real(), h[k].imag(), 0) / 7.0);
+  return p;
+}
+
+// int_0^1 |w|^2 by 8-point Gauss-Legendre: exact for the degree-6 speed.
+double septic_length(const Preimage& w) {
+  static const double x8[] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+                              0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
+  static const double w8[] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+                              0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+  double sum = 0;
+  for (int q = 0; q < 8; ++q) sum += 0.5 * w8[q] * std::norm(eval_cubic(w, 0.5 * (1 + x8[q])));
+  return sum;
+}
+
+// p' = w^2, p'' = 2 w w': p' x p'' = Im(conj(p') p'') = 2 |w|^2 Im(conj(w) w'), |p'|^3 = |w|^6.
+double septic_curvature(const Preimage& w, double xi) {
+  const std::complex<double> v = eval_cubic(w, xi);
+  const std::complex<double> dv = 3.0 * ((w[1] - w[0]) * std::pow(1 - xi, 2) + 2.0 * (w[2] - w[1]) * (1 - xi) * xi + (w[3] - w[2]) * xi * xi);
+  return 2.0 * std::imag(std::conj(v) * dv) / std::pow(std::norm(v), 2);
+}
 
 CapProfile spherical_cap(double R, double zc, double theta_rim, int samples) { return conic_cap(R, R, zc, theta_rim, samples); }
 CapProfile ellipsoidal_cap(double a, double c, double zc, double theta_rim, int samples) { return conic_cap(a, c, zc, theta_rim, samples); }
@@ -76,6 +122,33 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points) {
   CapProfile cap;
   cap.meridian = points;
   return cap;
+}
+
+double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal) {
+  V2 c;
+  const double d = distance_to_polyline(q, cap.meridian, &c);
+  const bool in = inside(q, cap.meridian);
+  if (normal) {
+    if (d > 1e-12) {
+      *normal = (in ? c - q : q - c) / d;
+    } else {  // on the surface: the outward normal of the nearest segment
+      std::size_t k = 1;
+      for (std::size_t i = 1; i < cap.meridian.size(); ++i)
+        if ((cap.meridian[i] - q).norm() + (cap.meridian[i - 1] - q).norm() < (cap.meridian[k] - q).norm() + (cap.meridian[k - 1] - q).norm()) k = i;
+      const V2 t = (cap.meridian[k] - cap.meridian[k - 1]).normalized();
+      *normal = V2(-t.y(), t.x());
+    }
+  }
+  return in ? -d : d;
+}
+
+double curve_clearance(const CapProfile& cap, const std::vector<Vec3>& control_points, double length, double thickness) {
+  std::vector<double> s;
+  for (int i = 0; i <= 200; ++i) s.push_back(length * i / 200.0);
+  double best = INFINITY;
+  for (const Vec3& q : bezier_points_at_arc_lengths(control_points, s))
+    best = std::min(best, cap_distance(cap, V2(std::abs(q.x()), q.y())) - 0.5 * thickness);
+  return best;
 }
 
 std::size_t widest(const CapProfile& cap) {
@@ -103,6 +176,7 @@ Result<FingerGoal> finger_goal(const CapProfile& cap, const std::vector<RodSegme
 namespace {
 Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness, double margin) {
   const std::vector<V2>& m = cap.meridian;
+  const CapProfile& m_cap = cap;
   if (m.size() < 3) return Error{"cap", "", "has no meridian"};
   if (!(thickness > 0)) return Error{"thickness", format_number(thickness), "must be positive"};
   FingerGoal g;
@@ -152,10 +226,6 @@ Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSe
     if (!theta.empty()) a += 2 * kPi * std::round((theta.back() - a) / (2 * kPi));
     theta.push_back(a);
   }
-  const auto bern3 = [](int i, double x) {
-    static const double c[] = {1, 3, 3, 1};
-    return c[i] * std::pow(1 - x, 3 - i) * std::pow(x, i);
-  };
   const C w0 = std::sqrt(L) * std::exp(C(0, theta.front() / 2));
   Eigen::MatrixXcd A(n + 1, 3);
   Eigen::VectorXcd b(n + 1);
@@ -165,38 +235,14 @@ Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSe
     b(k) = std::sqrt(L) * std::exp(C(0, theta[k] / 2)) - w0 * bern3(0, x);
   }
   const Eigen::VectorXcd sol = A.colPivHouseholderQr().solve(b);
-  std::vector<C> w = {w0, sol(0), sol(1), sol(2)};
-  // the hodograph w^2 in Bernstein form (degree 6), and its length by 8-point Gauss-Legendre (exact)
-  const auto hodo = [&](const std::vector<C>& ww) {
-    static const double c3[] = {1, 3, 3, 1}, c6[] = {1, 6, 15, 20, 15, 6, 1};
-    std::vector<C> h(7, C(0, 0));
-    for (int i = 0; i <= 3; ++i)
-      for (int j = 0; j <= 3; ++j) h[i + j] += c3[i] * c3[j] / c6[i + j] * ww[i] * ww[j];
-    return h;
-  };
-  const auto speed_integral = [&](const std::vector<C>& ww) {
-    static const double x8[] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
-                                0.1834346424956498,  0.5255324099163290,  0.7966664774136267,  0.9602898564975363};
-    static const double w8[] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
-                                0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
-    double sum = 0;
-    for (int q = 0; q < 8; ++q) {
-      const double x = 0.5 * (1 + x8[q]);
-      C v(0, 0);
-      for (int i = 0; i <= 3; ++i) v += bern3(i, x) * ww[i];
-      sum += 0.5 * w8[q] * std::norm(v);
-    }
-    return sum;
-  };
-  const double scale = std::sqrt(L / speed_integral(w));
+  Preimage w = {w0, sol(0), sol(1), sol(2)};
+  const double scale = std::sqrt(L / septic_length(w));
   for (C& x : w) x *= scale;
-  const std::vector<C> hw = hodo(w);
-  g.control_points = {Vec3(g.base_u, 0, 0)};
-  for (int k = 0; k < 7; ++k) g.control_points.push_back(g.control_points.back() + Vec3(hw[k].real(), hw[k].imag(), 0) / 7.0);
+  g.preimage = w;
+  g.control_points = septic_control_points(Vec3(g.base_u, 0, 0), w);
   const auto curve_points = [&](const std::vector<double>& s) { return bezier_points_at_arc_lengths(g.control_points, s); };
   // conformity over the contact part, clearance over the whole finger
-  std::vector<double> s_all, s_contact;
-  for (int i = 0; i <= 200; ++i) s_all.push_back(L * i / 200.0);
+  std::vector<double> s_contact;
   for (int i = 0; i <= 100; ++i) s_contact.push_back(g.contact_start + (L - g.contact_start) * i / 100.0);
   double sum = 0.0;
   for (const Vec3& q : curve_points(s_contact)) {
@@ -204,11 +250,7 @@ Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSe
     sum += d, g.conformity_max = std::max(g.conformity_max, d);
   }
   g.conformity_mean = sum / static_cast<double>(s_contact.size());
-  g.clearance = INFINITY;
-  for (const Vec3& q : curve_points(s_all)) {
-    const double d = distance_to_polyline(q.head<2>(), m);
-    g.clearance = std::min(g.clearance, inside(q.head<2>(), m) ? -d - h : d - h);
-  }
+  g.clearance = curve_clearance(m_cap, g.control_points, L, thickness);
   // the rod frame: x along the base tangent (down), y toward the axis (the bending side)
   for (const Vec3& q : g.control_points) g.rod_control_points.emplace_back(-q.y(), g.base_u - q.x(), -q.z());  // right-handed
   g.rod_control_points.front() = Vec3::Zero();

@@ -21,6 +21,8 @@
 //      offset by a margin until it does not. (The quintic Hermite interpolant of the end poses alone
 //      misses the path by 13-29 mm; this septic by 1-2 mm.)
 //   4. The pressures: the inverse Euler-Bernoulli model per phalange (core/eb_inverse).
+#include <array>
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -45,12 +47,30 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points);
 // The widest point of the meridian (largest rho): its index.
 std::size_t widest(const CapProfile& cap);
 
+// The signed distance from q = (rho, z), rho >= 0, to the cap's surface: negative inside (the region the
+// meridian, the chord from its rim to the axis and the axis bound). `normal`, when given, receives the
+// outward unit normal of the surface at its closest point, in (rho, z).
+double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal = nullptr);
+// The closest approach of a Bezier curve in (u, w, 0) to the cap, less half the finger's thickness
+// (negative: the finger cuts into the cap), over 201 samples of its arc length `length`; |u| is the
+// distance from the axis (a finger that crosses it meets the cap's far side).
+double curve_clearance(const CapProfile& cap, const std::vector<Vec3>& control_points, double length, double thickness);
+
+// A planar PH septic p'(xi) = w(xi)^2 in the plane's complex coordinates u + i w, w a cubic in
+// Bernstein form: its control points from p_0, its exact length int |w|^2, its signed curvature
+// kappa = 2 Im(conj(w) w') / |w|^4 (positive: turning counter-clockwise in (u, w)).
+using Preimage = std::array<std::complex<double>, 4>;
+std::vector<Vec3> septic_control_points(const Vec3& base, const Preimage& w);
+double septic_length(const Preimage& w);
+double septic_curvature(const Preimage& w, double xi);
+
 struct FingerGoal {
   double length = 0.0;
   double base_u = 0.0;               // the base's distance from the axis (the widest offset radius)
   std::vector<Eigen::Vector2d> path; // the contact path (u, w) by arc length from the base, to length L
   double contact_start = 0.0;        // arc length where the path meets the cap
-  std::vector<Vec3> control_points;  // the desired PH quintic in the plane's (u, w, 0) coordinates
+  std::vector<Vec3> control_points;  // the desired PH septic in the plane's (u, w, 0) coordinates
+  Preimage preimage{};  // its w (u + i w coordinates): p'(xi) = w(xi)^2, Bernstein form
   double conformity_mean = 0.0, conformity_max = 0.0;  // m, over the contact part
   double clearance = 0.0;            // the closest approach of the centreline to the cap minus t/2 (m), >= 0
   double margin = 0.0;               // the extra offset of the path that made it so (m)

@@ -1,0 +1,192 @@
+#pragma once
+// The three-finger gripper of thesis chapter 5 (math-spec 7), second part: the gripper as data, the
+// approach of each finger by the APF of [5.18] with the curvature bound [5.17], the contact of each
+// finger (with its thickness) with the cap, the FSR readings, and the force regulation of 5.5.2 under a
+// push on the cap. docs/gripper.md is the reference for every model and number here.
+//
+// Frames as in core/gripper.hpp: the gripper's axis is the world z axis, the palm at z = 0, each finger
+// bending in the vertical plane at its azimuth, in-plane coordinates (u, w) = (distance from the axis,
+// height). A finger's own rod frame (core/rod.hpp): x along the base tangent (down), y toward the axis.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/gripper.hpp"
+
+namespace ph::gripper {
+
+// ---- the gripper and the scene, as data ------------------------------------------------------------
+
+struct FingerSpec {
+  std::string name;
+  double azimuth = 0.0;               // rad, about z from +x
+  std::vector<RodSegment> segments;   // its phalanges (chamber geometry, material, pressure range)
+  double thickness = 0.010;           // the section's height (m): the finger's centreline keeps t/2 off the cap
+  double width = 0.016;               // the section's width (m), for drawing
+  double fsr_at = 0.05;               // the FSR pad's centre, arc length from the base (m)
+  double fsr_diameter = 0.0147;       // its active diameter (m): Interlink FSR 402
+};
+
+struct GripperSpec {
+  std::string name;
+  double palm_radius = 0.045;                  // m, for drawing and the slides' outer end
+  double slide_min = 0.010, slide_max = 0.040; // each finger's base slides radially to the cap's opening (m)
+  std::vector<FingerSpec> fingers;
+};
+
+enum class CapShape { sphere, ellipsoid, contour };
+
+struct CapSpec {
+  CapShape shape = CapShape::sphere;
+  double diameter = 0.045;        // m, at the widest point
+  double height = 0.0;            // ellipsoid: the vertical semi-axis c (m); sphere: the radius
+  double rim_angle = 2.3;         // rad from the top: past pi/2 the rim curls under the widest point
+  double depth = 0.032;           // the widest point's depth below the palm (m): where the arm holds the gripper
+  std::vector<Eigen::Vector2d> contour;  // contour: (rho, z) relative to the widest point's height, top first
+  double contact_stiffness = 2.0e5;      // Winkler modulus of the cap's flesh (N/m per m of finger)
+  double creep_stiffness = 2500.0;       // its slow give under a finger's force (N/m)
+  double creep_time = 3.0;               // s
+  double stem_stiffness = 60.0;          // the stem's lateral stiffness (N/m): the cap is still attached
+};
+
+struct ControlSpec {
+  double force_setpoint = 0.5;   // N, each finger's FSR
+  double kp = 0.2, ki = 1.5;     // PI on the pressure scale (dimensionless, per relative force error; 1/s)
+  double regulator_lag = 0.03;   // s, first order (the rig model's)
+  double regulator_step = 6000;  // Pa: 0.06 bar resolution (Table 5.2)
+  double fsr_lag = 0.05;         // s
+  double dt = 0.02;              // s
+  double duration = 8.0;         // s of regulation after the approach
+};
+
+struct ApproachSpec {
+  double speed = 0.05;          // V, m/s: the control points' sliding-mode speed
+  double boundary = 0.002;      // the boundary layer (m): speed V |e| / boundary inside it
+  double dt = 0.005;            // s
+  double tolerance = 1e-4;      // m: every control point this close to its target
+  int max_steps = 2000;
+  double kappa_headroom = 0.05; // kappa_max = max(the hat's offset curvature, (1 + headroom) x the goal's largest) [5.17]
+};
+
+struct PushSpec {
+  double start = 3.0, duration = 1.0;  // s into the regulation
+  Vec3 force = Vec3(-1.0, 0.0, 0.0);   // N on the cap (horizontal; the stem carries vertical loads)
+};
+
+struct GraspScene {
+  std::string name;
+  GripperSpec gripper;
+  CapSpec cap;
+  ControlSpec control;
+  ApproachSpec approach;
+  std::optional<PushSpec> push;
+};
+
+// The cap's meridian (rho, z) in the gripper's frame.
+Result<CapProfile> cap_profile(const CapSpec& cap);
+
+// ---- the approach: APF [5.18] on each finger's control points ---------------------------------------
+
+struct ApproachFrame {
+  double t = 0.0;
+  std::vector<Vec3> control_points;  // (u, w, 0), the septic's 8
+  double potential = 0.0;            // sum_k Phi(p_k) [5.18]
+  double max_error = 0.0;            // max_k |p_k - p_dk| (m)
+  double max_curvature = 0.0;        // of the curve (1/m), <= kappa_max
+  double clearance = 0.0;            // the centreline's closest approach to the cap minus t/2 (m)
+};
+
+struct Approach {
+  std::vector<ApproachFrame> frames;  // the first is the straight finger at rest
+  double kappa_max = 0.0;
+  bool converged = false;
+  double min_clearance = 0.0;         // over every frame
+  int constrained_steps = 0;          // steps the curvature bound or the cap slid along
+};
+
+// Phi(p_k) = |p_dk - p_k| sum_{j != k} 1 / |p_dj - p_k| [5.18] and its gradient in p_k.
+double apf_potential(const std::vector<Vec3>& targets, std::size_t k, const Vec3& p);
+Vec3 apf_gradient(const std::vector<Vec3>& targets, std::size_t k, const Vec3& p);
+
+// From the straight finger to the goal: each control point moves at the sliding-mode velocity
+// -V sat(|e_k| / boundary) grad Phi_k / |grad Phi_k|; the PH preimage follows by least squares through
+// the control points' Jacobian, then is scaled to the exact length L. Where a step would exceed
+// kappa_max [5.17] or bring the finger closer to the cap than t/2, the velocity slides along that
+// constraint (its violating component removed); a step still violating it is halved.
+Approach approach_finger(const FingerGoal& goal, const CapProfile& cap, double thickness, const ApproachSpec& spec);
+
+// ---- contact: the finger as an inextensible chain against the cap ----------------------------------
+
+struct ContactInput {
+  std::vector<RodSegment> segments;  // with the pressures applied
+  double base_u = 0.0;               // the finger's base, distance from the axis
+  double thickness = 0.010;
+  const CapProfile* cap = nullptr;
+  double cap_shift = 0.0;            // the cap's displacement toward this finger, in its plane (m)
+  double creep = 0.0;                // how far the flesh under this finger has given (m)
+  double contact_stiffness = 2e5;
+  Vec3 tip_force = Vec3::Zero();     // in the rod frame (x down, y toward the axis): for tests
+  double element = 0.002;            // target element length (m)
+};
+
+struct ContactState {
+  std::vector<double> theta;         // the elements' tangent angles in the rod frame
+  std::vector<Eigen::Vector2d> nodes;  // (u, w) of the nodes, base first, tip last
+  std::vector<double> s;             // their arc lengths
+  std::vector<double> force;         // each node's normal contact force (N)
+  double fsr = 0.0;                  // the normal force on the FSR pad (N)
+  Eigen::Vector2d on_cap = Eigen::Vector2d::Zero();  // the finger's total force on the cap (u, w), N
+  std::vector<double> bend;          // each phalange's mean curvature (1/m): the bend sensor
+  int iterations = 0;
+  bool converged = false;
+};
+
+// The equilibrium of the finger under its pressures and the cap's contact, a Winkler foundation of
+// modulus k on the cap's surface offset by t/2: minimises sum 1/2 (dtheta_j - dtheta*_j)^2 / C_j +
+// sum 1/2 k w_i delta_i^2 - F.x_tip by damped Newton, warm-started from `start` when it fits.
+ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, const std::vector<double>& start = {});
+
+// ---- the grasp ---------------------------------------------------------------------------------------
+
+struct FingerSample {
+  std::vector<double> pressures;     // applied (Pa), per phalange
+  double fsr = 0.0;                  // the FSR's reading (filtered), N
+  std::vector<double> bend;          // the bend sensors, 1/m
+  std::vector<Eigen::Vector2d> nodes;  // the centreline (u, w)
+};
+
+struct GraspSample {
+  double t = 0.0;
+  Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();  // the cap's horizontal displacement (m)
+  Vec3 push = Vec3::Zero();
+  std::vector<FingerSample> fingers;
+};
+
+struct FingerResult {
+  std::string name;
+  double length = 0.0;
+  FingerGoal goal;
+  Approach approach;
+  std::vector<double> pressures;       // at the end (Pa)
+  double contact_force = 0.0;          // the FSR at the end (N)
+  double total_contact_force = 0.0;    // every node's, at the end (N)
+  bool reachable = false;              // the goal's pressures within the range
+  bool in_range = true;                // the regulation never asked beyond the range
+  double max_force_deviation_after_push = 0.0;  // |F - F_set| / F_set after the settling window
+  ContactState contact;                // the final equilibrium
+};
+
+struct GraspResult {
+  std::vector<FingerResult> fingers;
+  std::vector<GraspSample> samples;    // every regulation step
+  double settle_from = 0.0;            // the window the hold is judged on starts here (s)
+  bool approach_clear = true;          // no finger ever penetrated the cap during the approach
+  bool holds = false;
+  std::vector<std::string> messages;   // why not, when it does not
+};
+
+// Every finger's goal and approach, then the regulation with the push. Refuses a cap the fingers
+// cannot reach or whose opening is outside the slides.
+Result<GraspResult> simulate_grasp(const GraspScene& scene);
+
+}  // namespace ph::gripper

@@ -1,0 +1,148 @@
+#include "ui/grasp_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/ph_curve.hpp"
+
+namespace ph::ui {
+namespace {
+
+std::string dir_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? "" : path.substr(0, slash + 1);
+}
+
+Result<Json> read_json_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Error{"", "'" + path + "'", "is not a readable file"};
+  std::stringstream ss;
+  ss << f.rdbuf();
+  if (ss.str().size() > (16u << 20)) return Error{"", "'" + path + "'", "is larger than 16 MiB"};
+  return parse_json_text(ss.str(), "'" + path + "'");
+}
+
+}  // namespace
+
+Result<gripper::GraspScene> load_grasp_text(const std::string& text, const std::string& path) {
+  Result<Json> j = parse_json_text(text, "'" + path + "'");
+  if (!j) return j.error();
+  const std::string dir = dir_of(path);
+  return gripper::grasp_scene_from_json(*j, [dir](const std::string& p) { return read_json_file(!p.empty() && p[0] == '/' ? p : dir + p); });
+}
+
+Result<gripper::GraspScene> load_grasp_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Error{"", "'" + path + "'", "is not a readable file"};
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return load_grasp_text(ss.str(), path);
+}
+
+double GraspModel::approach_time() const {
+  double t = 0.0;
+  for (const gripper::FingerResult& f : result.fingers) t = std::max(t, f.approach.frames.back().t);
+  return t;
+}
+
+double GraspModel::end_time() const { return approach_time() + scene.control.duration; }
+
+std::string grasp_open(GraspModel& m, const std::string& path) {
+  Result<gripper::GraspScene> s = load_grasp_file(path);
+  if (!s) return s.error().message();
+  Result<gripper::GraspResult> r = gripper::simulate_grasp(*s);
+  if (!r) return r.error().message();
+  m.path = path;
+  m.scene = *s;
+  m.result = *r;
+  m.loaded = true;
+  m.time = 0.0;
+  m.pushed = false;
+  m.playing = true;
+  return "";
+}
+
+std::string grasp_push(GraspModel& m, const Vec3& force) {
+  if (!m.loaded) return "no grasp scene is open";
+  gripper::GraspScene s = m.scene;
+  const double tr = std::clamp(m.time - m.approach_time(), 1.0, std::max(1.0, s.control.duration - 1.0));
+  s.push = gripper::PushSpec{tr, 1.0, force};
+  if (tr + 1.0 > s.control.duration) s.control.duration = tr + 3.0;
+  Result<gripper::GraspResult> r = gripper::simulate_grasp(s);
+  if (!r) return r.error().message();
+  m.scene = s;
+  m.result = *r;
+  m.pushed = true;
+  m.time = m.approach_time() + tr;
+  m.playing = true;
+  return "";
+}
+
+void grasp_tick(GraspModel& m, double dt) {
+  if (!m.loaded || !m.playing) return;
+  m.time = std::min(m.end_time(), m.time + dt * m.speed);
+  if (m.time >= m.end_time()) m.playing = false;
+}
+
+Vec3 finger_world(const gripper::FingerSpec& f, const Eigen::Vector2d& uw) {
+  return Vec3(uw.x() * std::cos(f.azimuth), uw.x() * std::sin(f.azimuth), uw.y());
+}
+
+namespace {
+std::vector<Vec3> curve_world(const gripper::FingerSpec& f, const std::vector<Vec3>& control_points, double L) {
+  std::vector<double> s;
+  for (int i = 0; i <= 48; ++i) s.push_back(L * i / 48.0);
+  std::vector<Vec3> out;
+  for (const Vec3& q : bezier_points_at_arc_lengths(control_points, s)) out.push_back(finger_world(f, q.head<2>()));
+  return out;
+}
+}  // namespace
+
+GraspFrame grasp_frame(const GraspModel& m) {
+  GraspFrame g;
+  if (!m.loaded) return g;
+  const double ta = m.approach_time();
+  g.approaching = m.time < ta;
+  g.t_regulation = std::max(0.0, m.time - ta);
+  const std::vector<gripper::GraspSample>& samples = m.result.samples;
+  const double dt = m.scene.control.dt;
+  const std::size_t n = std::min(samples.size() - 1, static_cast<std::size_t>(std::lround(g.t_regulation / dt)));
+  if (!g.approaching) g.cap_shift = samples[n].cap_shift;
+  for (std::size_t i = 0; i < m.result.fingers.size(); ++i) {
+    const gripper::FingerResult& f = m.result.fingers[i];
+    const gripper::FingerSpec& spec = m.scene.gripper.fingers[i];
+    if (g.approaching) {
+      const auto& fr = f.approach.frames;
+      std::size_t k = 0;
+      while (k + 1 < fr.size() && fr[k + 1].t <= m.time) ++k;
+      g.desired.push_back(curve_world(spec, fr[k].control_points, f.length));
+      g.achieved.push_back(g.desired.back());  // the approach is kinematic: the finger follows its APF shape
+      g.fsr.push_back(0.0);
+      g.pressures.push_back({});
+    } else {
+      g.desired.push_back(curve_world(spec, f.goal.control_points, f.length));
+      std::vector<Vec3> c;
+      for (const Eigen::Vector2d& q : samples[n].fingers[i].nodes) c.push_back(finger_world(spec, q));
+      g.achieved.push_back(c);
+      g.fsr.push_back(samples[n].fingers[i].fsr);
+      g.pressures.push_back(samples[n].fingers[i].pressures);
+    }
+  }
+  return g;
+}
+
+OrderedJson grasp_state_json(const GraspModel& m) {
+  OrderedJson j;
+  j["loaded"] = m.loaded;
+  if (!m.loaded) return j;
+  j["path"] = m.path;
+  j["time"] = m.time;
+  j["approach_time"] = m.approach_time();
+  j["pushed"] = m.pushed;
+  j["summary"] = gripper::grasp_summary_json(m.scene, m.result);
+  return j;
+}
+
+}  // namespace ph::ui
