@@ -20,16 +20,26 @@ V2 radial(const FingerSpec& f) { return V2(std::cos(f.azimuth), std::sin(f.azimu
 double scale(std::size_t k, double alpha) { return k == 0 ? 1.0 + alpha : 1.0; }
 
 // The regulator's command: the goal's pressures, the proximal one scaled by (1 + alpha), within each
-// phalange's range, on the regulator's resolution.
-std::vector<double> command(const FingerGoal& goal, const std::vector<RodSegment>& segs, double alpha, double step) {
+// phalange's range.
+std::vector<double> command(const FingerGoal& goal, const std::vector<RodSegment>& segs, double alpha) {
   std::vector<double> p;
   for (std::size_t k = 0; k < segs.size(); ++k) {
     const double goal_p = goal.pressures.segments[k].pressures.empty() ? 0.0 : goal.pressures.segments[k].pressures[0];
-    double c = std::clamp(scale(k, alpha) * goal_p, segs[k].pressure_min, segs[k].pressure_max);
-    if (step > 0) c = std::clamp(step * std::round(c / step), segs[k].pressure_min, segs[k].pressure_max);
-    p.push_back(c);
+    p.push_back(std::clamp(scale(k, alpha) * goal_p, segs[k].pressure_min, segs[k].pressure_max));
   }
   return p;
+}
+
+// On the regulator's resolution with error feedback (dither): each period sends the nearest step to the
+// command plus the rounding carried from before, so the mean pressure is the command's, not a step's.
+std::vector<double> quantized(const std::vector<double>& c, std::vector<double>& carry, double step, const std::vector<RodSegment>& segs) {
+  if (!(step > 0)) return c;
+  std::vector<double> q(c.size());
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    q[k] = std::clamp(step * std::round((c[k] + carry[k]) / step), segs[k].pressure_min, segs[k].pressure_max);
+    carry[k] += c[k] - q[k];
+  }
+  return q;
 }
 
 // +1 when the command at alpha exceeds some phalange's maximum, -1 when every one is at or below its
@@ -55,6 +65,7 @@ struct FingerRun {
   FingerGoal goal;
   double alpha_i = 0.0, fsr = 0.0, creep = 0.0;
   std::vector<double> pressures;
+  std::vector<double> carry;  // the quantizer's rounding carried (Pa)
   std::vector<double> theta;  // the last equilibrium (warm start)
   ContactState contact;
   bool in_range = true;
@@ -75,23 +86,43 @@ ContactInput contact_input(const FingerRun& f, const CapProfile& cap, const CapS
 // The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
 // each finger seeing the cap moved by d . e_f in its plane; Newton with each finger's contact stiffness
 // by a finite difference.
-V2 cap_equilibrium(std::vector<FingerRun>& fingers, const CapProfile& cap, const CapSpec& cs, const V2& push, V2 d) {
+V2 cap_residual(std::vector<FingerRun>& fingers, const CapProfile& cap, const CapSpec& cs, const V2& push, const V2& d, Eigen::Matrix2d* J) {
   constexpr double kShift = 1e-6;
-  Eigen::Matrix2d J = -cs.stem_stiffness * Eigen::Matrix2d::Identity();
-  for (int it = 0; it < 20; ++it) {
-    V2 residual = push - cs.stem_stiffness * d;
-    for (FingerRun& f : fingers) {
-      const V2 e = radial(*f.spec);
-      f.contact = solve_contact(contact_input(f, cap, cs, d.dot(e)), *f.spec, f.theta);
-      f.theta = f.contact.theta;
-      residual += f.contact.on_cap.x() * e;
-      if (it == 0) {  // the chord: the Jacobian of the first iterate
-        const ContactState moved = solve_contact(contact_input(f, cap, cs, d.dot(e) + kShift), *f.spec, f.theta);
-        J += (moved.on_cap.x() - f.contact.on_cap.x()) / kShift * e * e.transpose();
-      }
+  V2 residual = push - cs.stem_stiffness * d;
+  if (J) *J = -cs.stem_stiffness * Eigen::Matrix2d::Identity();
+  for (FingerRun& f : fingers) {
+    const V2 e = radial(*f.spec);
+    f.contact = solve_contact(contact_input(f, cap, cs, d.dot(e)), *f.spec, f.theta);
+    f.theta = f.contact.theta;
+    residual += f.contact.on_cap.x() * e;
+    if (J) {
+      const ContactState moved = solve_contact(contact_input(f, cap, cs, d.dot(e) + kShift), *f.spec, f.theta);
+      *J += (moved.on_cap.x() - f.contact.on_cap.x()) / kShift * e * e.transpose();
     }
-    if (residual.norm() < 1e-6) break;
-    d -= J.fullPivLu().solve(residual);
+  }
+  return residual;
+}
+
+// The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
+// each finger seeing the cap moved by d . e_f in its plane. Newton with each finger's contact stiffness
+// by a finite difference, in steps of at most 0.5 mm, halved until the residual falls.
+V2 cap_equilibrium(std::vector<FingerRun>& fingers, const CapProfile& cap, const CapSpec& cs, const V2& push, V2 d) {
+  Eigen::Matrix2d J;
+  V2 r = cap_residual(fingers, cap, cs, push, d, &J);
+  for (int it = 0; it < 20 && r.norm() >= 1e-6; ++it) {
+    V2 step = -J.fullPivLu().solve(r);
+    if (!step.allFinite()) break;
+    if (step.norm() > 5e-4) step *= 5e-4 / step.norm();
+    const std::vector<FingerRun> saved = fingers;
+    for (int half = 0; half < 8; ++half, step *= 0.5) {
+      Eigen::Matrix2d Jn;
+      const V2 rn = cap_residual(fingers, cap, cs, push, d + step, &Jn);
+      if (rn.norm() < r.norm() || half == 7) {
+        d += step, r = rn, J = Jn;
+        break;
+      }
+      fingers = saved;
+    }
   }
   return d;
 }
@@ -145,7 +176,8 @@ Result<GraspResult> simulate_grasp(const GraspScene& scene) {
     FingerRun run;
     run.spec = &fs;
     run.goal = *goal;
-    run.pressures = command(run.goal, fs.segments, 0.0, 0.0);  // the approach ends on the goal's pressures
+    run.pressures = command(run.goal, fs.segments, 0.0);  // the approach ends on the goal's pressures
+    run.carry.assign(fs.segments.size(), 0.0);
     runs.push_back(run);
   }
   // the regulation: the PI on each finger's pressure scale holds its FSR at the set point [5.5.2]
@@ -158,7 +190,7 @@ Result<GraspResult> simulate_grasp(const GraspScene& scene) {
     if (scene.push && t >= scene.push->start && t < scene.push->start + scene.push->duration) push = scene.push->force;
     for (FingerRun& f : runs) {
       const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-      const std::vector<double> target = command(f.goal, f.spec->segments, f.alpha_i + ctl.kp * e, ctl.regulator_step);
+      const std::vector<double> target = quantized(command(f.goal, f.spec->segments, f.alpha_i + ctl.kp * e), f.carry, ctl.regulator_step, f.spec->segments);
       for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
     }
     d = cap_equilibrium(runs, *cap, scene.cap, push.head<2>(), d);

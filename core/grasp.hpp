@@ -44,14 +44,14 @@ struct CapSpec {
   double depth = 0.032;           // the widest point's depth below the palm (m): where the arm holds the gripper
   std::vector<Eigen::Vector2d> contour;  // contour: (rho, z) relative to the widest point's height, top first
   double contact_stiffness = 2.0e5;      // Winkler modulus of the cap's flesh (N/m per m of finger)
-  double creep_stiffness = 2500.0;       // its slow give under a finger's force (N/m)
-  double creep_time = 3.0;               // s
-  double stem_stiffness = 60.0;          // the stem's lateral stiffness (N/m): the cap is still attached
+  double creep_stiffness = 400.0;        // its slow give under a finger's force (N/m)
+  double creep_time = 2.0;               // s
+  double stem_stiffness = 150.0;         // the stem's lateral stiffness (N/m): the cap is still attached
 };
 
 struct ControlSpec {
   double force_setpoint = 0.5;   // N, each finger's FSR
-  double kp = 0.2, ki = 1.5;     // PI on the pressure scale (dimensionless, per relative force error; 1/s)
+  double kp = 0.5, ki = 5;     // PI on the pressure scale (dimensionless, per relative force error; 1/s)
   double regulator_lag = 0.03;   // s, first order (the rig model's)
   double regulator_step = 6000;  // Pa: 0.06 bar resolution (Table 5.2)
   double fsr_lag = 0.05;         // s
@@ -90,6 +90,7 @@ Result<CapProfile> cap_profile(const CapSpec& cap);
 struct ApproachFrame {
   double t = 0.0;
   std::vector<Vec3> control_points;  // (u, w, 0), the septic's 8
+  Preimage preimage{};               // its w
   double potential = 0.0;            // sum_k Phi(p_k) [5.18]
   double max_error = 0.0;            // max_k |p_k - p_dk| (m)
   double max_curvature = 0.0;        // of the curve (1/m), <= kappa_max

@@ -110,6 +110,7 @@ ApproachFrame frame_of(const std::vector<Vec3>& P, const std::vector<Vec3>& targ
   ApproachFrame f;
   f.t = t;
   f.control_points = P;
+  f.preimage = w;
   for (std::size_t k = 1; k < P.size(); ++k) {
     f.potential += apf_potential(targets, k, P[k]);
     f.max_error = std::max(f.max_error, (P[k] - targets[k]).norm());

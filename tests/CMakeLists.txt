@@ -19,6 +19,7 @@ add_executable(phstudio_tests
   test_bridge.cpp
   test_fuzz_regressions.cpp
   test_gripper.cpp
+  test_grasp.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
