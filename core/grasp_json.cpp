@@ -44,7 +44,7 @@ Result<FingerSpec> read_finger(const Json& j, const std::string& path, const Act
     if (!j["actuator"].is_string()) return Error{path + ".actuator", show(j["actuator"]), "must be the path of an actuator preset"};
     if (!load) return Error{path + ".actuator", show(j["actuator"]), "cannot be read here: give the \"segments\" inline"};
     Result<Json> a = load(j["actuator"].get<std::string>());
-    if (!a) return Error{path + ".actuator", show(j["actuator"]), a.error().message()};
+    if (!a) return Error{path + ".actuator", "", a.error().message()};
     if (!a->is_object() || !a->contains("segments")) return Error{path + ".actuator", show(j["actuator"]), "the preset has no \"segments\""};
     segs = (*a)["segments"];
   } else {
@@ -207,7 +207,7 @@ Result<GraspScene> grasp_scene_from_json(const Json& j, const ActuatorLoader& lo
     const std::string path = j["gripper"].get<std::string>();
     if (!load) return Error{"gripper", show(j["gripper"]), "cannot be read here: give the gripper inline"};
     Result<Json> gj = load(path);
-    if (!gj) return Error{"gripper", show(j["gripper"]), gj.error().message()};
+    if (!gj) return Error{"gripper", "", gj.error().message()};
     const std::size_t slash = path.rfind('/');
     const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
     const ActuatorLoader nested = [&](const std::string& p) { return load(p.empty() || p[0] == '/' ? p : dir + p); };

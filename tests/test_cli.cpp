@@ -392,3 +392,56 @@ TEST(Cli, MechanicsCommandsRefuseBadInput) {
 }
 
 }  // namespace
+
+// phstudio grasp on every preset: the summary's numbers checked against the scene's own (the finger
+// lengths from the actuator presets, the set point, the pressure ranges), every force held.
+TEST(Cli, GraspSummarisesEveryPreset) {
+  const std::string dir = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/";
+  const char* names[] = {"thumb", "index", "middle"};
+  for (const char* preset : {"cap30_sphere", "cap45_sphere", "cap60_sphere", "cap45_flat", "cap50_contour"}) {
+    const Outcome r = phstudio("grasp " + dir + "grasps/" + preset + ".json", "");
+    ASSERT_EQ(r.code, 0) << preset << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const nlohmann::json scene = nlohmann::json::parse(slurp(dir + "grasps/" + preset + ".json"));
+    const double set = scene["control"]["force_setpoint"];
+    EXPECT_TRUE(j["holds"].get<bool>()) << preset << " " << j["messages"].dump();
+    ASSERT_EQ(j["fingers"].size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+      const nlohmann::json& f = j["fingers"][i];
+      const nlohmann::json act = nlohmann::json::parse(slurp(dir + "actuators/dragonskin_" + names[i] + ".json"));
+      double L = 0;
+      for (const auto& s : act["segments"]) L += s["length"].get<double>();
+      EXPECT_EQ(f["name"], names[i]);
+      EXPECT_NEAR(f["length"].get<double>(), L, 1e-12);
+      EXPECT_TRUE(f["reachable"].get<bool>());
+      EXPECT_LT(f["conformity_error"].get<double>(), 0.03 * L) << preset << " " << names[i];
+      EXPECT_GT(f["conformity_error"].get<double>(), 0.0);
+      EXPECT_NEAR(f["contact_force"].get<double>(), set, 0.1 * set) << preset << " " << names[i];
+      ASSERT_EQ(f["pressures"].size(), act["segments"].size());
+      for (std::size_t k = 0; k < f["pressures"].size(); ++k) {
+        EXPECT_GE(f["pressures"][k].get<double>(), act["segments"][k]["pressure_range"][0].get<double>());
+        EXPECT_LE(f["pressures"][k].get<double>(), act["segments"][k]["pressure_range"][1].get<double>());
+      }
+      EXPECT_TRUE(f["approach"]["converged"].get<bool>());
+      EXPECT_GE(f["approach"]["min_clearance"].get<double>(), 0.0);
+    }
+  }
+}
+
+TEST(Cli, GraspSamplesAndRefusals) {
+  const std::string preset = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_flat.json";
+  const Outcome r = phstudio("grasp " + preset + " --samples", "");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["samples"].size(), 81u);  // 8 s every 0.1 s
+  EXPECT_NEAR(j["samples"][30]["t"].get<double>(), 3.0, 1e-9);
+  EXPECT_EQ(j["samples"][35]["push"][0].get<double>(), -1.0);  // the push, 3 to 4 s
+  EXPECT_EQ(j["samples"][45]["push"][0].get<double>(), 0.0);
+  expect_refused(phstudio("grasp " + preset + " --bogus", ""), "unknown option '--bogus' (phstudio grasp --help)");
+  expect_refused(phstudio("grasp /nonexistent.json", ""), "cannot read input file '/nonexistent.json'");
+  expect_refused(phstudio("grasp", R"({"version": 1, "kind": "grasp", "gripper": {"fingers": []}, "cap": {"shape": "sphere", "depth": 0.03, "diameter": 0.04}})"),
+                 "gripper.fingers: must be an array of 1 to 8 fingers, got []");
+  expect_refused(phstudio("grasp", R"({"version": 1, "kind": "grasp", "gripper": "nowhere.json", "cap": {"shape": "sphere", "depth": 0.03, "diameter": 0.04}})"),
+                 "gripper: 'nowhere.json' is not a readable file");
+  expect_refused(phstudio("grasp", "{"), "invalid JSON in 'standard input': parse error at line 1, column 2: syntax error while parsing object key - unexpected end of input; expected string literal");
+}

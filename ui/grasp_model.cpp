@@ -17,10 +17,10 @@ std::string dir_of(const std::string& path) {
 
 Result<Json> read_json_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) return Error{"", "'" + path + "'", "is not a readable file"};
+  if (!f) return Error{"", "", "'" + path + "' is not a readable file"};
   std::stringstream ss;
   ss << f.rdbuf();
-  if (ss.str().size() > (16u << 20)) return Error{"", "'" + path + "'", "is larger than 16 MiB"};
+  if (ss.str().size() > (16u << 20)) return Error{"", "", "'" + path + "' is larger than 16 MiB"};
   return parse_json_text(ss.str(), "'" + path + "'");
 }
 
@@ -35,7 +35,7 @@ Result<gripper::GraspScene> load_grasp_text(const std::string& text, const std::
 
 Result<gripper::GraspScene> load_grasp_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) return Error{"", "'" + path + "'", "is not a readable file"};
+  if (!f) return Error{"", "", "'" + path + "' is not a readable file"};
   std::stringstream ss;
   ss << f.rdbuf();
   return load_grasp_text(ss.str(), path);
