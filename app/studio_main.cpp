@@ -43,14 +43,16 @@ std::string asset_dir() {
   return PHSTUDIO_ASSET_DIR;
 }
 
-std::vector<std::string> scene_presets() {
+std::vector<std::string> presets_in(const std::string& folder) {
   std::vector<std::string> out;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(asset_dir() + "/scenes", ec))
+  for (const auto& e : std::filesystem::directory_iterator(asset_dir() + "/" + folder, ec))
     if (e.path().extension() == ".json") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
 }
+
+std::vector<std::string> scene_presets() { return presets_in("scenes"); }
 
 bool read_json_file(const std::string& path, Json& j, std::string& why) {
   std::ifstream f(path, std::ios::binary);
@@ -264,12 +266,26 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     err << "phstudio: " << e << "\n";
     return kInvalid;
   }
-  const std::string scene_path = o.scene.empty() ? asset_dir() + "/scenes/three_obstacles.json" : o.scene;
+  std::string scene_path = o.scene.empty() ? asset_dir() + "/scenes/three_obstacles.json" : o.scene;
   Json sj;
   std::string why;
   if (!read_json_file(scene_path, sj, why)) {
     err << "phstudio: " << why << "\n";
     return kInvalid;
+  }
+  std::string grasp_path;  // a grasp scene opens in the Gripper window, over the default arm scene
+  if (gripper::is_grasp_scene(sj)) {
+    Result<gripper::GraspScene> g = ui::load_grasp_file(scene_path);
+    if (!g) {
+      err << "phstudio: " << scene_path << ": " << g.error().message() << "\n";
+      return kInvalid;
+    }
+    grasp_path = scene_path;
+    scene_path = asset_dir() + "/scenes/three_obstacles.json";
+    if (!read_json_file(scene_path, sj, why)) {
+      err << "phstudio: " << why << "\n";
+      return kInvalid;
+    }
   }
   Result<Scene> scene = scene_from_json(sj);
   if (!scene) {
@@ -296,6 +312,8 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   app->studio.scene_path = scene_path;
   ui::set_view(*app, ui::PresetView::iso);
   app->host.presets = scene_presets();
+  app->host.grasp_presets = presets_in("grasps");
+  if (!grasp_path.empty()) app->host.message = ui::open_grasp(*app, grasp_path);
   app->host.recent = {scene_path};
   app->host.clock_us = now_us;
   app->host.files = true;
@@ -379,6 +397,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   state["frame_ms_median"] = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
   state["message"] = app->host.message;
   state["bridge"] = ui::bridge_state_json(*app);
+  state["gripper"] = ui::grasp_state_json(app->grasp.model);
   bridge_session.disconnect();  // vents the rig
   app->renderer.shutdown();
   platform.reset();

@@ -58,10 +58,10 @@ EM_JS(void, js_pick_file, (), { window.phstudioPage.pickFile(); });
 EM_JS(void, js_message, (const char* text), { window.phstudioPage.message(UTF8ToString(text)); });
 // clang-format on
 
-std::vector<std::string> presets() {
+std::vector<std::string> presets(const char* dir = kPresetDir) {
   std::vector<std::string> out;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(kPresetDir, ec))
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
     if (e.path().extension() == ".json") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
   return out;
@@ -189,6 +189,9 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_state() {
   s["frame_ms"] = g_web->app.host.frame_ms;
   s["message"] = g_web->app.host.message;
   s["screen"] = screen_positions(*g_web);
+  s["gripper"] = ph::ui::grasp_state_json(g_web->app.grasp.model);
+  s["gripper"]["open"] = g_web->app.grasp.open;
+  s["gripper"]["presets"] = g_web->app.host.grasp_presets;
   g_web->reply = s.dump(-1, ' ', false, ph::OrderedJson::error_handler_t::replace);  // a message cut mid-character
   return g_web->reply.c_str();
 }
@@ -229,12 +232,13 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_script(const char* text) {
   // all or nothing: a failing action puts the studio back as it was before the script
   const ph::ui::Studio studio = g_web->app.studio;
   const ph::ui::ViewState view = g_web->app.view;
+  const ph::ui::GraspUi grasp = g_web->app.grasp;
   for (std::size_t i = 0; i < actions->size(); ++i) {
     const ph::ui::ScriptAction& a = (*actions)[i];
     std::string message;
     if (!ph::ui::apply_app_action(g_web->app, a, message)) message = "not available in a browser";
     if (!message.empty()) {
-      g_web->app.studio = studio, g_web->app.view = view;
+      g_web->app.studio = studio, g_web->app.view = view, g_web->app.grasp = grasp;
       g_web->reply = "script[" + std::to_string(i) + "] (" + a.action + "): " + message + " (nothing of the script was applied)";
       g_web->app.host.message = g_web->reply;
       return g_web->reply.c_str();
@@ -268,6 +272,7 @@ int main(int argc, char** argv) {
   emscripten_get_element_css_size("#canvas", &css_w, &css_h);
   app.side_panels = css_w >= 720;  // a phone: the 3D view gets the width; View > Side panels (P) shows them
   app.host.presets = presets();
+  app.host.grasp_presets = presets("/assets/grasps");  // the Gripper window's (packed with their gripper and fingers)
   app.host.files = false;
   app.host.can_quit = false;
   app.host.clock_us = now_us;

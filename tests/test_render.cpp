@@ -218,3 +218,67 @@ TEST(Render, RefusesBadOptionsAndSaysWhenEglIsMissing) {
 }
 
 }  // namespace
+
+namespace {
+
+// Pixels within `tol` (sum of channel differences) of a colour.
+int count_colour(const Image& im, int r, int g, int b, int tol = 40) {
+  int n = 0;
+  for (int y = 0; y < im.h; ++y)
+    for (int x = 0; x < im.w; ++x) {
+      const unsigned char* p = im.at(x, y);
+      if (std::abs(p[0] - r) + std::abs(p[1] - g) + std::abs(p[2] - b) <= tol) ++n;
+    }
+  return n;
+}
+
+json run_studio_script(const std::string& script, const std::string& extra = "") {
+  const std::string s = temp_dir() + "/grasp_script.json", state = temp_dir() + "/grasp_state.json";
+  std::ofstream(s) << script;
+  const std::string cmd = "env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(PHSTUDIO_EXE) + " " + extra + " --headless --size 1000x700 --script " + s +
+                          " --dump-state " + state + " > /dev/null 2> " + temp_dir() + "/err";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream f(state);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return json::parse(ss.str());
+}
+
+}  // namespace
+
+// The Gripper window on a real headless frame: the three fingers in their colours and the cap's lines
+// are drawn while it is open, far more of each than the arm's view alone shows once it is closed; the
+// script's push reaches the model.
+TEST(Render, TheGripperWindowShowsTheFingersAndTheCap) {
+  const std::string open = temp_dir() + "/grip_open.png", closed = temp_dir() + "/grip_closed.png";
+  const json st = run_studio_script(R"([{"action": "grasp", "request": "open", "file": ")" + kSource + R"(/assets/grasps/cap45_sphere.json"},
+    {"action": "grasp", "request": "seek", "time": 3.0}, {"action": "frames", "count": 2}, {"action": "screenshot", "file": ")" + open + R"("},
+    {"action": "grasp", "request": "push", "force": [-1.5, 0, 0]}, {"action": "grasp", "request": "close"},
+    {"action": "frames", "count": 2}, {"action": "screenshot", "file": ")" + closed + R"("}])");
+  ASSERT_TRUE(st["gripper"]["loaded"].get<bool>());
+  EXPECT_TRUE(st["gripper"]["pushed"].get<bool>());
+  EXPECT_TRUE(st["gripper"]["summary"]["holds"].get<bool>()) << st["gripper"]["summary"]["messages"].dump();
+  const Image a = load(open), b = load(closed);
+  ASSERT_EQ(a.w, 1000);
+  ASSERT_EQ(b.w, 1000);
+  const int colours[4][3] = {{240, 150, 60}, {70, 200, 190}, {170, 120, 240}, {205, 175, 135}};  // thumb, index, middle, the cap
+  for (const auto& c : colours) {
+    EXPECT_GT(count_colour(a, c[0], c[1], c[2]), count_colour(b, c[0], c[1], c[2]) + 150) << c[0] << "," << c[1] << "," << c[2];
+  }
+}
+
+// A grasp scene given to the studio opens in the Gripper window; a broken one is refused on one line.
+TEST(Render, TheStudioOpensAGraspSceneInTheGripperWindow) {
+  const json st = run_studio_script(R"([{"action": "frames", "count": 1}])", kSource + "/assets/grasps/cap45_flat.json");
+  EXPECT_TRUE(st["gripper"]["loaded"].get<bool>());
+  EXPECT_EQ(st["gripper"]["summary"]["name"], "A flat 45 mm cap");
+  const std::string bad = temp_dir() + "/bad_grasp.json";
+  std::ofstream(bad) << R"({"version": 1, "kind": "grasp", "gripper": "missing.json", "cap": {"shape": "sphere", "diameter": 0.04, "depth": 0.03}})";
+  const int status = std::system(("env -u DISPLAY " + std::string(PHSTUDIO_EXE) + " --headless " + bad + " > /dev/null 2> " + temp_dir() + "/err").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::ifstream f(temp_dir() + "/err");
+  std::string line;
+  std::getline(f, line);
+  EXPECT_NE(line.find("/missing.json' is not a readable file"), std::string::npos) << line;  // relative to the scene's folder
+}

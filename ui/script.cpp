@@ -133,10 +133,31 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
       TRY(string_field(j, path, "codec", a.codec));
       if (a.codec != "json" && a.codec != "f64") return Error{path + ".codec", show(j["codec"]), "must be \"json\" or \"f64\""};
     }
+  } else if (a.action == "grasp") {  // the Gripper window: open a grasp scene, push the cap, seek, play, pause, close
+    TRY(fields({"request", "file", "force", "time"}, {"request"}));
+    TRY(string_field(j, path, "request", a.name));
+    static const char* const requests[] = {"open", "push", "seek", "play", "pause", "close"};
+    if (std::find(std::begin(requests), std::end(requests), a.name) == std::end(requests))
+      return Error{path + ".request", show(j["request"]), "is not a grasp request (open, push, seek, play, pause, close)"};
+    if (a.name == "open") TRY(string_field(j, path, "file", a.file));
+    if (a.name == "push") {
+      if (!j.contains("force")) return Error{path + ".force", "missing", "is required: [fx, fy, 0] in N"};
+      Result<Vec3> f = read_vec3(j["force"], path + ".force");
+      if (!f) return f.error();
+      if (f->norm() > 20 || f->z() != 0) return Error{path + ".force", format_vec(*f), "must be horizontal and at most 20 N"};
+      a.to = *f;
+    }
+    if (a.name == "seek") {
+      if (!j.contains("time")) return Error{path + ".time", "missing", "is required (s on the gripper's clock)"};
+      Result<double> t = read_number(j["time"], path + ".time");
+      if (!t) return t.error();
+      if (*t < 0 || *t > 1000) return Error{path + ".time", format_number(*t), "must be from 0 to 1000 s"};
+      a.radius = *t;
+    }
   } else {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
-                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge)"};
+                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge, grasp)"};
   }
   return a;
 }

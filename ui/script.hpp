@@ -15,7 +15,10 @@
 //    {"action": "save_scene", "file": "s.json"},
 //    {"action": "bridge", "request": "connect", "rig": "127.0.0.1:5005", "codec": "json", "log": "x.log"},
 //    {"action": "bridge", "request": "arm"|"run"|"hold"|"vent"|"estop"|"reset"|"disarm"|"disconnect"},
-//    {"action": "bridge", "request": "replay", "file": "x.log"}]
+//    {"action": "bridge", "request": "replay", "file": "x.log"},
+//    {"action": "grasp", "request": "open", "file": "assets/grasps/cap45_sphere.json"},
+//    {"action": "grasp", "request": "push", "force": [fx, fy, 0]}, {"action": "grasp", "request": "seek", "time": t},
+//    {"action": "grasp", "request": "play"|"pause"|"close"}]
 #include <string>
 #include <variant>
 #include <vector>
@@ -31,9 +34,9 @@ struct ScriptAction {
   std::string action;
   int index = 0;        // point / obstacle / branch
   int count = 1;        // steps / frames
-  Vec3 to = Vec3::Zero();
+  Vec3 to = Vec3::Zero();  // also: the grasp push's force
   bool relative = false;  // drag "by" instead of "to"
-  double radius = 0.0;
+  double radius = 0.0;  // also: the grasp seek's time
   Obstacle obstacle;
   DragKind mode = DragKind::inextensible;
   PresetView view = PresetView::iso;

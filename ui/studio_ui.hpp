@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ui/bridge_panel.hpp"
+#include "ui/grasp_model.hpp"
 #include "ui/renderer.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
@@ -16,6 +17,7 @@ namespace ph::ui {
 // What the platform provides to the UI, and what the UI asks of it.
 struct Host {
   std::vector<std::string> presets;  // scene preset files, by path
+  std::vector<std::string> grasp_presets;  // the gripper's grasp scenes (assets/grasps), by path
   std::vector<std::string> recent;   // recently opened or saved scenes (most recent first)
   bool files = true;                 // local files can be read and written (not in a browser)
   bool can_quit = true;
@@ -35,6 +37,15 @@ struct Host {
   int key_estop = -1;                // F9: the e-stop, whatever has focus
 };
 
+// The Gripper window (ui/grasp_ui.cpp): the grasp, its 3D view's camera and the push's settings.
+struct GraspUi {
+  GraspModel model;
+  bool open = false;
+  float yaw = 0.7f, pitch = 0.35f, zoom = 1.0f;
+  int finger = 0;                             // whose curvatures the plot shows
+  float push_force = 1.0f, push_azimuth = 180.0f;  // N, degrees (180: away from the thumb)
+};
+
 struct StudioApp {
   Studio studio;
   ViewState view;
@@ -48,7 +59,14 @@ struct StudioApp {
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
   std::string open_path, save_path;  // the File menu's path fields
   BridgeUi bridge;                   // the Bridge panel
+  GraspUi grasp;                     // the Gripper window
 };
+
+// The Gripper window: the palm, fingers and cap in 3D, desired against achieved shapes, the curvature
+// and force plots, and the push button (thesis chapter 5; docs/gripper.md).
+void gripper_window(StudioApp& app);
+// Opens a grasp scene in the Gripper window: "opened ..." or why not.
+std::string open_grasp(StudioApp& app, const std::string& path);
 
 // The Bridge panel's per-frame work (ui/bridge_ui.cpp): the link's snapshot, the goal following the
 // arm, the measured shape for the view, the replay's clock; and the panel itself.

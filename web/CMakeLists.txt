@@ -13,7 +13,11 @@ target_link_options(phstudio_web PRIVATE
   -sUSE_GLFW=3 -sUSE_WEBGL2=1 -sFULL_ES3=1 -sMIN_WEBGL_VERSION=2 -sMAX_WEBGL_VERSION=2
   -sALLOW_MEMORY_GROWTH=1 -sENVIRONMENT=web -sEXPORTED_RUNTIME_METHODS=UTF8ToString
   -sEXPORTED_FUNCTIONS=_main,_malloc,_free,_phstudio_state,_phstudio_load_scene,_phstudio_open_preset,_phstudio_presets,_phstudio_script
-  --preload-file ${PROJECT_SOURCE_DIR}/assets/scenes@/assets/scenes)
+  # SHELL: each --preload-file kept (CMake de-duplicates repeated options)
+  "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/scenes@/assets/scenes"
+  "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/grasps@/assets/grasps"
+  "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/grippers@/assets/grippers"
+  "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/actuators@/assets/actuators")
 add_custom_command(TARGET phstudio_web POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PROJECT_SOURCE_DIR}/web/index.html ${PROJECT_SOURCE_DIR}/web/shell.js ${PHSTUDIO_WEB_OUT}/
   COMMENT "The page: ${PHSTUDIO_WEB_OUT}/index.html")

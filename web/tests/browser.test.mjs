@@ -378,3 +378,36 @@ test('on a phone the 3D view takes the whole width and shows the arm and the tar
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('the Gripper window opens a packed grasp scene and draws the fingers and the cap', async () => {
+  const { context, page, errors } = await open();
+  let s = await state(page);
+  assert.deepEqual(s.gripper.presets.map((p) => p.split('/').pop()).sort(),
+    ['cap30_sphere.json', 'cap45_flat.json', 'cap45_sphere.json', 'cap50_contour.json', 'cap60_sphere.json']);
+  const before = decodePng(await page.screenshot());
+  const why = await page.evaluate(() => { try { window.phstudio.script([{ action: 'grasp', request: 'open', file: '/assets/grasps/cap45_sphere.json' },
+    { action: 'grasp', request: 'seek', time: 3.0 }]); return ''; } catch (e) { return e.message; } });
+  assert.equal(why, '');
+  await frames(page, 3);
+  s = await state(page);
+  assert.ok(s.gripper.loaded && s.gripper.open);
+  assert.equal(s.gripper.summary.holds, true, JSON.stringify(s.gripper.summary.messages));
+  assert.deepEqual(s.gripper.summary.fingers.map((f) => f.name), ['thumb', 'index', 'middle']);
+  const after = decodePng(await page.screenshot());
+  const count = (png, [r, g, b]) => {
+    let n = 0;
+    for (let y = 0; y < png.height; y += 2) for (let x = 0; x < png.width; x += 2) {
+      const [pr, pg, pb] = png.pixel(x, y);
+      if (Math.abs(pr - r) + Math.abs(pg - g) + Math.abs(pb - b) <= 40) n++;
+    }
+    return n;
+  };
+  for (const c of [[70, 200, 190], [170, 120, 240], [205, 175, 135]]) // index, middle, the cap
+    assert.ok(count(after, c) > count(before, c) + 40, `rgb(${c}) drawn ${count(after, c)} times, before ${count(before, c)}`);
+  // a failing grasp action changes nothing
+  const bad = await page.evaluate(() => { try { window.phstudio.script([{ action: 'grasp', request: 'open', file: '/assets/grasps/none.json' }]); return ''; } catch (e) { return e.message; } });
+  assert.match(bad, /script\[0\] \(grasp\): .*none\.json/);
+  assert.equal((await state(page)).gripper.summary.name, 'A 45 mm mushroom');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
