@@ -60,43 +60,35 @@ std::vector<RodSegment> pressurised(std::vector<RodSegment> segs, const std::vec
   return segs;
 }
 
-struct FingerRun {
-  const FingerSpec* spec = nullptr;
-  FingerGoal goal;
-  double alpha_i = 0.0, fsr = 0.0, creep = 0.0;
-  std::vector<double> pressures;
-  std::vector<double> carry;  // the quantizer's rounding carried (Pa)
-  std::vector<double> theta;  // the last equilibrium (warm start)
-  ContactState contact;
-  bool in_range = true;
-};
-
-ContactInput contact_input(const FingerRun& f, const CapProfile& cap, const CapSpec& cs, double shift) {
+ContactInput contact_input(const GraspSim& sim, std::size_t i, double shift) {
+  const FingerState& f = sim.state[i];
   ContactInput in;
-  in.segments = pressurised(f.spec->segments, f.pressures);
-  in.base_u = f.goal.base_u;
-  in.thickness = f.spec->thickness;
-  in.cap = &cap;
+  in.segments = pressurised(sim.scene.gripper.fingers[i].segments, f.pressures);
+  in.base_u = sim.result.fingers[i].goal.base_u;
+  in.thickness = sim.scene.gripper.fingers[i].thickness;
+  in.cap = &sim.cap;
   in.cap_shift = shift;
   in.creep = f.creep;
-  in.contact_stiffness = cs.contact_stiffness;
+  in.contact_stiffness = sim.scene.cap.contact_stiffness;
   return in;
 }
 
-// The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
-// each finger seeing the cap moved by d . e_f in its plane; Newton with each finger's contact stiffness
-// by a finite difference.
-V2 cap_residual(std::vector<FingerRun>& fingers, const CapProfile& cap, const CapSpec& cs, const V2& push, const V2& d, Eigen::Matrix2d* J) {
+// Every finger's contact with the cap moved by d, and the cap's horizontal residual
+// sum_f H_f e_f + push - k_stem d; with J, its Jacobian (each finger's contact stiffness by a finite
+// difference).
+V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, Eigen::Matrix2d* J) {
   constexpr double kShift = 1e-6;
-  V2 residual = push - cs.stem_stiffness * d;
-  if (J) *J = -cs.stem_stiffness * Eigen::Matrix2d::Identity();
-  for (FingerRun& f : fingers) {
-    const V2 e = radial(*f.spec);
-    f.contact = solve_contact(contact_input(f, cap, cs, d.dot(e)), *f.spec, f.theta);
-    f.theta = f.contact.theta;
+  const double k_stem = sim.scene.cap.stem_stiffness;
+  V2 residual = push - k_stem * d;
+  if (J) *J = -k_stem * Eigen::Matrix2d::Identity();
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
+    const FingerSpec& spec = sim.scene.gripper.fingers[i];
+    const V2 e = radial(spec);
+    FingerState& f = sim.state[i];
+    f.contact = solve_contact(contact_input(sim, i, d.dot(e)), spec, f.contact.theta);
     residual += f.contact.on_cap.x() * e;
     if (J) {
-      const ContactState moved = solve_contact(contact_input(f, cap, cs, d.dot(e) + kShift), *f.spec, f.theta);
+      const ContactState moved = solve_contact(contact_input(sim, i, d.dot(e) + kShift), spec, f.contact.theta);
       *J += (moved.on_cap.x() - f.contact.on_cap.x()) / kShift * e * e.transpose();
     }
   }
@@ -104,27 +96,34 @@ V2 cap_residual(std::vector<FingerRun>& fingers, const CapProfile& cap, const Ca
 }
 
 // The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
-// each finger seeing the cap moved by d . e_f in its plane. Newton with each finger's contact stiffness
-// by a finite difference, in steps of at most 0.5 mm, halved until the residual falls.
-V2 cap_equilibrium(std::vector<FingerRun>& fingers, const CapProfile& cap, const CapSpec& cs, const V2& push, V2 d) {
+// each finger seeing the cap moved by d . e_f in its plane. Newton in steps of at most 0.5 mm, halved
+// until the residual falls.
+V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d) {
   Eigen::Matrix2d J;
-  V2 r = cap_residual(fingers, cap, cs, push, d, &J);
+  V2 r = cap_residual(sim, push, d, &J);
   for (int it = 0; it < 20 && r.norm() >= 1e-6; ++it) {
     V2 step = -J.fullPivLu().solve(r);
     if (!step.allFinite()) break;
     if (step.norm() > 5e-4) step *= 5e-4 / step.norm();
-    const std::vector<FingerRun> saved = fingers;
+    const std::vector<FingerState> saved = sim.state;
     for (int half = 0; half < 8; ++half, step *= 0.5) {
       Eigen::Matrix2d Jn;
-      const V2 rn = cap_residual(fingers, cap, cs, push, d + step, &Jn);
+      const V2 rn = cap_residual(sim, push, d + step, &Jn);
       if (rn.norm() < r.norm() || half == 7) {
         d += step, r = rn, J = Jn;
         break;
       }
-      fingers = saved;
+      sim.state = saved;
     }
   }
   return d;
+}
+
+Vec3 push_at(const GraspSim& sim, double t) {
+  Vec3 f = Vec3::Zero();
+  for (const PushSpec& p : sim.pushes)
+    if (t >= p.start && t < p.start + p.duration) f += p.force;
+  return f;
 }
 
 }  // namespace
@@ -145,16 +144,19 @@ Result<CapProfile> cap_profile(const CapSpec& cap) {
   return Error{"cap.shape", "", "is unknown"};
 }
 
-Result<GraspResult> simulate_grasp(const GraspScene& scene) {
+int GraspSim::steps() const { return static_cast<int>(std::lround(scene.control.duration / scene.control.dt)); }
+
+Result<GraspSim> start_grasp(const GraspScene& scene) {
   Result<CapProfile> cap = cap_profile(scene.cap);
   if (!cap) return cap.error();
-  const ControlSpec& ctl = scene.control;
-  GraspResult out;
-  std::vector<FingerRun> runs;
+  GraspSim sim;
+  sim.scene = scene;
+  sim.cap = *cap;
+  if (scene.push) sim.pushes.push_back(*scene.push);
   for (std::size_t i = 0; i < scene.gripper.fingers.size(); ++i) {
     const FingerSpec& fs = scene.gripper.fingers[i];
     const std::string field = "gripper.fingers[" + std::to_string(i) + "]";
-    Result<FingerGoal> goal = finger_goal(*cap, fs.segments, fs.thickness);
+    Result<FingerGoal> goal = finger_goal(sim.cap, fs.segments, fs.thickness);
     if (!goal) return Error{field, "", "(" + fs.name + ") " + goal.error().message()};
     if (goal->base_u < scene.gripper.slide_min || goal->base_u > scene.gripper.slide_max)
       return Error{field, format_rounded(goal->base_u, 4) + " m",
@@ -165,61 +167,83 @@ Result<GraspResult> simulate_grasp(const GraspScene& scene) {
     r.length = goal->length;
     r.goal = *goal;
     r.reachable = goal->pressures.achievable;
-    if (!r.reachable) out.messages.push_back(fs.name + ": the goal's pressures are out of range");
-    r.approach = approach_finger(r.goal, *cap, fs.thickness, scene.approach);
+    if (!r.reachable) sim.approach_messages.push_back(fs.name + ": the goal's pressures are out of range");
+    r.approach = approach_finger(r.goal, sim.cap, fs.thickness, scene.approach);
     if (r.approach.min_clearance < 0) {
-      out.approach_clear = false;
-      out.messages.push_back(fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
+      sim.result.approach_clear = false;
+      sim.approach_messages.push_back(fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
     }
-    if (!r.approach.converged) out.messages.push_back(fs.name + ": the approach did not reach the goal");
-    out.fingers.push_back(r);
-    FingerRun run;
-    run.spec = &fs;
-    run.goal = *goal;
-    run.pressures = command(run.goal, fs.segments, 0.0);  // the approach ends on the goal's pressures
-    run.carry.assign(fs.segments.size(), 0.0);
-    runs.push_back(run);
+    if (!r.approach.converged) sim.approach_messages.push_back(fs.name + ": the approach did not reach the goal");
+    FingerState st;
+    st.pressures = command(r.goal, fs.segments, 0.0);  // the approach ends on the goal's pressures
+    st.carry.assign(fs.segments.size(), 0.0);
+    sim.result.fingers.push_back(std::move(r));
+    sim.state.push_back(std::move(st));
   }
-  // the regulation: the PI on each finger's pressure scale holds its FSR at the set point [5.5.2]
-  const int steps = static_cast<int>(std::lround(ctl.duration / ctl.dt));
-  const double reg = 1.0 - std::exp(-ctl.dt / ctl.regulator_lag), fsr = 1.0 - std::exp(-ctl.dt / ctl.fsr_lag);
-  V2 d = V2::Zero();
-  for (int n = 0; n <= steps; ++n) {
-    const double t = n * ctl.dt;
-    Vec3 push = Vec3::Zero();
-    if (scene.push && t >= scene.push->start && t < scene.push->start + scene.push->duration) push = scene.push->force;
-    for (FingerRun& f : runs) {
-      const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-      const std::vector<double> target = quantized(command(f.goal, f.spec->segments, f.alpha_i + ctl.kp * e), f.carry, ctl.regulator_step, f.spec->segments);
-      for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
-    }
-    d = cap_equilibrium(runs, *cap, scene.cap, push.head<2>(), d);
-    GraspSample sample;
-    sample.t = t;
-    sample.cap_shift = d;
-    sample.push = push;
-    for (FingerRun& f : runs) {
-      f.fsr += fsr * (f.contact.fsr - f.fsr);
-      f.creep += ctl.dt * (f.contact.on_cap.norm() / scene.cap.creep_stiffness - f.creep) / scene.cap.creep_time;
-      // anti-windup: no integration further into a saturated range
-      const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-      const int sat = saturation(f.goal, f.spec->segments, f.alpha_i + ctl.ki * e * ctl.dt);
-      if (sat > 0) f.in_range = false;
-      if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
-      sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
-    }
-    out.samples.push_back(std::move(sample));
+  return sim;
+}
+
+// The regulation: the PI on each finger's proximal pressure scale holds its FSR at the set point [5.5.2].
+void step_grasp(GraspSim& sim) {
+  const ControlSpec& ctl = sim.scene.control;
+  const double t = static_cast<double>(sim.result.samples.size()) * ctl.dt;
+  const double reg = 1.0 - std::exp(-ctl.dt / ctl.regulator_lag), lag = 1.0 - std::exp(-ctl.dt / ctl.fsr_lag);
+  const Vec3 push = push_at(sim, t);
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
+    FingerState& f = sim.state[i];
+    const std::vector<RodSegment>& segs = sim.scene.gripper.fingers[i].segments;
+    const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
+    const std::vector<double> target = quantized(command(sim.result.fingers[i].goal, segs, f.alpha_i + ctl.kp * e), f.carry, ctl.regulator_step, segs);
+    for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
   }
-  // the hold is judged from 2 s after the push (or over the last half of the run without one)
-  out.settle_from = scene.push ? scene.push->start + scene.push->duration + 2.0 : 0.5 * ctl.duration;
-  out.holds = out.approach_clear;
-  for (std::size_t i = 0; i < runs.size(); ++i) {
+  sim.cap_shift = cap_equilibrium(sim, push.head<2>(), sim.cap_shift);
+  GraspSample sample;
+  sample.t = t;
+  sample.cap_shift = sim.cap_shift;
+  sample.push = push;
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
+    FingerState& f = sim.state[i];
+    f.fsr += lag * (f.contact.fsr - f.fsr);
+    f.creep += ctl.dt * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep) / sim.scene.cap.creep_time;
+    // anti-windup: no integration further into a saturated range
+    const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
+    const int sat = saturation(sim.result.fingers[i].goal, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.ki * e * ctl.dt);
+    if (sat > 0) f.in_range = false;
+    if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
+    sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
+  }
+  sim.result.samples.push_back(std::move(sample));
+  sim.history.push_back(sim.state);
+  sim.shift_history.push_back(sim.cap_shift);
+}
+
+void rewind_grasp(GraspSim& sim, std::size_t n) {
+  if (n + 1 >= sim.result.samples.size()) return;
+  sim.result.samples.resize(n + 1);
+  sim.history.resize(n + 1);
+  sim.shift_history.resize(n + 1);
+  sim.state = sim.history.back();
+  sim.cap_shift = sim.shift_history.back();
+}
+
+void judge_grasp(GraspSim& sim) {
+  GraspResult& out = sim.result;
+  const ControlSpec& ctl = sim.scene.control;
+  out.messages = sim.approach_messages;
+  double last_push_end = -1.0;
+  for (const PushSpec& p : sim.pushes) last_push_end = std::max(last_push_end, p.start + p.duration);
+  out.settle_from = last_push_end >= 0 ? last_push_end + 2.0 : 0.5 * ctl.duration;
+  out.holds = out.approach_clear && !out.samples.empty() && out.samples.back().t >= out.settle_from;
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerResult& r = out.fingers[i];
-    r.pressures = runs[i].pressures;
-    r.contact_force = runs[i].fsr;
-    r.contact = runs[i].contact;
-    r.in_range = runs[i].in_range;
-    for (double f : r.contact.force) r.total_contact_force += f;
+    const FingerState& f = sim.state[i];
+    r.pressures = f.pressures;
+    r.contact_force = f.fsr;
+    r.contact = f.contact;
+    r.in_range = f.in_range;
+    r.total_contact_force = 0.0;
+    for (double x : r.contact.force) r.total_contact_force += x;
+    r.max_force_deviation_after_push = 0.0;
     for (const GraspSample& s : out.samples)
       if (s.t >= out.settle_from)
         r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - ctl.force_setpoint) / ctl.force_setpoint);
@@ -227,9 +251,16 @@ Result<GraspResult> simulate_grasp(const GraspScene& scene) {
       out.holds = false;
       out.messages.push_back(r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
     }
-    if (!r.reachable) out.holds = false;
+    if (!r.reachable || !r.approach.converged) out.holds = false;
   }
-  return out;
+}
+
+Result<GraspResult> simulate_grasp(const GraspScene& scene) {
+  Result<GraspSim> sim = start_grasp(scene);
+  if (!sim) return sim.error();
+  for (int n = 0; n <= sim->steps(); ++n) step_grasp(sim.value());
+  judge_grasp(sim.value());
+  return std::move(sim.value().result);
 }
 
 }  // namespace ph::gripper

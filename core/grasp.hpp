@@ -190,4 +190,37 @@ struct GraspResult {
 // cannot reach or whose opening is outside the slides.
 Result<GraspResult> simulate_grasp(const GraspScene& scene);
 
+// The same, a step at a time (the studio runs the regulation with its clock and pushes live).
+struct FingerState {
+  double alpha_i = 0.0;             // the PI's integral (the proximal pressure's scale - 1)
+  double fsr = 0.0;                 // the FSR's filtered reading (N)
+  double creep = 0.0;               // how far the flesh under the finger has given (m)
+  std::vector<double> pressures;    // applied (Pa)
+  std::vector<double> carry;        // the quantizer's rounding carried (Pa)
+  ContactState contact;             // the last equilibrium (its theta: the next one's warm start)
+  bool in_range = true;
+};
+
+struct GraspSim {
+  GraspScene scene;
+  CapProfile cap;
+  GraspResult result;                        // the fingers' goals and approaches, the samples so far
+  std::vector<std::string> approach_messages;
+  std::vector<PushSpec> pushes;              // the scene's and any added live
+  std::vector<FingerState> state;            // after the last sample
+  Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
+  std::vector<std::vector<FingerState>> history;  // the state after each sample (to rewind)
+  std::vector<Eigen::Vector2d> shift_history;
+  int steps() const;                         // the regulation's sample count for the scene's duration
+};
+
+Result<GraspSim> start_grasp(const GraspScene& scene);
+// One regulation step: appends result.samples' next sample.
+void step_grasp(GraspSim& sim);
+// Back to the state after sample n (later samples dropped).
+void rewind_grasp(GraspSim& sim, std::size_t n);
+// The result's verdict from the samples so far: holds, messages, each finger's final numbers. The hold
+// is judged from 2 s after the last push (over the last half of the run without one).
+void judge_grasp(GraspSim& sim);
+
 }  // namespace ph::gripper

@@ -60,6 +60,23 @@ Params to_params(const Preimage& w, C phase) {
   return x;
 }
 
+// The closest approach of the septic to the cap less t/2, over 161 samples uniform in xi (the speed |w|^2
+// varies by a small factor along these curves, so this is as fine as arc-length samples, and ~20x cheaper).
+double septic_clearance(const CapProfile& cap, const std::vector<Vec3>& P, double thickness) {
+  double best = INFINITY;
+  for (int i = 0; i <= 160; ++i) {
+    const double x = i / 160.0;
+    double b = std::pow(1 - x, 7);  // B_0^7, then B_k^7 = B_{k-1}^7 (8 - k) / k x / (1 - x)
+    Eigen::Vector2d q = b * P[0].head<2>();
+    for (int k = 1; k <= 7; ++k) {
+      b = x < 1 ? b * (8 - k) / k * x / (1 - x) : (k == 7 ? 1.0 : 0.0);
+      q += b * P[k].head<2>();
+    }
+    best = std::min(best, cap_distance(cap, Eigen::Vector2d(std::abs(q.x()), q.y())) - 0.5 * thickness);
+  }
+  return best;
+}
+
 // The constraints of the approach, g(x) <= 0 after the scaling to length L: the peak curvature under
 // kappa_max [5.17], and the finger off the cap (the cap is in the obstacle set, 5.4).
 struct Constraints {
@@ -68,7 +85,7 @@ struct Constraints {
   const CapProfile* cap;
   Eigen::Vector2d operator()(const Params& x) const {
     const Preimage w = scaled_to_length(to_preimage(x, phase), L);
-    return {max_curvature(w) - kappa_max, -curve_clearance(*cap, septic_control_points(base, w), L, thickness)};
+    return {max_curvature(w) - kappa_max, -septic_clearance(*cap, septic_control_points(base, w), thickness)};
   }
   Vec3 base;
 };
@@ -105,8 +122,7 @@ Params bounded_velocity(const Constraints& g, const Params& x, Params v, double 
   return v - A * AtA.ldlt().solve(r);
 }
 
-ApproachFrame frame_of(const std::vector<Vec3>& P, const std::vector<Vec3>& targets, const Preimage& w, double L, const CapProfile& cap,
-                       double thickness, double t) {
+ApproachFrame frame_of(const std::vector<Vec3>& P, const std::vector<Vec3>& targets, const Preimage& w, const CapProfile& cap, double thickness, double t) {
   ApproachFrame f;
   f.t = t;
   f.control_points = P;
@@ -116,7 +132,7 @@ ApproachFrame frame_of(const std::vector<Vec3>& P, const std::vector<Vec3>& targ
     f.max_error = std::max(f.max_error, (P[k] - targets[k]).norm());
   }
   f.max_curvature = max_curvature(w);
-  f.clearance = curve_clearance(cap, P, L, thickness);
+  f.clearance = septic_clearance(cap, P, thickness);
   return f;
 }
 
@@ -156,7 +172,7 @@ Approach approach_finger(const FingerGoal& goal, const CapProfile& cap, double t
   Preimage w;
   w.fill(std::sqrt(L) * phase);
   std::vector<Vec3> P = septic_control_points(targets.front(), w);
-  a.frames.push_back(frame_of(P, targets, w, L, cap, thickness, 0.0));
+  a.frames.push_back(frame_of(P, targets, w, cap, thickness, 0.0));
   double t = 0.0;
   for (int step = 0; step < spec.max_steps && a.frames.back().max_error > spec.tolerance; ++step) {
     // the sliding-mode velocity of each control point: -V sat(|e_k| / boundary) along -grad Phi_k
@@ -193,7 +209,7 @@ Approach approach_finger(const FingerGoal& goal, const CapProfile& cap, double t
     w = next;
     t += h;
     P = septic_control_points(targets.front(), w);
-    a.frames.push_back(frame_of(P, targets, w, L, cap, thickness, t));
+    a.frames.push_back(frame_of(P, targets, w, cap, thickness, t));
   }
   a.converged = a.frames.back().max_error <= spec.tolerance;
   a.min_clearance = INFINITY;

@@ -230,6 +230,9 @@ TEST(GraspApproach, EveryFingerReachesItsGoalWithoutPenetratingTheCap) {
         EXPECT_NEAR(t.y(), -1.0, 1e-9) << "the base tangent is the palm's -z";
         EXPECT_LE(fr.max_curvature, a.kappa_max * (1 + 1e-9));
         EXPECT_GE(fr.clearance, 0.0) << name << " " << f.name << " at t = " << fr.t;
+        if ((&fr - &a.frames.front()) % 4 == 0) {  // and by arc-length samples, independently (every 4th frame: the cost)
+          EXPECT_GE(curve_clearance(*cap, fr.control_points, goal->length, f.thickness), -1e-5) << name << " " << f.name << " at t = " << fr.t;
+        }
       }
       for (std::size_t k = 0; k < 8; ++k) EXPECT_LT((a.frames.back().control_points[k] - goal->control_points[k]).norm(), s.approach.tolerance);
       // the potential falls overall (the sliding mode may trade it against a constraint for a while)
@@ -355,4 +358,34 @@ TEST(GraspScene, RefusalsNameTheField) {
   EXPECT_NE(r.error().message().find("outside the finger's slide"), std::string::npos) << r.error().message();
   // without a loader, paths cannot be followed
   EXPECT_NE(grasp_scene_from_json(good).error().message().find("cannot be read here"), std::string::npos);
+}
+
+// The studio runs the regulation a step at a time and rewinds it for a live push: stepping gives the
+// same samples as simulate_grasp, and a rewind followed by the same steps gives the same samples again.
+TEST(Grasp, SteppingAndRewindingReproduceTheRun) {
+  const GraspScene s = preset("cap30_sphere");
+  const GraspResult whole = *simulate_grasp(s);
+  GraspSim sim = *start_grasp(s);
+  for (int n = 0; n <= sim.steps(); ++n) step_grasp(sim);
+  judge_grasp(sim);
+  ASSERT_EQ(sim.result.samples.size(), whole.samples.size());
+  EXPECT_EQ(sim.result.holds, whole.holds);
+  const std::vector<GraspSample> first(sim.result.samples.begin(), sim.result.samples.end());
+  rewind_grasp(sim, 120);
+  ASSERT_EQ(sim.result.samples.size(), 121u);
+  while (static_cast<int>(sim.result.samples.size()) <= sim.steps()) step_grasp(sim);
+  for (std::size_t n = 0; n < first.size(); ++n)
+    for (std::size_t i = 0; i < 3; ++i) {
+      ASSERT_EQ(sim.result.samples[n].fingers[i].fsr, whole.samples[n].fingers[i].fsr) << n;
+      ASSERT_EQ(sim.result.samples[n].fingers[i].pressures, first[n].fingers[i].pressures) << n;
+    }
+  // a push added after the rewind changes what follows it, and only that
+  rewind_grasp(sim, 300);
+  sim.pushes.push_back({6.02, 0.5, Vec3(0, 1.5, 0)});
+  while (static_cast<int>(sim.result.samples.size()) <= sim.steps()) step_grasp(sim);
+  EXPECT_EQ(sim.result.samples[301].push, Vec3(0, 1.5, 0));
+  EXPECT_EQ(sim.result.samples[300].fingers[1].fsr, first[300].fingers[1].fsr);
+  EXPECT_GT((sim.result.samples[320].cap_shift - first[320].cap_shift).norm(), 1e-3);
+  judge_grasp(sim);
+  EXPECT_DOUBLE_EQ(sim.result.settle_from, 6.02 + 0.5 + 2.0);
 }

@@ -254,10 +254,14 @@ TEST(Render, TheGripperWindowShowsTheFingersAndTheCap) {
   const std::string open = temp_dir() + "/grip_open.png", closed = temp_dir() + "/grip_closed.png";
   const json st = run_studio_script(R"([{"action": "grasp", "request": "open", "file": ")" + kSource + R"(/assets/grasps/cap45_sphere.json"},
     {"action": "grasp", "request": "seek", "time": 3.0}, {"action": "frames", "count": 2}, {"action": "screenshot", "file": ")" + open + R"("},
-    {"action": "grasp", "request": "push", "force": [-1.5, 0, 0]}, {"action": "grasp", "request": "close"},
+    {"action": "grasp", "request": "push", "force": [-1.5, 0, 0]}, {"action": "grasp", "request": "seek", "time": 100},
+    {"action": "grasp", "request": "close"},
     {"action": "frames", "count": 2}, {"action": "screenshot", "file": ")" + closed + R"("}])");
   ASSERT_TRUE(st["gripper"]["loaded"].get<bool>());
   EXPECT_TRUE(st["gripper"]["pushed"].get<bool>());
+  // the seek ran the regulation to its end, which the push at 2.26 s (3 s less the approach) extended past 8 s
+  EXPECT_NEAR(st["gripper"]["time"].get<double>(), st["gripper"]["computed_until"].get<double>(), 1e-9);
+  EXPECT_GE(st["gripper"]["computed_until"].get<double>() - st["gripper"]["approach_time"].get<double>(), 8.0 - 1e-9);
   EXPECT_TRUE(st["gripper"]["summary"]["holds"].get<bool>()) << st["gripper"]["summary"]["messages"].dump();
   const Image a = load(open), b = load(closed);
   ASSERT_EQ(a.w, 1000);

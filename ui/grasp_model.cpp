@@ -43,20 +43,37 @@ Result<gripper::GraspScene> load_grasp_file(const std::string& path) {
 
 double GraspModel::approach_time() const {
   double t = 0.0;
-  for (const gripper::FingerResult& f : result.fingers) t = std::max(t, f.approach.frames.back().t);
+  for (const gripper::FingerResult& f : sim.result.fingers) t = std::max(t, f.approach.frames.back().t);
   return t;
 }
 
-double GraspModel::end_time() const { return approach_time() + scene.control.duration; }
+double GraspModel::end_time() const { return approach_time() + sim.steps() * sim.scene.control.dt; }
+
+double GraspModel::computed_until() const {
+  return approach_time() + (sim.result.samples.empty() ? 0.0 : sim.result.samples.back().t);
+}
+
+namespace {
+// The regulation computed up to the clock, at most max_steps more; then the verdict.
+void advance(GraspModel& m, int max_steps) {
+  const double dt = m.sim.scene.control.dt;
+  const std::size_t want = std::min<std::size_t>(m.sim.steps() + 1, static_cast<std::size_t>(std::max(0.0, std::ceil((m.time - m.approach_time()) / dt - 1e-9))) + 1);
+  bool stepped = false;
+  for (int k = 0; k < max_steps && m.sim.result.samples.size() < want; ++k) gripper::step_grasp(m.sim), stepped = true;
+  if (stepped) gripper::judge_grasp(m.sim);
+  m.time = std::min(m.time, m.computed_until());
+}
+}  // namespace
 
 std::string grasp_open(GraspModel& m, const std::string& path) {
   Result<gripper::GraspScene> s = load_grasp_file(path);
   if (!s) return s.error().message();
-  Result<gripper::GraspResult> r = gripper::simulate_grasp(*s);
-  if (!r) return r.error().message();
+  Result<gripper::GraspSim> sim = gripper::start_grasp(*s);
+  if (!sim) return sim.error().message();
   m.path = path;
-  m.scene = *s;
-  m.result = *r;
+  m.sim = std::move(sim.value());
+  gripper::step_grasp(m.sim);  // the regulation's first sample: the goal's pressures
+  gripper::judge_grasp(m.sim);
   m.loaded = true;
   m.time = 0.0;
   m.pushed = false;
@@ -66,24 +83,31 @@ std::string grasp_open(GraspModel& m, const std::string& path) {
 
 std::string grasp_push(GraspModel& m, const Vec3& force) {
   if (!m.loaded) return "no grasp scene is open";
-  gripper::GraspScene s = m.scene;
-  const double tr = std::clamp(m.time - m.approach_time(), 1.0, std::max(1.0, s.control.duration - 1.0));
-  s.push = gripper::PushSpec{tr, 1.0, force};
-  if (tr + 1.0 > s.control.duration) s.control.duration = tr + 3.0;
-  Result<gripper::GraspResult> r = gripper::simulate_grasp(s);
-  if (!r) return r.error().message();
-  m.scene = s;
-  m.result = *r;
-  m.pushed = true;
+  if (!force.allFinite() || force.norm() > 20 || force.z() != 0) return "the push must be horizontal and at most 20 N";
+  const double dt = m.sim.scene.control.dt;
+  const double tr = std::max(1.0, m.time - m.approach_time());
   m.time = m.approach_time() + tr;
+  grasp_seek(m, m.time);
+  gripper::rewind_grasp(m.sim, static_cast<std::size_t>(std::floor(tr / dt + 1e-9)));
+  m.sim.pushes.push_back({tr, 1.0, force});
+  m.sim.scene.control.duration = std::max(m.sim.scene.control.duration, tr + 1.0 + 3.0);  // room to see it settle
+  gripper::judge_grasp(m.sim);
+  m.pushed = true;
   m.playing = true;
   return "";
 }
 
-void grasp_tick(GraspModel& m, double dt) {
-  if (!m.loaded || !m.playing) return;
-  m.time = std::min(m.end_time(), m.time + dt * m.speed);
+void grasp_tick(GraspModel& m, double dt, int max_steps) {
+  if (!m.loaded) return;
+  if (m.playing) m.time = std::min(m.end_time(), m.time + dt * m.speed);
+  advance(m, max_steps);
   if (m.time >= m.end_time()) m.playing = false;
+}
+
+void grasp_seek(GraspModel& m, double t) {
+  if (!m.loaded) return;
+  m.time = std::clamp(t, 0.0, m.end_time());
+  advance(m, 1 << 30);
 }
 
 Vec3 finger_world(const gripper::FingerSpec& f, const Eigen::Vector2d& uw) {
@@ -106,13 +130,13 @@ GraspFrame grasp_frame(const GraspModel& m) {
   const double ta = m.approach_time();
   g.approaching = m.time < ta;
   g.t_regulation = std::max(0.0, m.time - ta);
-  const std::vector<gripper::GraspSample>& samples = m.result.samples;
-  const double dt = m.scene.control.dt;
+  const std::vector<gripper::GraspSample>& samples = m.sim.result.samples;
+  const double dt = m.sim.scene.control.dt;
   const std::size_t n = std::min(samples.size() - 1, static_cast<std::size_t>(std::lround(g.t_regulation / dt)));
   if (!g.approaching) g.cap_shift = samples[n].cap_shift;
-  for (std::size_t i = 0; i < m.result.fingers.size(); ++i) {
-    const gripper::FingerResult& f = m.result.fingers[i];
-    const gripper::FingerSpec& spec = m.scene.gripper.fingers[i];
+  for (std::size_t i = 0; i < m.sim.result.fingers.size(); ++i) {
+    const gripper::FingerResult& f = m.sim.result.fingers[i];
+    const gripper::FingerSpec& spec = m.sim.scene.gripper.fingers[i];
     if (g.approaching) {
       const auto& fr = f.approach.frames;
       std::size_t k = 0;
@@ -141,7 +165,8 @@ OrderedJson grasp_state_json(const GraspModel& m) {
   j["time"] = m.time;
   j["approach_time"] = m.approach_time();
   j["pushed"] = m.pushed;
-  j["summary"] = gripper::grasp_summary_json(m.scene, m.result);
+  j["computed_until"] = m.computed_until();
+  j["summary"] = gripper::grasp_summary_json(m.sim.scene, m.sim.result);
   return j;
 }
 

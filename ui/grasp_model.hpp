@@ -15,24 +15,27 @@ Result<gripper::GraspScene> load_grasp_text(const std::string& text, const std::
 
 struct GraspModel {
   std::string path;                 // the scene file
-  gripper::GraspScene scene;
-  gripper::GraspResult result;
+  gripper::GraspSim sim;            // the scene, the approaches, the regulation computed so far
   bool loaded = false;
-  double time = 0.0;                // the playback clock: 0 .. approach_time() + regulation's duration
+  double time = 0.0;                // the playback clock: 0 .. approach_time() + the regulation's duration
   bool playing = false;
   double speed = 1.0;
-  bool pushed = false;              // the push button's own push (replaces the scene's) is in the result
+  bool pushed = false;              // a push was added live
   double approach_time() const;     // the slowest finger's approach (s)
   double end_time() const;
+  double computed_until() const;    // the clock time the regulation is computed to
 };
 
-// Loads and simulates; "" or why not (the model is left as it was).
+// Loads and starts (goals and approaches); "" or why not (the model is left as it was).
 std::string grasp_open(GraspModel& m, const std::string& path);
-// The "push" button: the scene again with a push of `force` N at the current regulation time (or 1 s
-// in, before it) for 1 s; the playback jumps to the push.
+// The "push" button: a push of `force` N for 1 s from the clock's time in the regulation (1 s in, if
+// the clock is still in the approach); what was computed after it is dropped and recomputed.
 std::string grasp_push(GraspModel& m, const Vec3& force);
-// Advances the clock by dt when playing (stops at the end).
-void grasp_tick(GraspModel& m, double dt);
+// Advances the clock by dt when playing (stops at the end), computing the regulation up to it, at most
+// `max_steps` steps per call: the clock waits for the computation.
+void grasp_tick(GraspModel& m, double dt, int max_steps = 40);
+// Jumps the clock to t and computes up to it.
+void grasp_seek(GraspModel& m, double t);
 
 // What the view shows at the clock: per finger, the desired curve (the APF's during the approach, the
 // goal after), the achieved centreline (the contact equilibrium after the approach), in world (x, y, z).

@@ -70,7 +70,7 @@ void draw_palm(ImDrawList* dl, const View& v, const gripper::GripperSpec& g) {
 
 // The 3D view in a square of `size`; dragging inside orbits it, the wheel zooms.
 void gripper_view(GraspUi& ui, const GraspFrame& fr, ImVec2 size) {
-  const gripper::GraspScene& scene = ui.model.scene;
+  const gripper::GraspScene& scene = ui.model.sim.scene;
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
   ImGui::InvisibleButton("view3d", size);
@@ -101,7 +101,7 @@ void gripper_view(GraspUi& ui, const GraspFrame& fr, ImVec2 size) {
     double L = 0;
     for (const RodSegment& s : f.segments) L += s.length;
     const std::size_t k = std::min(c.size() - 1, static_cast<std::size_t>(std::lround(f.fsr_at / L * (c.size() - 1))));
-    const float load = i < fr.fsr.size() ? float(std::clamp(fr.fsr[i] / (2 * ui.model.scene.control.force_setpoint), 0.0, 1.0)) : 0.0f;
+    const float load = i < fr.fsr.size() ? float(std::clamp(fr.fsr[i] / (2 * ui.model.sim.scene.control.force_setpoint), 0.0, 1.0)) : 0.0f;
     dl->AddCircleFilled(v(c[k]), 4.0f + 4.0f * load, IM_COL32(255, int(255 - 180 * load), int(255 - 220 * load), 255));
     dl->AddText(v(c.back()), finger_colour(i), f.name.c_str());
   }
@@ -110,30 +110,30 @@ void gripper_view(GraspUi& ui, const GraspFrame& fr, ImVec2 size) {
 
 // Which regulation sample the clock is at, and the samples' time axis.
 std::size_t sample_index(const GraspModel& m, double t_reg) {
-  return std::min(m.result.samples.size() - 1, static_cast<std::size_t>(std::lround(t_reg / m.scene.control.dt)));
+  return std::min(m.sim.result.samples.size() - 1, static_cast<std::size_t>(std::lround(t_reg / m.sim.scene.control.dt)));
 }
 
 void plots(GraspUi& ui, const GraspFrame& fr, float width) {
   const GraspModel& m = ui.model;
   const std::size_t now = fr.approaching ? 0 : sample_index(m, fr.t_regulation);
   std::vector<double> t;
-  for (std::size_t n = 0; n <= now; ++n) t.push_back(m.result.samples[n].t);
-  const std::size_t nf = m.result.fingers.size();
+  for (std::size_t n = 0; n <= now; ++n) t.push_back(m.sim.result.samples[n].t);
+  const std::size_t nf = m.sim.result.fingers.size();
   std::vector<std::vector<double>> fsr(nf);
   for (std::size_t i = 0; i < nf; ++i)
-    for (std::size_t n = 0; n <= now; ++n) fsr[i].push_back(m.result.samples[n].fingers[i].fsr);
+    for (std::size_t n = 0; n <= now; ++n) fsr[i].push_back(m.sim.result.samples[n].fingers[i].fsr);
   std::vector<Series> fs;
-  for (std::size_t i = 0; i < nf; ++i) fs.push_back({&fsr[i], finger_colour(i), m.result.fingers[i].name.c_str()});
-  plot("force", t, fs, "t (s)", "FSR (N)", ImVec2(width * 0.5f - 6, 150), m.scene.control.force_setpoint, 0.05);
+  for (std::size_t i = 0; i < nf; ++i) fs.push_back({&fsr[i], finger_colour(i), m.sim.result.fingers[i].name.c_str()});
+  plot("force", t, fs, "t (s)", "FSR (N)", ImVec2(width * 0.5f - 6, 150), m.sim.scene.control.force_setpoint, 0.05);
   tip("Each finger's FSR during the regulation (Fig. 5.14b, 5.16b); the magenta line is the set point. A push on the cap moves it and the forces; the regulation raises the proximal pressure while a force decays.");
   ImGui::SameLine();
   const std::size_t f = std::min<std::size_t>(ui.finger, nf - 1);
-  const std::size_t np = m.result.fingers[f].goal.pressures.segments.size();
+  const std::size_t np = m.sim.result.fingers[f].goal.pressures.segments.size();
   std::vector<std::vector<double>> bend(np), ref(np);
   for (std::size_t k = 0; k < np; ++k)
     for (std::size_t n = 0; n <= now; ++n) {
-      bend[k].push_back(m.result.samples[n].fingers[f].bend[k]);
-      ref[k].push_back(m.result.fingers[f].goal.pressures.segments[k].equivalent_curvature(1));
+      bend[k].push_back(m.sim.result.samples[n].fingers[f].bend[k]);
+      ref[k].push_back(m.sim.result.fingers[f].goal.pressures.segments[k].equivalent_curvature(1));
     }
   static const char* const names[] = {"phalange 1", "reference 1", "phalange 2", "reference 2", "phalange 3", "reference 3"};
   std::vector<Series> ks;
@@ -150,8 +150,8 @@ void finger_table(const GraspModel& m, const GraspFrame& fr) {
   if (!ImGui::BeginTable("fingers", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) return;
   for (const char* h : {"finger", "L (mm)", "pressures (kPa)", "FSR (N)", "conformity (mm)", "reachable"}) ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
-  for (std::size_t i = 0; i < m.result.fingers.size(); ++i) {
-    const gripper::FingerResult& f = m.result.fingers[i];
+  for (std::size_t i = 0; i < m.sim.result.fingers.size(); ++i) {
+    const gripper::FingerResult& f = m.sim.result.fingers[i];
     ImGui::TableNextRow();
     ImGui::TableNextColumn();
     ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(finger_colour(i)), "%s", f.name.c_str());
@@ -184,7 +184,10 @@ void toolbar(StudioApp& app) {
   ImGui::SameLine();
   ImGui::SetNextItemWidth(220);
   float t = static_cast<float>(m.time);
-  if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(m.end_time()), "t = %.2f s")) m.time = t, m.playing = false;
+  if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(m.end_time()), "t = %.2f s")) {
+    m.playing = false;
+    grasp_seek(m, t);
+  }
   tip("The clock: the approach, then the regulation.");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(90);
@@ -223,7 +226,7 @@ void gripper_window(StudioApp& app) {
     return;
   }
   ImGui::SetNextItemWidth(240);
-  if (ImGui::BeginCombo("##grasp", ui.model.loaded ? ui.model.scene.name.c_str() : "choose a grasp scene")) {
+  if (ImGui::BeginCombo("##grasp", ui.model.loaded ? ui.model.sim.scene.name.c_str() : "choose a grasp scene")) {
     for (const std::string& p : app.host.grasp_presets)
       if (ImGui::Selectable(p.substr(p.find_last_of('/') + 1).c_str())) app.host.message = open_grasp(app, p);
     ImGui::EndCombo();
@@ -237,8 +240,11 @@ void gripper_window(StudioApp& app) {
   ImGui::SameLine();
   toolbar(app);
   const GraspFrame fr = grasp_frame(ui.model);
-  const gripper::GraspResult& r = ui.model.result;
-  ImGui::TextColored(r.holds ? ImVec4(0.4f, 0.9f, 0.5f, 1) : ImVec4(1, 0.45f, 0.4f, 1), "%s", r.holds ? "holds: every FSR within 10 % of the set point after the push" : "does not hold");
+  const gripper::GraspResult& r = ui.model.sim.result;
+  if (r.samples.empty() || r.samples.back().t < r.settle_from)
+    ImGui::TextDisabled("the hold is judged from t = %.1f s of the regulation", r.settle_from);
+  else
+    ImGui::TextColored(r.holds ? ImVec4(0.4f, 0.9f, 0.5f, 1) : ImVec4(1, 0.45f, 0.4f, 1), "%s", r.holds ? "holds: every FSR within 10 % of the set point after the push" : "does not hold");
   ImGui::SameLine();
   ImGui::TextDisabled("| %s, t = %.2f s%s", fr.approaching ? "approach (APF [5.18])" : "regulation (5.5.2)", fr.approaching ? ui.model.time : fr.t_regulation,
                       ui.model.pushed ? ", pushed" : "");
@@ -249,7 +255,7 @@ void gripper_window(StudioApp& app) {
   ImGui::SameLine();
   ImGui::BeginGroup();
   finger_table(ui.model, fr);
-  ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.scene.control.force_setpoint);
+  ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.sim.scene.control.force_setpoint);
   ImGui::SetNextItemWidth(160);
   if (ImGui::BeginCombo("curvature plot", r.fingers[std::min<std::size_t>(ui.finger, r.fingers.size() - 1)].name.c_str())) {
     for (std::size_t i = 0; i < r.fingers.size(); ++i)

@@ -683,7 +683,8 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     } else if (a.name == "push") {
       message = grasp_push(m, a.to);
     } else if (a.name == "seek") {
-      m.time = std::min(a.radius, m.end_time()), m.playing = false;
+      m.playing = false;
+      grasp_seek(m, a.radius);
     } else {
       m.playing = a.name == "play";
     }
