@@ -60,12 +60,12 @@ Params to_params(const Preimage& w, C phase) {
   return x;
 }
 
-// The closest approach of the septic to the cap less t/2, over 161 samples uniform in xi (the speed |w|^2
-// varies by a small factor along these curves, so this is as fine as arc-length samples, and ~20x cheaper).
+// The closest approach of the septic to the cap less t/2, over 97 samples uniform in xi: about 1 mm
+// apart, so the curve can dip between two by h^2 kappa / 8 < 5 um (checked against arc-length samples).
 double septic_clearance(const CapProfile& cap, const std::vector<Vec3>& P, double thickness) {
   double best = INFINITY;
-  for (int i = 0; i <= 160; ++i) {
-    const double x = i / 160.0;
+  for (int i = 0; i <= 96; ++i) {
+    const double x = i / 96.0;
     double b = std::pow(1 - x, 7);  // B_0^7, then B_k^7 = B_{k-1}^7 (8 - k) / k x / (1 - x)
     Eigen::Vector2d q = b * P[0].head<2>();
     for (int k = 1; k <= 7; ++k) {
@@ -199,13 +199,13 @@ Approach approach_finger(const FingerGoal& goal, const CapProfile& cap, double t
     if (vel != v_free) ++a.constrained_steps;
     // the step (halved if the bound's linearisation was not enough)
     double h = spec.dt;
-    Preimage next;
-    for (int halving = 0;; ++halving) {
-      next = scaled_to_length(to_preimage(x + h * vel, phase), L);
-      if ((limits(x + h * vel).array() <= 0).all() || halving == 10) break;
+    Eigen::Vector2d g = vel == v_free ? Eigen::Vector2d(-1, -1) : limits(x + h * vel);  // unconstrained: checked already
+    for (int halving = 0; halving < 10 && !(g.array() <= 0).all(); ++halving) {
       h *= 0.5;
+      g = limits(x + h * vel);
     }
-    if (!(limits(x + h * vel).array() <= 0).all()) break;  // the constraints admit no step: stalled
+    if (!(g.array() <= 0).all()) break;  // the constraints admit no step: stalled
+    const Preimage next = scaled_to_length(to_preimage(x + h * vel, phase), L);
     w = next;
     t += h;
     P = septic_control_points(targets.front(), w);
