@@ -48,6 +48,8 @@ Chain make_chain(const std::vector<RodSegment>& segments, double element) {
   return c;
 }
 
+constexpr double kGradient = 1e-12;  // N m: the joints' moment imbalance at a converged equilibrium
+
 struct Contact {
   double delta = 0.0;  // penetration into the offset surface (m), > 0 in contact
   V2 normal;           // outward normal, rod frame
@@ -144,17 +146,17 @@ ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, con
   std::vector<double> theta(N);
   if (start.size() == N) {
     theta = start;
-  } else {  // the free shape
+  } else if (!in.cap) {  // the free shape
     double acc = 0.0;
     for (std::size_t j = 0; j < N; ++j) theta[j] = acc += c.rest[j];
-  }
+  }  // else the straight finger, off the cap: the free shape may lie through it, a second minimum
   ContactState st;
   double E = energy(c, in, box, theta);
   Eigen::VectorXd g;
   Eigen::MatrixXd H;
   for (st.iterations = 0; st.iterations < 100; ++st.iterations) {
     derivatives(c, in, box, theta, g, H);
-    if (g.lpNorm<Eigen::Infinity>() < 1e-12) {
+    if (g.lpNorm<Eigen::Infinity>() < kGradient) {
       st.converged = true;
       break;
     }
@@ -171,8 +173,9 @@ ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, con
     const double moved = a * step.lpNorm<Eigen::Infinity>();
     theta = trial;
     E = En;
-    if (moved < 1e-13) {
-      st.converged = true;
+    if (moved < 1e-13) {  // no progress: converged only if the gradient says so
+      derivatives(c, in, box, theta, g, H);
+      st.converged = g.lpNorm<Eigen::Infinity>() < 1e3 * kGradient;
       break;
     }
   }
@@ -187,6 +190,7 @@ ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, con
     const Contact ct = contact_at(in, box, x[i]);
     if (ct.delta <= 0) continue;
     st.force[i] = in.contact_stiffness * c.tributary[i] * ct.delta;
+    st.max_penetration = std::max(st.max_penetration, ct.delta);
     st.on_cap -= st.force[i] * V2(-ct.normal.y(), -ct.normal.x());  // the rod frame's normal back in (u, w)
     if (std::abs(c.s[i] - finger.fsr_at) <= 0.5 * finger.fsr_diameter) st.fsr += st.force[i];
   }

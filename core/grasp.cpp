@@ -42,16 +42,11 @@ std::vector<double> quantized(const std::vector<double>& c, std::vector<double>&
   return q;
 }
 
-// +1 when the command at alpha exceeds some phalange's maximum, -1 when every one is at or below its
-// minimum, else 0.
+// +1 when the proximal command at alpha is above its phalange's maximum, -1 when at or below its
+// minimum, else 0 (the distal phalange keeps the goal's pressure).
 int saturation(const FingerGoal& goal, const std::vector<RodSegment>& segs, double alpha) {
-  bool all_low = true;
-  for (std::size_t k = 0; k < segs.size(); ++k) {
-    const double p = scale(k, alpha) * (goal.pressures.segments[k].pressures.empty() ? 0.0 : goal.pressures.segments[k].pressures[0]);
-    if (p > segs[k].pressure_max) return 1;
-    all_low = all_low && p <= segs[k].pressure_min;
-  }
-  return all_low ? -1 : 0;
+  const double p = scale(0, alpha) * (goal.pressures.segments[0].pressures.empty() ? 0.0 : goal.pressures.segments[0].pressures[0]);
+  return p > segs[0].pressure_max ? 1 : p <= segs[0].pressure_min ? -1 : 0;
 }
 
 std::vector<RodSegment> pressurised(std::vector<RodSegment> segs, const std::vector<double>& p) {
@@ -98,7 +93,7 @@ V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, Eigen::Matrix2d* J) 
 // The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
 // each finger seeing the cap moved by d . e_f in its plane. Newton in steps of at most 0.5 mm, halved
 // until the residual falls.
-V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d) {
+V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d, double& residual) {
   Eigen::Matrix2d J;
   V2 r = cap_residual(sim, push, d, &J);
   for (int it = 0; it < 20 && r.norm() >= 1e-6; ++it) {
@@ -116,7 +111,22 @@ V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d) {
       sim.state = saved;
     }
   }
+  residual = r.norm();
   return d;
+}
+
+// The final centreline's largest distance to the goal curve.
+double achieved_error(const FingerResult& r, const FingerSpec&) {
+  std::vector<double> s;
+  for (int i = 0; i <= 200; ++i) s.push_back(r.length * i / 200.0);
+  const std::vector<Vec3> goal = bezier_points_at_arc_lengths(r.goal.control_points, s);
+  double worst = 0.0;
+  for (const V2& q : r.contact.nodes) {
+    double best = INFINITY;
+    for (const Vec3& g : goal) best = std::min(best, (g.head<2>() - q).norm());
+    worst = std::max(worst, best);
+  }
+  return worst;
 }
 
 Vec3 push_at(const GraspSim& sim, double t) {
@@ -196,20 +206,22 @@ void step_grasp(GraspSim& sim) {
     const std::vector<double> target = quantized(command(sim.result.fingers[i].goal, segs, f.alpha_i + ctl.kp * e), f.carry, ctl.regulator_step, segs);
     for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
   }
-  sim.cap_shift = cap_equilibrium(sim, push.head<2>(), sim.cap_shift);
   GraspSample sample;
+  sim.cap_shift = cap_equilibrium(sim, push.head<2>(), sim.cap_shift, sample.residual);
   sample.t = t;
   sample.cap_shift = sim.cap_shift;
   sample.push = push;
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
     f.fsr += lag * (f.contact.fsr - f.fsr);
-    f.creep += ctl.dt * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep) / sim.scene.cap.creep_time;
-    // anti-windup: no integration further into a saturated range
+    // the flesh's creep toward force / k_creep, first order, exactly over the step (stable for any dt)
+    f.creep += (1.0 - std::exp(-ctl.dt / sim.scene.cap.creep_time)) * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep);
+    // anti-windup: no integration further into a saturated range (judged on the command sent next)
     const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-    const int sat = saturation(sim.result.fingers[i].goal, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.ki * e * ctl.dt);
+    const int sat = saturation(sim.result.fingers[i].goal, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.kp * e);
     if (sat > 0) f.in_range = false;
     if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
+    f.max_penetration = std::max(f.max_penetration, f.contact.max_penetration);
     sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
   }
   sim.result.samples.push_back(std::move(sample));
@@ -234,6 +246,15 @@ void judge_grasp(GraspSim& sim) {
   for (const PushSpec& p : sim.pushes) last_push_end = std::max(last_push_end, p.start + p.duration);
   out.settle_from = last_push_end >= 0 ? last_push_end + 2.0 : 0.5 * ctl.duration;
   out.holds = out.approach_clear && !out.samples.empty() && out.samples.back().t >= out.settle_from;
+  if (!out.samples.empty() && out.samples.back().t < out.settle_from)
+    out.messages.push_back("the hold is judged from t = " + format_rounded(out.settle_from, 4) + " s, after the run so far");
+  double worst = 0.0, when = 0.0;
+  for (const GraspSample& s : out.samples)
+    if (s.residual > worst) worst = s.residual, when = s.t;
+  if (worst > 1e-3) {  // the cap left the grasp (or the solver lost it)
+    out.holds = false;
+    out.messages.push_back("the cap's equilibrium was not found at t = " + format_rounded(when, 4) + " s (residual " + format_rounded(worst, 3) + " N): it left the grasp");
+  }
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerResult& r = out.fingers[i];
     const FingerState& f = sim.state[i];
@@ -251,6 +272,12 @@ void judge_grasp(GraspSim& sim) {
       out.holds = false;
       out.messages.push_back(r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
     }
+    r.max_penetration = f.max_penetration;
+    if (r.max_penetration > 0.5 * sim.scene.gripper.fingers[i].thickness) {
+      out.holds = false;
+      out.messages.push_back(r.name + ": went " + format_rounded(1e3 * r.max_penetration, 3) + " mm into the cap: through it, not on it");
+    }
+    r.achieved_error = achieved_error(r, sim.scene.gripper.fingers[i]);
     if (!r.reachable || !r.approach.converged) out.holds = false;
   }
 }

@@ -94,7 +94,7 @@ struct ApproachFrame {
   double potential = 0.0;            // sum_k Phi(p_k) [5.18]
   double max_error = 0.0;            // max_k |p_k - p_dk| (m)
   double max_curvature = 0.0;        // of the curve (1/m), <= kappa_max
-  double clearance = 0.0;            // the centreline's closest approach to the cap minus t/2 (m)
+  double clearance = 0.0;            // the centreline's closest approach to the cap minus t/2 (m): a lower bound
 };
 
 struct Approach {
@@ -138,6 +138,7 @@ struct ContactState {
   double fsr = 0.0;                  // the normal force on the FSR pad (N)
   Eigen::Vector2d on_cap = Eigen::Vector2d::Zero();  // the finger's total force on the cap (u, w), N
   std::vector<double> bend;          // each phalange's mean curvature (1/m): the bend sensor
+  double max_penetration = 0.0;      // the deepest node's delta (m): a flesh's give is well under t/2
   int iterations = 0;
   bool converged = false;
 };
@@ -159,6 +160,7 @@ struct FingerSample {
 struct GraspSample {
   double t = 0.0;
   Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();  // the cap's horizontal displacement (m)
+  double residual = 0.0;             // the cap's equilibrium residual (N): 0 when it was found
   Vec3 push = Vec3::Zero();
   std::vector<FingerSample> fingers;
 };
@@ -174,6 +176,8 @@ struct FingerResult {
   bool reachable = false;              // the goal's pressures within the range
   bool in_range = true;                // the regulation never asked beyond the range
   double max_force_deviation_after_push = 0.0;  // |F - F_set| / F_set after the settling window
+  double achieved_error = 0.0;         // the final centreline's largest distance to the goal curve (m)
+  double max_penetration = 0.0;        // the deepest a node went into the flesh over the regulation (m)
   ContactState contact;                // the final equilibrium
 };
 
@@ -198,6 +202,7 @@ struct FingerState {
   std::vector<double> pressures;    // applied (Pa)
   std::vector<double> carry;        // the quantizer's rounding carried (Pa)
   ContactState contact;             // the last equilibrium (its theta: the next one's warm start)
+  double max_penetration = 0.0;     // over the regulation so far (m)
   bool in_range = true;
 };
 

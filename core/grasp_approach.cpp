@@ -61,7 +61,9 @@ Params to_params(const Preimage& w, C phase) {
 }
 
 // The closest approach of the septic to the cap less t/2, over 97 samples uniform in xi: about 1 mm
-// apart, so the curve can dip between two by h^2 kappa / 8 < 5 um (checked against arc-length samples).
+// apart, so the curve can dip between two by h^2 kappa / 8 < 5 um (kSampling). The approach keeps this
+// above kSampling + 1 um, so the curve itself clears the cap (checked against arc-length samples).
+constexpr double kSampling = 5e-6;
 double septic_clearance(const CapProfile& cap, const std::vector<Vec3>& P, double thickness) {
   double best = INFINITY;
   for (int i = 0; i <= 96; ++i) {
@@ -85,7 +87,7 @@ struct Constraints {
   const CapProfile* cap;
   Eigen::Vector2d operator()(const Params& x) const {
     const Preimage w = scaled_to_length(to_preimage(x, phase), L);
-    return {max_curvature(w) - kappa_max, -septic_clearance(*cap, septic_control_points(base, w), thickness)};
+    return {max_curvature(w) - kappa_max, kSampling + 1e-6 - septic_clearance(*cap, septic_control_points(base, w), thickness)};
   }
   Vec3 base;
 };
@@ -132,7 +134,7 @@ ApproachFrame frame_of(const std::vector<Vec3>& P, const std::vector<Vec3>& targ
     f.max_error = std::max(f.max_error, (P[k] - targets[k]).norm());
   }
   f.max_curvature = max_curvature(w);
-  f.clearance = septic_clearance(cap, P, thickness);
+  f.clearance = septic_clearance(cap, P, thickness) - kSampling;  // a lower bound
   return f;
 }
 

@@ -234,7 +234,8 @@ Result<GraspScene> grasp_scene_from_json(const Json& j, const ActuatorLoader& lo
   if (j.contains("push") && !j["push"].is_null()) {
     Result<PushSpec> p = read_push(j["push"], s.control.duration);
     if (!p) return p.error();
-    if (p->start + p->duration > s.control.duration) return Error{"push", "", "must end within control.duration (" + format_number(s.control.duration) + " s)"};
+    if (p->start + p->duration + 2.0 > s.control.duration)
+      return Error{"push", "", "must end at least 2 s before control.duration (" + format_number(s.control.duration) + " s): the hold is judged from 2 s after it"};
     s.push = *p;
   }
   return s;
@@ -257,14 +258,16 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
     OrderedJson goal_p = OrderedJson::array();
     for (const SegmentInverse& s : f.goal.pressures.segments) goal_p.push_back(s.pressures.empty() ? 0.0 : s.pressures[0]);
     o["goal_pressures"] = goal_p;
-    o["conformity_error"] = f.goal.conformity_max;
-    o["conformity_mean"] = f.goal.conformity_mean;
+    o["conformity_error"] = f.goal.conformity_max + f.goal.margin;  // to the cap's own offset path: at most this
+    o["conformity_mean"] = f.goal.conformity_mean + f.goal.margin;
     o["margin"] = f.goal.margin;
     o["contact_force"] = f.contact_force;
     o["total_contact_force"] = f.total_contact_force;
     o["reachable"] = f.reachable;
     o["in_range"] = f.in_range;
     o["max_force_deviation"] = f.max_force_deviation_after_push;
+    o["achieved_error"] = f.achieved_error;
+    o["max_penetration"] = f.max_penetration;
     o["approach"] = {{"converged", f.approach.converged},
                      {"time", f.approach.frames.back().t},
                      {"steps", f.approach.frames.size() - 1},

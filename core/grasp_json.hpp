@@ -17,8 +17,9 @@ Result<GraspScene> grasp_scene_from_json(const Json& j, const ActuatorLoader& lo
 // True for a document that declares "kind": "grasp".
 bool is_grasp_scene(const Json& j);
 
-// {"name", "holds", "messages", "cap", "fingers": [{"name", "length", "pressures", "conformity_error",
-// "contact_force", "reachable", ...}], "regulation": {...}}: every number finite, SI units.
+// {"name", "holds", "messages", "approach_clear", "force_setpoint", "settle_from", "fingers": [{"name",
+// "length", "pressures", "conformity_error", "contact_force", "reachable", ...}], "cap_shift"}: every
+// number finite, SI units (docs/gripper.md lists every field).
 OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r);
 
 }  // namespace ph::gripper

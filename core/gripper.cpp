@@ -125,17 +125,21 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points) {
 }
 
 double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal) {
+  // the region's boundary off the axis: the meridian, then the chord from the rim back to the axis (the
+  // cap's underside)
+  std::vector<V2> boundary = cap.meridian;
+  boundary.emplace_back(0.0, cap.meridian.back().y());
   V2 c;
-  const double d = distance_to_polyline(q, cap.meridian, &c);
+  const double d = distance_to_polyline(q, boundary, &c);
   const bool in = inside(q, cap.meridian);
   if (normal) {
     if (d > 1e-12) {
       *normal = (in ? c - q : q - c) / d;
     } else {  // on the surface: the outward normal of the nearest segment
       std::size_t k = 1;
-      for (std::size_t i = 1; i < cap.meridian.size(); ++i)
-        if ((cap.meridian[i] - q).norm() + (cap.meridian[i - 1] - q).norm() < (cap.meridian[k] - q).norm() + (cap.meridian[k - 1] - q).norm()) k = i;
-      const V2 t = (cap.meridian[k] - cap.meridian[k - 1]).normalized();
+      for (std::size_t i = 1; i < boundary.size(); ++i)
+        if ((boundary[i] - q).norm() + (boundary[i - 1] - q).norm() < (boundary[k] - q).norm() + (boundary[k - 1] - q).norm()) k = i;
+      const V2 t = (boundary[k] - boundary[k - 1]).normalized();
       *normal = V2(-t.y(), t.x());
     }
   }
@@ -163,13 +167,14 @@ Result<FingerGoal> finger_goal_at(const CapProfile& cap, const std::vector<RodSe
 }
 
 // The septic follows the contact path within a millimetre or two and may cut into the cap by a
-// fraction of that: the path is offset by a growing margin until the finger clears the cap.
+// fraction of that: the path is offset by a growing margin until the finger clears the cap by
+// kGoalClearance (the approach, which samples its curves more coarsely, needs that room: grasp_approach).
 Result<FingerGoal> finger_goal(const CapProfile& cap, const std::vector<RodSegment>& segments, double thickness) {
   double margin = 0.0;
   for (int k = 0;; ++k) {
     Result<FingerGoal> g = finger_goal_at(cap, segments, thickness, margin);
-    if (!g || g->clearance >= 0.0 || k == 8) return g;
-    margin += -g->clearance + 2e-5;
+    if (!g || g->clearance >= kGoalClearance || k == 8) return g;
+    margin += kGoalClearance - g->clearance + 1e-5;
   }
 }
 

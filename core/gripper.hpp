@@ -48,7 +48,7 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points);
 std::size_t widest(const CapProfile& cap);
 
 // The signed distance from q = (rho, z), rho >= 0, to the cap's surface: negative inside (the region the
-// meridian, the chord from its rim to the axis and the axis bound). `normal`, when given, receives the
+// meridian, the chord from its rim to the axis and the axis bound; the chord is the cap's underside). `normal`, when given, receives the
 // outward unit normal of the surface at its closest point, in (rho, z).
 double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal = nullptr);
 // The closest approach of a Bezier curve in (u, w, 0) to the cap, less half the finger's thickness
@@ -64,6 +64,10 @@ std::vector<Vec3> septic_control_points(const Vec3& base, const Preimage& w);
 double septic_length(const Preimage& w);
 double septic_curvature(const Preimage& w, double xi);
 
+// The goal's least clearance: 10 um (its 201 arc-length samples are ~0.4 mm apart: between two the
+// curve can dip by h^2 kappa / 8 < 1 um).
+constexpr double kGoalClearance = 1e-5;
+
 struct FingerGoal {
   double length = 0.0;
   double base_u = 0.0;               // the base's distance from the axis (the widest offset radius)
@@ -72,7 +76,7 @@ struct FingerGoal {
   std::vector<Vec3> control_points;  // the desired PH septic in the plane's (u, w, 0) coordinates
   Preimage preimage{};  // its w (u + i w coordinates): p'(xi) = w(xi)^2, Bernstein form
   double conformity_mean = 0.0, conformity_max = 0.0;  // m, over the contact part
-  double clearance = 0.0;            // the closest approach of the centreline to the cap minus t/2 (m), >= 0
+  double clearance = 0.0;            // the closest approach of the centreline to the cap minus t/2 (m), >= kGoalClearance
   double margin = 0.0;               // the extra offset of the path that made it so (m)
   InverseSolution pressures;         // per phalange
   std::vector<Vec3> rod_control_points;  // the same shape in the rod frame of core/rod.hpp

@@ -133,28 +133,57 @@ TEST(GraspContact, ContactForcesAreTheFleshsLawOfThePenetration) {
   EXPECT_LT(c.on_cap.x(), 0.0) << "the finger pushes the cap toward the axis";
 }
 
-// More pressure in the proximal phalange presses the finger harder on the cap: the regulation's plant
-// is monotonic where it acts.
-TEST(GraspContact, TheProximalPressureRaisesTheForce) {
-  const CapProfile cap = spherical_cap(0.0225, -0.032, 130 * kRodPi / 180);
-  for (const char* name : {"dragonskin_thumb", "dragonskin_index", "dragonskin_middle"}) {
-    const std::vector<RodSegment> segs = finger_segments(name);
-    const Result<FingerGoal> goal = finger_goal(cap, segs, 0.010);
-    ASSERT_TRUE(goal);
-    const FingerSpec f = spec_of(segs);
-    double last = -1.0;
-    for (double p0 = 30000; p0 <= 60000; p0 += 6000) {
-      ContactInput in;
-      in.segments = with_pressures(segs, p0, goal->pressures.segments[1].pressures[0]);
-      in.base_u = goal->base_u;
-      in.cap = &cap;
-      const ContactState c = solve_contact(in, f);
-      double total = 0;
-      for (double x : c.force) total += x;
-      EXPECT_GT(total, last) << name << " at " << p0;
-      last = total;
+// More pressure in the proximal phalange presses the finger harder on the cap: the FSR's reading rises
+// with it over the whole range (warm-started, as the regulation solves), on every cap size. This is the
+// plant the force regulation acts on.
+TEST(GraspContact, TheProximalPressureRaisesTheFsrOverItsRange) {
+  for (double D : {0.030, 0.045, 0.060}) {
+    const CapProfile cap = spherical_cap(0.5 * D, -0.032, 130 * kRodPi / 180);
+    for (const char* name : {"dragonskin_thumb", "dragonskin_index", "dragonskin_middle"}) {
+      const std::vector<RodSegment> segs = finger_segments(name);
+      const Result<FingerGoal> goal = finger_goal(cap, segs, 0.010);
+      ASSERT_TRUE(goal);
+      const FingerSpec f = spec_of(segs);
+      double last = 0.0;
+      std::vector<double> warm;
+      for (double p0 = 10000; p0 <= segs[0].pressure_max; p0 += 10000) {
+        ContactInput in;
+        in.segments = with_pressures(segs, p0, goal->pressures.segments[1].pressures[0]);
+        in.base_u = goal->base_u;
+        in.cap = &cap;
+        const ContactState c = solve_contact(in, f, warm);
+        warm = c.theta;
+        ASSERT_TRUE(c.converged) << name << " " << D << " at " << p0;
+        EXPECT_GT(c.fsr, last) << name << " " << D << " at " << p0;
+        EXPECT_LT(c.max_penetration, 0.005) << "on the cap, not through it";
+        last = c.fsr;
+      }
     }
   }
+}
+
+// From its free shape a high pressure would put the finger through the cap (a second minimum of the
+// energy); a cold start begins from the straight finger instead and finds the one on the cap, as a warm
+// one does.
+TEST(GraspContact, AColdStartFindsTheFingerOnTheCapNotThroughIt) {
+  const CapProfile cap = spherical_cap(0.0225, -0.032, 130 * kRodPi / 180);
+  const std::vector<RodSegment> segs = finger_segments("dragonskin_thumb");
+  const FingerGoal goal = *finger_goal(cap, segs, 0.010);
+  const FingerSpec f = spec_of(segs);
+  ContactInput in;
+  in.segments = with_pressures(segs, 140000, goal.pressures.segments[1].pressures[0]);
+  in.base_u = goal.base_u;
+  in.cap = &cap;
+  std::vector<double> warm;
+  for (double p0 = 20000; p0 < 140000; p0 += 20000) {
+    ContactInput ramp = in;
+    ramp.segments[0].chambers[0].pressure = p0;
+    warm = solve_contact(ramp, f, warm).theta;
+  }
+  const ContactState cold = solve_contact(in, f), ramped = solve_contact(in, f, warm);
+  ASSERT_TRUE(cold.converged && ramped.converged);
+  EXPECT_NEAR(cold.fsr, ramped.fsr, 1e-6);
+  EXPECT_LT(cold.max_penetration, 0.002);
 }
 
 // ---- the septic and the APF -------------------------------------------------------------------------
@@ -231,7 +260,7 @@ TEST(GraspApproach, EveryFingerReachesItsGoalWithoutPenetratingTheCap) {
         EXPECT_LE(fr.max_curvature, a.kappa_max * (1 + 1e-9));
         EXPECT_GE(fr.clearance, 0.0) << name << " " << f.name << " at t = " << fr.t;
         if ((&fr - &a.frames.front()) % 4 == 0) {  // and by arc-length samples, independently (every 4th frame: the cost)
-          EXPECT_GE(curve_clearance(*cap, fr.control_points, goal->length, f.thickness), -1e-5) << name << " " << f.name << " at t = " << fr.t;
+          EXPECT_GE(curve_clearance(*cap, fr.control_points, goal->length, f.thickness), 0.0) << name << " " << f.name << " at t = " << fr.t;
         }
       }
       for (std::size_t k = 0; k < 8; ++k) EXPECT_LT((a.frames.back().control_points[k] - goal->control_points[k]).norm(), s.approach.tolerance);
@@ -347,7 +376,7 @@ TEST(GraspScene, RefusalsNameTheField) {
   EXPECT_EQ(refused([](Json& j) { j["kind"] = "scene"; }), "kind: must be \"grasp\", got \"scene\"");
   EXPECT_EQ(refused([](Json& j) { j["control"]["force_setpoint"] = 0; }), "control.force_setpoint: must be from 0.001 to 20 N, got 0");
   EXPECT_EQ(refused([](Json& j) { j["push"]["force"] = {0, 0, 1}; }), "push.force: must be horizontal (z = 0): the stem carries vertical loads, got [0, 0, 1]");
-  EXPECT_EQ(refused([](Json& j) { j["push"]["start"] = 7.5; }), "push: must end within control.duration (8 s)");
+  EXPECT_EQ(refused([](Json& j) { j["push"]["start"] = 5.5; }), "push: must end at least 2 s before control.duration (8 s): the hold is judged from 2 s after it");
   EXPECT_NE(refused([](Json& j) { j["gripper"] = "nowhere.json"; }).find("gripper: "), std::string::npos);
   EXPECT_EQ(refused([](Json& j) { j["extra"] = 1; }).rfind("extra", 0), 0u);
   // a cap the fingers cannot span: its opening beyond the slides
@@ -388,4 +417,28 @@ TEST(Grasp, SteppingAndRewindingReproduceTheRun) {
   EXPECT_GT((sim.result.samples[320].cap_shift - first[320].cap_shift).norm(), 1e-3);
   judge_grasp(sim);
   EXPECT_DOUBLE_EQ(sim.result.settle_from, 6.02 + 0.5 + 2.0);
+}
+
+// What the grasp cannot do is said, not hidden: a 10 N push takes the cap out of the grasp (its
+// equilibrium is lost: holds is false, and why); a coarse step against a fast creep stays finite and
+// bounded (the creep is integrated exactly over a step).
+TEST(Grasp, AnExtremePushIsReportedAndACoarseStepStaysBounded) {
+  GraspScene s = preset("cap45_sphere");
+  s.push->force = Vec3(-10.0, 0, 0);
+  const GraspResult r = *simulate_grasp(s);
+  EXPECT_FALSE(r.holds);
+  ASSERT_FALSE(r.messages.empty());
+  EXPECT_NE(r.messages[0].find("it left the grasp"), std::string::npos) << r.messages[0];
+
+  GraspScene c = preset("cap45_sphere");
+  c.control.dt = 0.1;
+  c.cap.creep_time = 0.01;
+  const GraspResult q = *simulate_grasp(c);
+  for (const GraspSample& smp : q.samples)
+    for (const FingerSample& f : smp.fingers) {
+      EXPECT_TRUE(std::isfinite(f.fsr));
+      EXPECT_LT(f.fsr, 5.0);
+      EXPECT_GE(f.fsr, 0.0);
+    }
+  for (const FingerResult& f : q.fingers) EXPECT_LT(f.max_penetration, 0.005);
 }
