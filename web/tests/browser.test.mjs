@@ -386,11 +386,12 @@ test('the Gripper window opens a packed grasp scene and draws the fingers and th
     ['cap30_sphere.json', 'cap45_flat.json', 'cap45_sphere.json', 'cap50_contour.json', 'cap60_sphere.json']);
   const before = decodePng(await page.screenshot());
   const why = await page.evaluate(() => { try { window.phstudio.script([{ action: 'grasp', request: 'open', file: '/assets/grasps/cap45_sphere.json' },
-    { action: 'grasp', request: 'seek', time: 3.0 }]); return ''; } catch (e) { return e.message; } });
+    { action: 'grasp', request: 'seek', time: 100 }]); return ''; } catch (e) { return e.message; } });
   assert.equal(why, '');
   await frames(page, 3);
   s = await state(page);
   assert.ok(s.gripper.loaded && s.gripper.open);
+  assert.ok(Math.abs(s.gripper.time - s.gripper.computed_until) < 1e-9 && s.gripper.time > 8, `the seek ran the regulation to its end: ${s.gripper.time}`);
   assert.equal(s.gripper.summary.holds, true, JSON.stringify(s.gripper.summary.messages));
   assert.deepEqual(s.gripper.summary.fingers.map((f) => f.name), ['thumb', 'index', 'middle']);
   const after = decodePng(await page.screenshot());
