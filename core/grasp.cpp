@@ -101,15 +101,18 @@ V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d, double& residual) {
     if (!step.allFinite()) break;
     if (step.norm() > 5e-4) step *= 5e-4 / step.norm();
     const std::vector<FingerState> saved = sim.state;
+    bool fell = false;
     for (int half = 0; half < 8; ++half, step *= 0.5) {
       Eigen::Matrix2d Jn;
       const V2 rn = cap_residual(sim, push, d + step, &Jn);
-      if (rn.norm() < r.norm() || half == 7) {
+      fell = rn.norm() < r.norm();
+      if (fell || half == 7) {
         d += step, r = rn, J = Jn;
         break;
       }
       sim.state = saved;
     }
+    if (!fell) break;  // no step lowers the residual: the cap is leaving the grasp (judge_grasp says so)
   }
   residual = r.norm();
   return d;
