@@ -139,6 +139,28 @@ Vec3 push_at(const GraspSim& sim, double t) {
   return f;
 }
 
+// A contour of more points than this is resampled to it, uniformly by arc length, keeping its widest
+// point: every distance to the cap costs one pass over the meridian, and an image's contour is finer
+// than its noise.
+constexpr std::size_t kContourSamples = 256;
+
+CapProfile resampled(const CapProfile& cap, std::size_t n) {
+  const std::vector<V2>& m = cap.meridian;
+  std::vector<double> s(m.size(), 0.0);
+  for (std::size_t i = 1; i < m.size(); ++i) s[i] = s[i - 1] + (m[i] - m[i - 1]).norm();
+  CapProfile out;
+  std::size_t j = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double target = s.back() * static_cast<double>(k) / static_cast<double>(n - 1);
+    while (j + 1 < m.size() && s[j] < target) ++j;
+    const double a = s[j] > s[j - 1] ? std::clamp((target - s[j - 1]) / (s[j] - s[j - 1]), 0.0, 1.0) : 0.0;
+    out.meridian.push_back(m[j - 1] + a * (m[j] - m[j - 1]));
+  }
+  const std::size_t w = widest(cap), near = widest(out);  // the opening is the widest point: keep it exact
+  out.meridian[near] = m[w];
+  return out;
+}
+
 }  // namespace
 
 Result<CapProfile> cap_profile(const CapSpec& cap) {
@@ -151,7 +173,9 @@ Result<CapProfile> cap_profile(const CapSpec& cap) {
     case CapShape::contour: {
       std::vector<Eigen::Vector2d> pts = cap.contour;
       for (Eigen::Vector2d& p : pts) p.y() += zc;
-      return contour_cap(pts);
+      Result<CapProfile> c = contour_cap(pts);
+      if (!c || c->meridian.size() <= kContourSamples) return c;
+      return resampled(*c, kContourSamples);
     }
   }
   return Error{"cap.shape", "", "is unknown"};

@@ -442,3 +442,23 @@ TEST(Grasp, AnExtremePushIsReportedAndACoarseStepStaysBounded) {
     }
   for (const FingerResult& f : q.fingers) EXPECT_LT(f.max_penetration, 0.005);
 }
+
+// A contour finer than 256 points (an image's) is resampled to 256 by arc length, its widest point kept
+// exactly: the same cap, at a bounded cost per distance.
+TEST(GraspScene, AFineContourIsResampledKeepingItsShape) {
+  CapSpec fine;
+  fine.shape = CapShape::contour;
+  fine.depth = 0.032;
+  for (const Eigen::Vector2d& p : spherical_cap(0.0225, 0.0, 130 * kRodPi / 180, 4000).meridian) fine.contour.push_back(p);
+  const CapProfile c = *cap_profile(fine);
+  ASSERT_EQ(c.meridian.size(), 256u);
+  CapProfile input;
+  input.meridian = fine.contour;
+  const Eigen::Vector2d w = input.meridian[widest(input)] + Eigen::Vector2d(0, -0.032);  // the input's own widest sample
+  EXPECT_EQ(c.meridian[widest(c)], w);
+  for (const Eigen::Vector2d& p : c.meridian) EXPECT_NEAR((p - Eigen::Vector2d(0, -0.032)).norm(), 0.0225, 1e-5);  // on the sphere, to chord sag
+  const std::vector<RodSegment> segs = finger_segments("dragonskin_index");
+  const FingerGoal a = *finger_goal(c, segs, 0.010), b = *finger_goal(spherical_cap(0.0225, -0.032, 130 * kRodPi / 180, 256), segs, 0.010);
+  EXPECT_NEAR(a.base_u, b.base_u, 1e-5);
+  EXPECT_NEAR(a.conformity_max + a.margin, b.conformity_max + b.margin, 1e-4);
+}
