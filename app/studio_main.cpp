@@ -313,7 +313,13 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   ui::set_view(*app, ui::PresetView::iso);
   app->host.presets = scene_presets();
   app->host.grasp_presets = presets_in("grasps");
-  if (!grasp_path.empty()) app->host.message = ui::open_grasp(*app, grasp_path);
+  if (!grasp_path.empty()) {
+    app->host.message = ui::open_grasp(*app, grasp_path);
+    if (app->host.message.rfind("opened ", 0) != 0) {
+      err << "phstudio: " << app->host.message << "\n";
+      return kInvalid;
+    }
+  }
   app->host.recent = {scene_path};
   app->host.clock_us = now_us;
   app->host.files = true;

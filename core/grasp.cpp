@@ -186,6 +186,10 @@ int GraspSim::steps() const { return static_cast<int>(std::lround(scene.control.
 Result<GraspSim> start_grasp(const GraspScene& scene) {
   Result<CapProfile> cap = cap_profile(scene.cap);
   if (!cap) return cap.error();
+  double top = -INFINITY;
+  for (const Eigen::Vector2d& p : cap->meridian) top = std::max(top, p.y());
+  if (top >= 0)
+    return Error{"cap.depth", format_number(scene.cap.depth), "puts the cap's top " + format_rounded(1e3 * top, 4) + " mm above the palm: it must lie below it"};
   GraspSim sim;
   sim.scene = scene;
   sim.cap = *cap;

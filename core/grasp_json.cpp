@@ -58,6 +58,8 @@ Result<FingerSpec> read_finger(const Json& j, const std::string& path, const Act
       return Error{path + ".segments[" + std::to_string(k) + "]", "", "a gripper phalange has one chamber on its outer side (angle pi)"};
   double L = 0;
   for (const RodSegment& seg : f.segments) L += seg.length;
+  if (L > 0.3) return Error{path + ".segments", format_rounded(L, 6) + " m long", "a gripper finger is at most 0.3 m long"};
+  if (f.segments.size() > 8) return Error{path + ".segments", std::to_string(f.segments.size()) + " phalanges", "a gripper finger has at most 8"};
   PH_TRY(number(j, path, "thickness", f.thickness, 1e-4, 0.1, "m"));
   PH_TRY(number(j, path, "width", f.width, 1e-4, 0.1, "m"));
   f.fsr_at = 0.6 * L;
@@ -91,6 +93,8 @@ Result<GripperSpec> read_gripper(const Json& j, const ActuatorLoader& load) {
       g.slide_min = *lo, g.slide_max = *hi;
     }
   }
+  if (g.slide_max > g.palm_radius)
+    return Error{"gripper.palm.radius", format_number(g.palm_radius), "must reach the slides' outer end (" + format_number(g.slide_max) + " m)"};
   const Json& f = j["fingers"];
   if (!f.is_array() || f.empty() || f.size() > 8) return Error{"gripper.fingers", show(f), "must be an array of 1 to 8 fingers"};
   for (std::size_t i = 0; i < f.size(); ++i) {
@@ -124,6 +128,8 @@ Result<CapSpec> read_cap(const Json& j) {
       if (std::abs(*r) > 0.5 || std::abs(*z) > 0.5) return Error{p, show(pts[i]), "must be within 0.5 m"};
       c.contour.emplace_back(*r, *z);
     }
+    Result<CapProfile> shape = contour_cap(c.contour);  // the contour's own checks, named under cap.
+    if (!shape) return Error{"cap." + shape.error().field, shape.error().value, shape.error().reason};
   } else {
     if (j.contains("contour")) return Error{"cap.contour", "", "is only for a contour cap"};
     PH_TRY(required(j, "cap", "diameter", c.diameter, 1e-3, 0.5, "m"));
@@ -154,22 +160,24 @@ Result<ControlSpec> read_control(const Json& j) {
   PH_TRY(number(j, "control", "ki", c.ki, 0.0, 100.0, "1/s"));
   PH_TRY(number(j, "control", "regulator_lag", c.regulator_lag, 1e-4, 10.0, "s"));
   PH_TRY(number(j, "control", "regulator_step", c.regulator_step, 0.0, 1e5, "Pa"));
+  if (c.regulator_step > 0 && c.regulator_step < 1.0)
+    return Error{"control.regulator_step", format_number(c.regulator_step), "must be 0 (no steps) or at least 1 Pa"};
   PH_TRY(number(j, "control", "fsr_lag", c.fsr_lag, 1e-4, 10.0, "s"));
   PH_TRY(number(j, "control", "dt", c.dt, 1e-4, 0.1, "s"));
   PH_TRY(number(j, "control", "duration", c.duration, 0.0, 120.0, "s"));
-  if (c.duration / c.dt > 20000) return Error{"control.duration", format_number(c.duration), "is more than 20000 steps of control.dt"};
+  if (c.duration / c.dt > 5000) return Error{"control.duration", format_number(c.duration), "is more than 5000 steps of control.dt"};
   return c;
 }
 
 Result<ApproachSpec> read_approach(const Json& j) {
   PH_TRY(check_fields(j, "approach", {"speed", "boundary", "dt", "tolerance", "max_steps", "kappa_headroom"}, {}));
   ApproachSpec a;
-  PH_TRY(number(j, "approach", "speed", a.speed, 1e-4, 10.0, "m/s"));
+  PH_TRY(number(j, "approach", "speed", a.speed, 1e-3, 10.0, "m/s"));
   PH_TRY(number(j, "approach", "boundary", a.boundary, 1e-6, 0.1, "m"));
   PH_TRY(number(j, "approach", "dt", a.dt, 1e-5, 0.1, "s"));
   PH_TRY(number(j, "approach", "tolerance", a.tolerance, 1e-7, 0.01, "m"));
   double steps = a.max_steps;
-  PH_TRY(number(j, "approach", "max_steps", steps, 1, 100000, "steps"));
+  PH_TRY(number(j, "approach", "max_steps", steps, 1, 20000, "steps"));
   if (steps != std::floor(steps)) return Error{"approach.max_steps", format_number(steps), "must be a whole number"};
   a.max_steps = static_cast<int>(steps);
   PH_TRY(number(j, "approach", "kappa_headroom", a.kappa_headroom, 0.0, 10.0, ""));
@@ -194,9 +202,10 @@ Result<PushSpec> read_push(const Json& j, double duration) {
 bool is_grasp_scene(const Json& j) { return j.is_object() && j.contains("kind") && j["kind"] == "grasp"; }
 
 Result<GraspScene> grasp_scene_from_json(const Json& j, const ActuatorLoader& load) {
+  if (!j.is_object()) return Error{"", show(j), "a grasp scene must be a JSON object"};
+  if (!is_grasp_scene(j)) return Error{"kind", j.contains("kind") ? show(j["kind"]) : "missing", "must be \"grasp\" (an arm's scene opens as a scene, not here)"};
   PH_TRY(check_fields(j, "", {"version", "kind", "name", "description", "gripper", "cap", "control", "approach", "push"}, {"version", "kind", "gripper", "cap"}));
   if (j["version"] != 1) return Error{"version", show(j["version"]), "must be 1"};
-  if (!is_grasp_scene(j)) return Error{"kind", show(j["kind"]), "must be \"grasp\""};
   GraspScene s;
   if (j.contains("name")) {
     if (!j["name"].is_string() || j["name"].get<std::string>().size() > 200) return Error{"name", show(j["name"]), "must be a string of at most 200 characters"};

@@ -41,7 +41,7 @@ CapProfile spherical_cap(double R, double zc, double theta_rim, int samples = 96
 // A flatter, ellipsoidal cap: semi-axes a (radial) and c (vertical).
 CapProfile ellipsoidal_cap(double a, double c, double zc, double theta_rim, int samples = 96);
 // A contour as an image pipeline would give it: (rho, z) points, top first; refused when it does not
-// start on the axis, is not finite, or doubles back on itself.
+// start on the axis, is not finite, or repeats a point (one that crosses itself is not detected).
 Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points);
 
 // The widest point of the meridian (largest rho): its index.

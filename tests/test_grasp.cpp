@@ -373,7 +373,10 @@ TEST(GraspScene, RefusalsNameTheField) {
   };
   EXPECT_EQ(refused([](Json& j) { j["cap"]["diameter"] = -0.01; }), "cap.diameter: must be from 0.001 to 0.5 m, got -0.01");
   EXPECT_EQ(refused([](Json& j) { j["cap"]["shape"] = "cube"; }), "cap.shape: must be \"sphere\", \"ellipsoid\" or \"contour\", got \"cube\"");
-  EXPECT_EQ(refused([](Json& j) { j["kind"] = "scene"; }), "kind: must be \"grasp\", got \"scene\"");
+  EXPECT_EQ(refused([](Json& j) { j["kind"] = "scene"; }), "kind: must be \"grasp\" (an arm's scene opens as a scene, not here), got \"scene\"");
+  EXPECT_EQ(refused([](Json& j) { j["control"]["regulator_step"] = 5e-324; }), "control.regulator_step: must be 0 (no steps) or at least 1 Pa, got 5e-324");
+  EXPECT_EQ(refused([](Json& j) { j["cap"] = {{"shape", "contour"}, {"depth", 0.03}, {"contour", {{0, 0.01}, {0.01, 0}, {0.01, 0}}}}; }), "cap.contour[2]: repeats the point before it");
+  EXPECT_EQ(refused([](Json& j) { j["control"]["dt"] = 1e-4; j["control"]["duration"] = 2; }), "control.duration: is more than 5000 steps of control.dt, got 2");
   EXPECT_EQ(refused([](Json& j) { j["control"]["force_setpoint"] = 0; }), "control.force_setpoint: must be from 0.001 to 20 N, got 0");
   EXPECT_EQ(refused([](Json& j) { j["push"]["force"] = {0, 0, 1}; }), "push.force: must be horizontal (z = 0): the stem carries vertical loads, got [0, 0, 1]");
   EXPECT_EQ(refused([](Json& j) { j["push"]["start"] = 5.5; }), "push: must end at least 2 s before control.duration (8 s): the hold is judged from 2 s after it");
@@ -382,9 +385,16 @@ TEST(GraspScene, RefusalsNameTheField) {
   // a cap the fingers cannot span: its opening beyond the slides
   Json wide = good;
   wide["cap"]["diameter"] = 0.09;
+  wide["cap"]["depth"] = 0.05;  // its top still below the palm
   const Result<GraspResult> r = simulate_grasp(*grasp_scene_from_json(wide, loader));
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message().find("outside the finger's slide"), std::string::npos) << r.error().message();
+  // a cap through the palm
+  Json high = good;
+  high["cap"]["depth"] = 0.001;
+  const Result<GraspResult> h = simulate_grasp(*grasp_scene_from_json(high, loader));
+  ASSERT_FALSE(h);
+  EXPECT_EQ(h.error().field, "cap.depth");
   // without a loader, paths cannot be followed
   EXPECT_NE(grasp_scene_from_json(good).error().message().find("cannot be read here"), std::string::npos);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -15,13 +16,25 @@ std::string dir_of(const std::string& path) {
   return slash == std::string::npos ? "" : path.substr(0, slash + 1);
 }
 
-Result<Json> read_json_file(const std::string& path) {
+// A file's text, at most 16 MiB, read in chunks (a device such as /dev/zero never ends).
+Result<std::string> read_text(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{"", "", "'" + path + "' is a directory"};
   std::ifstream f(path, std::ios::binary);
   if (!f) return Error{"", "", "'" + path + "' is not a readable file"};
-  std::stringstream ss;
-  ss << f.rdbuf();
-  if (ss.str().size() > (16u << 20)) return Error{"", "", "'" + path + "' is larger than 16 MiB"};
-  return parse_json_text(ss.str(), "'" + path + "'");
+  std::string text;
+  char buf[65536];
+  while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(f.gcount()));
+    if (text.size() > (16u << 20)) return Error{"", "", "'" + path + "' is larger than 16 MiB"};
+  }
+  return text;
+}
+
+Result<Json> read_json_file(const std::string& path) {
+  Result<std::string> text = read_text(path);
+  if (!text) return text.error();
+  return parse_json_text(*text, "'" + path + "'");
 }
 
 }  // namespace
@@ -34,11 +47,9 @@ Result<gripper::GraspScene> load_grasp_text(const std::string& text, const std::
 }
 
 Result<gripper::GraspScene> load_grasp_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return Error{"", "", "'" + path + "' is not a readable file"};
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return load_grasp_text(ss.str(), path);
+  Result<std::string> text = read_text(path);
+  if (!text) return text.error();
+  return load_grasp_text(*text, path);
 }
 
 double GraspModel::approach_time() const {
@@ -86,6 +97,13 @@ std::string grasp_push(GraspModel& m, const Vec3& force) {
   if (!force.allFinite() || force.norm() > 20 || force.z() != 0) return "the push must be horizontal and at most 20 N";
   const double dt = m.sim.scene.control.dt;
   const double tr = std::max(1.0, m.time - m.approach_time());
+  if (tr + 4.0 > 120.0 || (tr + 4.0) / dt > 5000) return "no room for another push: a run is at most 120 s and 5000 steps";
+  for (double t = tr; t < tr + 1.0; t += dt) {  // the pushes add up: their sum keeps the 20 N limit too
+    Vec3 sum = force;
+    for (const gripper::PushSpec& p : m.sim.pushes)
+      if (t >= p.start && t < p.start + p.duration) sum += p.force;
+    if (sum.norm() > 20) return "the pushes at that time would add up to more than 20 N";
+  }
   m.time = m.approach_time() + tr;
   grasp_seek(m, m.time);
   gripper::rewind_grasp(m.sim, static_cast<std::size_t>(std::floor(tr / dt + 1e-9)));
