@@ -278,11 +278,11 @@ TEST(Render, TheStudioOpensAGraspSceneInTheGripperWindow) {
   EXPECT_TRUE(st["gripper"]["loaded"].get<bool>());
   EXPECT_EQ(st["gripper"]["summary"]["name"], "A flat 45 mm cap");
   const std::string bad = temp_dir() + "/bad_grasp.json";
-  std::ofstream(bad) << R"({"version": 1, "kind": "grasp", "gripper": "missing.json", "cap": {"shape": "sphere", "diameter": 0.04, "depth": 0.03}})";
+  std::ofstream(bad) << R"({"version": 1, "kind": "grasp", "gripper": "no_such_gripper.json", "cap": {"shape": "sphere", "diameter": 0.04, "depth": 0.03}})";
   const int status = std::system(("env -u DISPLAY " + std::string(PHSTUDIO_EXE) + " --headless " + bad + " > /dev/null 2> " + temp_dir() + "/err").c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);
   std::ifstream f(temp_dir() + "/err");
   std::string line;
   std::getline(f, line);
-  EXPECT_NE(line.find("/missing.json' is not a readable file"), std::string::npos) << line;  // relative to the scene's folder
+  EXPECT_NE(line.find("/no_such_gripper.json' is not a readable file"), std::string::npos) << line;  // relative to the scene's folder
 }

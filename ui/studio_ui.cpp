@@ -594,9 +594,11 @@ void help_window(StudioApp& app) {
       "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
-      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, Delete removes the selected obstacle, "
-      "Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
-      "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).",
+      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, G the Gripper window, "
+      "Delete removes the selected obstacle, Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
+      "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).\n\n"
+      "The Gripper window (Gripper menu): the three-finger gripper of chapter 5 grasping a mushroom cap. Drag its view to orbit; "
+      "dashed is each finger's desired shape, solid the finger on the cap; Push pushes the cap for 1 s (docs/gripper.md).",
       app.host.files ? "Ctrl+S save, F12 screenshot" : "Ctrl+S download the scene");
   ImGui::End();
 }
