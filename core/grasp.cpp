@@ -119,7 +119,7 @@ V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d, double& residual) {
 }
 
 // The final centreline's largest distance to the goal curve.
-double achieved_error(const FingerResult& r, const FingerSpec&) {
+double achieved_error(const FingerResult& r) {
   std::vector<double> s;
   for (int i = 0; i <= 200; ++i) s.push_back(r.length * i / 200.0);
   const std::vector<Vec3> goal = bezier_points_at_arc_lengths(r.goal.control_points, s);
@@ -308,7 +308,7 @@ void judge_grasp(GraspSim& sim) {
       out.holds = false;
       out.messages.push_back(r.name + ": went " + format_rounded(1e3 * r.max_penetration, 3) + " mm into the cap: through it, not on it");
     }
-    r.achieved_error = achieved_error(r, sim.scene.gripper.fingers[i]);
+    r.achieved_error = achieved_error(r);
     if (!r.reachable || !r.approach.converged) out.holds = false;
   }
 }

@@ -127,19 +127,21 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points) {
 double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal) {
   // the region's boundary off the axis: the meridian, then the chord from the rim back to the axis (the
   // cap's underside)
-  std::vector<V2> boundary = cap.meridian;
-  boundary.emplace_back(0.0, cap.meridian.back().y());
-  V2 c;
-  const double d = distance_to_polyline(q, boundary, &c);
-  const bool in = inside(q, cap.meridian);
+  const std::vector<V2>& m = cap.meridian;
+  const std::vector<V2> chord = {m.back(), V2(0.0, m.back().y())};
+  V2 c, cc;
+  double d = distance_to_polyline(q, m, &c);
+  const double dc = distance_to_polyline(q, chord, &cc);
+  if (dc < d) d = dc, c = cc;
+  const bool in = inside(q, m);
   if (normal) {
     if (d > 1e-12) {
       *normal = (in ? c - q : q - c) / d;
-    } else {  // on the surface: the outward normal of the nearest segment
+    } else {  // on the surface: the outward normal of the nearest segment (the chord's points down)
       std::size_t k = 1;
-      for (std::size_t i = 1; i < boundary.size(); ++i)
-        if ((boundary[i] - q).norm() + (boundary[i - 1] - q).norm() < (boundary[k] - q).norm() + (boundary[k - 1] - q).norm()) k = i;
-      const V2 t = (boundary[k] - boundary[k - 1]).normalized();
+      for (std::size_t i = 1; i < m.size(); ++i)
+        if ((m[i] - q).norm() + (m[i - 1] - q).norm() < (m[k] - q).norm() + (m[k - 1] - q).norm()) k = i;
+      const V2 t = dc <= d ? V2(-1.0, 0.0) : V2((m[k] - m[k - 1]).normalized());
       *normal = V2(-t.y(), t.x());
     }
   }

@@ -49,7 +49,7 @@ struct GraspFrame {
 };
 GraspFrame grasp_frame(const GraspModel& m);
 
-// A finger's in-plane point (u, w) in the world at its azimuth, the cap shifted by `shift`.
+// A finger's in-plane point (u, w) in the world at its azimuth.
 Vec3 finger_world(const gripper::FingerSpec& f, const Eigen::Vector2d& uw);
 
 // The gripper's state for --dump-state.

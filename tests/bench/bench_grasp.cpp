@@ -2,26 +2,13 @@
 // of its clock, and opens a scene with every finger's approach; both must keep a frame short.
 #include <benchmark/benchmark.h>
 
-#include <fstream>
-#include <sstream>
-
 #include "core/grasp.hpp"
-#include "core/grasp_json.hpp"
+#include "ui/grasp_model.hpp"
 
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 ph::gripper::GraspScene preset(const std::string& name) {
-  const std::string dir = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/";
-  return ph::gripper::grasp_scene_from_json(ph::parse_json_text(slurp(dir + name + ".json"), name).value(), [&](const std::string& p) {
-           return ph::parse_json_text(slurp(dir + p), p);
-         }).value();
+  return ph::ui::load_grasp_file(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/" + name + ".json").value();
 }
 
 // One regulation step of the 45 mm preset in its steady state (after 2 s): the three contacts and the
