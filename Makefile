@@ -9,10 +9,15 @@ BUILD    ?= build
 JOBS     ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-# Debian packages the build and the tests need.
+# Debian packages the build and the tests need, on a machine that has nothing but git and make (checked
+# with ../shared/tools/fresh-machine). The GL ones follow the CMake targets we link: OpenGL::OpenGL is
+# libOpenGL.so (libopengl-dev), OpenGL::EGL is libEGL.so (libegl-dev), both with GL/gl.h (libgl-dev); the
+# drivers behind them at run time are Mesa's (libgl1-mesa-dri, libegl-mesa0, libglx-mesa0 under Xvfb).
+# ca-certificates: npm's registry is reached over TLS.
 PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
-            emscripten libimgui-dev libstb-dev libglfw3-dev libgl-dev libegl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth \
-            chromium python3 xz-utils clang-14 libclang-rt-14-dev
+            emscripten libimgui-dev libstb-dev libglfw3-dev libopengl-dev libgl-dev libegl-dev \
+            libgl1-mesa-dri libegl-mesa0 libglx-mesa0 xvfb xauth \
+            chromium python3 xz-utils ca-certificates clang-14 libclang-rt-14-dev
 # Commands that may come from elsewhere than Debian (Node.js's own packages bring npm): installed from
 # Debian only when missing.
 COMMANDS := npm:npm
@@ -45,10 +50,9 @@ $(BUILD)/CMakeCache.txt: CMakeLists.txt | deps
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
+# Every test once: a test that fails, fails the run (none is retried).
 test: build web web-test-deps
-	# --repeat until-pass:2: the real-time bridge process tests (issue 9) can miss a deadline on a loaded
-	# machine (BridgeProcesses.AfterABlackout... failed 1 run in 4 here); a real failure fails twice
-	cd $(BUILD) && ctest --output-on-failure --repeat until-pass:2 -j $(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # The Dear ImGui and Google Benchmark sources em++ compiles (Debian source packages).
 $(WEB_SRC)/imgui-1.86/imgui.cpp:

@@ -202,11 +202,15 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   long received = 0, malformed = 0, sent = 0, dropped = 0, silenced = 0, watched = 0, sessions = 0, blacked_out = 0;
   std::optional<net::Address> controller;  // the console whose commands the rig takes (one at a time)
   const double t0 = mono_s();
+  // The fault schedule and --duration count from the first session's first command (the rig's own clock
+  // until then), so a console that starts late under load meets the faults it was meant to meet.
+  std::optional<double> session0;
+  const auto session_time = [&](double t) { return session0 ? t - *session0 : -1.0; };  // no fault before it
   std::string bytes;
   net::Address from;
   while (!g_stop) {
     const double now = mono_s() - t0;
-    if (duration > 0 && now >= duration) break;
+    if (duration > 0 && (session0 ? now - *session0 : now) >= duration) break;
     // the telemetry due now
     std::sort(queue.begin(), queue.end(), [](const Outgoing& x, const Outgoing& y) { return x.at < y.at; });
     while (!queue.empty() && queue.front().at <= now) {
@@ -221,7 +225,8 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     ++received;
     const double t = mono_s() - t0;
-    if (t >= faults->blackout_at && t < faults->blackout_at + faults->blackout) {  // the link is cut both ways
+    const double ts = session_time(t);
+    if (ts >= faults->blackout_at && ts < faults->blackout_at + faults->blackout) {  // the link is cut both ways
       ++blacked_out;
       continue;
     }
@@ -239,6 +244,7 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
         ++watched;
       } else {
         controller = from, ++sessions;
+        if (!session0) session0 = t;
         rig_new_session(rig);
       }
     }
@@ -247,7 +253,7 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (!(*controller == from)) tel.ack = 0;  // a watcher: answered, never acknowledged
     Result<std::string> reply = encode(tel, codec);
     if (!reply) continue;
-    if (t >= faults->silence_at && t < faults->silence_at + faults->silence) {
+    if (ts >= faults->silence_at && ts < faults->silence_at + faults->silence) {
       ++silenced;
       continue;
     }

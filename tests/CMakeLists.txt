@@ -77,3 +77,7 @@ if(PHSTUDIO_PYTHON3)
   add_test(NAME BridgeProtocol.APythonClientFromTheDocumentTalksToRigSim
            COMMAND ${PHSTUDIO_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/rig_client.py $<TARGET_FILE:phstudio>)
 endif()
+
+# web/fetch-sources.sh derives its deb-src entry from the machine's own apt sources (no mirror in the repo).
+add_test(NAME FetchSources.DerivesTheDebSrcEntryFromTheMachinesAptSources
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/shell/fetch_sources_test.sh)

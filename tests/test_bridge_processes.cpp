@@ -163,7 +163,12 @@ TEST(BridgeProcesses, UnderLossDelayAndSilenceTheLimitsHoldTheWatchdogTripsAndOn
   }
   ASSERT_GT(trip, 0);
   EXPECT_GT(trip - last_rx, 0.1);
-  EXPECT_LT(trip - last_rx, 0.1 + 0.005);
+  // and in the first period past it: the command before the trip's was sent with the link still live.
+  // (Said on the console's own periods, not in wall-clock milliseconds, which a loaded machine stretches.)
+  double before_trip = -1;
+  for (const json& tx : lines(r, "tx"))
+    if (tx["t"].get<double>() < trip) before_trip = tx["t"];
+  EXPECT_LE(before_trip - last_rx, 0.1 + 1e-9) << "trip " << trip << ", last telemetry " << last_rx;
   ASSERT_GT(rearm, trip);
   for (const json& tx : lines(r, "tx")) {
     const double t = tx["t"];
@@ -380,13 +385,49 @@ TEST(BridgeProcesses, ASecondSessionOnTheSameRigArmsOnlyOnceTheRigTakesItsComman
   double armed = -1;
   for (const json& e : events(second))
     if (e["event"] == "arm: idle -> armed") armed = e["t"];
-  // arming (retried every period from 0.05 s) waited until the rig made this console its controller:
-  // its controller watchdog (0.5 s after the first session's last command) had to pass
-  EXPECT_GT(armed, 0.4);
+  ASSERT_GT(armed, 0);
+  // arming (retried every period from 0.05 s) waited until the rig made this console its controller
+  // (once its controller watchdog, 0.5 s after the first session's last command, had passed): until
+  // then the rig answered without acknowledging, and the first acknowledgement comes before the arm
+  double first_ack = -1;
+  int unacknowledged = 0;
+  for (const json& rx : lines(second, "rx")) {
+    if (!rx.contains("packet")) continue;
+    if (rx["packet"]["ack"].get<long>() == 0 && first_ack < 0) ++unacknowledged;
+    if (rx["packet"]["ack"].get<long>() > 0 && first_ack < 0) first_ack = rx["t"];
+  }
+  ASSERT_GT(first_ack, 0);
+  EXPECT_GT(unacknowledged, 50) << "the rig took the second console's commands at once";  // it had to wait
+  EXPECT_GE(armed, first_ack);  // the arm, due at 0.05 s, was refused (silently retried) until then
   EXPECT_EQ(second.summary["mode"], "run");
   EXPECT_LT(second.summary["max_command"][0].get<double>(), 1.2 * second.summary["commanded"][0].get<double>()) << second.summary.dump();
   EXPECT_LT(second.summary["final_tip_error"].get<double>(), 2e-3);
   EXPECT_EQ(rig.summary()["sessions"], 2);
+}
+
+// The rig's fault schedule and --duration count from the first session's first command, not from the
+// rig's start: a console that starts late (here 1.2 s, as a loaded machine may make it) meets the silence
+// at the time it was scheduled, and the rig is still there for the whole session.
+TEST(BridgeProcesses, TheRigsScheduleCountsFromTheFirstSessionNotFromItsStart) {
+  Rig rig("--robot finger --faults silence=0.4@0.5", 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 1.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  double prev = -1, gap = 0, gap_from = -1, last = -1;
+  for (const json& rx : lines(r, "rx")) {
+    const double t = rx["t"];
+    if (prev >= 0 && t - prev > gap) gap = t - prev, gap_from = prev;
+    prev = last = t;
+  }
+  // the one silence: 0.4 s from 0.5 s into the session (which starts with the console's first command)
+  // (bounds loose enough for a console stalled by a loaded machine; counted from the rig's start, the
+  // silence would have ended before the console began, and the rig stopped at the console's 0.8 s)
+  EXPECT_GT(gap, 0.3) << "no silence in the session";
+  EXPECT_LT(gap, 0.6);
+  EXPECT_GT(gap_from, 0.4);
+  EXPECT_LT(gap_from, 0.7);
+  EXPECT_GT(last, 1.4);  // 2.6 s after the rig started, within the session's 2 s
+  EXPECT_GT(rig.summary()["silenced"].get<int>(), 300);
 }
 
 // A blackout both ways for longer than the rig's watchdog: the rig vents itself and stays vented when
@@ -418,9 +459,21 @@ TEST(BridgeProcesses, AfterABlackoutTheRigStaysVentedUntilTheConsoleRearms) {
 // so it never arms and never commands anything but zero.
 TEST(BridgeProcesses, AWatchingConsoleNeverArms) {
   Rig rig("--robot finger", 4.5);
-  const std::string first_out = tmp("first.out");
-  ASSERT_EQ(std::system((kExe + " bridge --rig " + rig.address + " --scene " + kFinger + " --duration 3.5 > " + first_out + " 2>&1 &").c_str()), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::string first_out = tmp("first.out"), first_log = tmp("first.log");
+  std::remove(first_log.c_str());
+  ASSERT_EQ(std::system((kExe + " bridge --rig " + rig.address + " --scene " + kFinger + " --duration 3.5 --log " + first_log + " > " + first_out + " 2>&1 &").c_str()), 0);
+  // the watcher comes once the rig has made the first console its controller (its telemetry acknowledges
+  // the first console's commands), however long the first took to start on a loaded machine
+  bool controlling = false;
+  for (int i = 0; i < 400 && !controlling; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream f(first_log);
+    for (std::string line; std::getline(f, line) && !controlling;) {
+      const json l = json::parse(line, nullptr, false);  // the last line may be half written
+      controlling = !l.is_discarded() && l.value("dir", "") == "rx" && l.contains("packet") && l["packet"]["ack"].get<long>() > 0;
+    }
+  }
+  ASSERT_TRUE(controlling) << slurp(first_out);
   BridgeRun watcher = bridge(rig, "--scene " + kFinger + " --duration 2 --actions arm@0.05,run@1.9");
   ASSERT_EQ(watcher.code, 0) << watcher.err;
   EXPECT_EQ(watcher.summary["mode"], "idle") << watcher.summary.dump();
