@@ -1,10 +1,13 @@
 #include "app/bridge_console.hpp"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 
 #include "core/json_io.hpp"
 
@@ -47,15 +50,55 @@ void sleep_until(double t_abs) {
   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
 }
 
+bool request_realtime(std::string& why) {
+  sched_param p{};
+  p.sched_priority = 20;
+  const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  if (e != 0) why = std::string("SCHED_FIFO ") + std::to_string(p.sched_priority) + " refused: " + std::strerror(e);
+  return e == 0;
+}
+
+bool BridgeLog::open(const std::string& path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) return false;
+  writer_ = std::thread([this] { write_queued(); });
+  return true;
+}
+
+void BridgeLog::write_queued() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });
+    std::deque<std::string> batch;
+    batch.swap(queue_);
+    const bool last = closing_;
+    lock.unlock();
+    for (const std::string& s : batch) std::fputs(s.c_str(), f_);
+    std::fflush(f_);
+    lock.lock();
+    if (last && queue_.empty()) return;
+  }
+}
+
 BridgeLog::~BridgeLog() {
-  if (f) std::fclose(f);
+  if (!f_) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  wake_.notify_one();
+  writer_.join();
+  std::fclose(f_);
 }
 
 void BridgeLog::line(const OrderedJson& j) {
-  if (!f) return;
-  const std::string s = j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
-  std::fputs(s.c_str(), f);
-  std::fflush(f);
+  if (!f_) return;
+  std::string s = j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(s));
+  }
+  wake_.notify_one();
 }
 
 void BridgeLog::event(double t, const std::string& what) {
@@ -68,10 +111,7 @@ bool ConsoleLoop::open(const ConsoleOptions& o, std::string& why) {
   if (auto e = check_config(o.safety)) return why = e->message(), false;
   if (o.goal.feedforward.size() != o.safety.p_max.size())
     return why = "the shape has " + std::to_string(o.goal.feedforward.size()) + " channels, the limits " + std::to_string(o.safety.p_max.size()), false;
-  if (!o.log_path.empty()) {
-    log_.f = std::fopen(o.log_path.c_str(), "w");
-    if (!log_.f) return why = "cannot write the log '" + o.log_path + "'", false;
-  }
+  if (!o.log_path.empty() && !log_.open(o.log_path)) return why = "cannot write the log '" + o.log_path + "'", false;
   std::optional<net::Address> any = net::parse_address("0.0.0.0:0", why);
   if (!sock_.open(*any, why)) return false;
   con_ = initial_state(o.safety);
@@ -211,6 +251,12 @@ ui::BridgeSnapshot BridgeSession::snapshot() const {
 }
 
 void BridgeSession::run() {
+  std::string rt_why;
+  const bool realtime = request_realtime(rt_why);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    loop_->event(0.0, realtime ? "real-time priority: SCHED_FIFO 20" : "no real-time priority (" + rt_why + ")");
+  }
   const double t0 = mono_s();
   long copied_events = -1;
   for (long k = 0; !stop_; ++k) {

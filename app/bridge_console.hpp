@@ -4,6 +4,8 @@
 // check, encode, send, log. `phstudio bridge` runs it on the main thread; the studio's Bridge panel
 // runs it on a 1 kHz thread of its own (BridgeSession) and reads snapshots.
 #include <atomic>
+#include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <memory>
@@ -24,16 +26,33 @@ namespace ph::studio {
 double mono_s();
 void sleep_until(double t_abs);
 
-// JSON Lines, flushed as written: a crash loses nothing before the last line.
-struct BridgeLog {
-  std::FILE* f = nullptr;
+// Real-time priority for the calling thread (SCHED_FIFO 20, as a lab's control loop runs): a 1 kHz loop
+// and its 100 ms watchdog must not wait behind a compiler on a loaded machine. Needs root or CAP_SYS_NICE;
+// false with the reason otherwise (the loop then runs at normal priority, and says so).
+bool request_realtime(std::string& why);
+
+// JSON Lines, written and flushed by a thread of its own, a batch at a time (within milliseconds): a
+// disk that stalls under writeback never stalls the loop that logs. The lines stay in order; on close
+// every queued line is written.
+class BridgeLog {
+ public:
   long tx = 0, rx = 0, events = 0;
   BridgeLog() = default;
   BridgeLog(const BridgeLog&) = delete;
   BridgeLog& operator=(const BridgeLog&) = delete;
   ~BridgeLog();
+  bool open(const std::string& path);  // false: it cannot be written
   void line(const OrderedJson& j);
   void event(double t, const std::string& what);
+
+ private:
+  void write_queued();
+  std::FILE* f_ = nullptr;
+  std::thread writer_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::string> queue_;
+  bool closing_ = false;
 };
 
 struct ConsoleOptions {

@@ -194,6 +194,8 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   hello["listening"] = sock.local().text(), hello["robot"] = robot, hello["channels"] = rig_channels(rc), hello["limits"] = rig_limits(rc);
   out << hello.dump() << std::endl;  // the first line: where to send (port 0 picks one)
 
+  std::string rt_why;
+  const bool realtime = request_realtime(rt_why);  // a rig's target answers in real time
   RigState rig = rig_start(rc);
   std::mt19937_64 rng(rc.seed * 7919 + 1);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -228,12 +230,14 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     const double ts = session_time(t);
     if (ts >= faults->blackout_at && ts < faults->blackout_at + faults->blackout) {  // the link is cut both ways
       ++blacked_out;
+      rig_sample(rig, t, rc);  // the rig goes on without commands: its regulators, its own watchdog
       continue;
     }
     const Codec codec = !bytes.empty() && bytes[0] == '{' ? Codec::json : Codec::f64;
     Result<Command> cmd = decode_command(bytes, codec);
     if (!cmd) {
       ++malformed;
+      rig_sample(rig, t, rc);
       continue;
     }
     // One controlling console: another one's commands are answered (it may watch) but not taken, until
@@ -279,6 +283,7 @@ int rig_sim(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   OrderedJson sum;
   sum["received"] = received, sum["malformed"] = malformed, sum["accepted"] = rig.accepted, sum["refused"] = rig.refused, sum["sent"] = sent,
   sum["dropped"] = dropped, sum["silenced"] = silenced, sum["blacked_out"] = blacked_out, sum["watched"] = watched, sum["sessions"] = sessions;
+  sum["realtime"] = realtime;
   out << sum.dump() << std::endl;
   return 0;
 }
@@ -376,6 +381,8 @@ int bridge(const std::vector<std::string>& args, std::ostream& out, std::ostream
   std::signal(SIGINT, on_signal), std::signal(SIGTERM, on_signal);
   std::vector<double> periods;
   std::size_t next_action = 0;
+  std::string rt_why;
+  loop.event(0.0, request_realtime(rt_why) ? "real-time priority: SCHED_FIFO 20" : "no real-time priority (" + rt_why + "): the loop may miss periods on a loaded machine");
   const double t0 = mono_s(), period = 1.0 / rate;
   double prev_start = t0, last_sample = -1;
   std::vector<ShapeError> settled;

@@ -72,7 +72,9 @@ struct BridgeRun {
 
 BridgeRun bridge(const Rig& rig, const std::string& options, bool with_log = true) {
   BridgeRun r;
-  const std::string out = tmp("bridge.out"), err = tmp("bridge.err"), log = tmp("bridge.log");
+  static int call = 0;  // each run its own files, kept for a failure's post-mortem
+  const std::string n = std::to_string(++call);
+  const std::string out = tmp("bridge" + n + ".out"), err = tmp("bridge" + n + ".err"), log = tmp("bridge" + n + ".log");
   std::remove(log.c_str());
   const std::string cmd = kExe + " bridge --rig " + rig.address + " " + options + (with_log ? " --log " + log : "") + " > " + out + " 2> " + err;
   const int status = std::system(cmd.c_str());
@@ -95,6 +97,13 @@ std::vector<json> events(const BridgeRun& r) {
   std::vector<json> out;
   for (const json& l : r.log)
     if (l.contains("event")) out.push_back(l);
+  return out;
+}
+
+// The run's events, a line each, for a failure's message: what the console saw.
+std::string event_text(const BridgeRun& r) {
+  std::string out = "\nevents:";
+  for (const json& e : events(r)) out += "\n  " + e.dump();
   return out;
 }
 
@@ -122,6 +131,28 @@ void expect_commands_safe(const BridgeRun& r, double limit, double slew) {
 
 const std::string kFinger = kSrc + "/assets/scenes/finger_one.json";
 
+// How close the settled tip can be held, from the rig's physics: its regulators set the pressure in
+// steps of 0.06 bar, so while the trim cycles between two steps the settled tip (a median of 10 samples
+// over the last 0.5 s) can sit anywhere within half a step's tip shift of the goal (about 3.9 mm on this
+// finger at 51 kPa: the rig's own model, eb-forward, a step either side of the commanded pressure),
+// plus three standard deviations of that median under the markers' 0.35 mm noise per axis.
+double settled_tip_bound(double commanded) {
+  json a = json::parse(slurp(kSrc + "/assets/actuators/agilus_finger_1.json"));
+  const auto tip_at = [&](double p) {
+    json in = {{"segments", a["segments"]}};
+    in["segments"][0]["pressure"] = p;
+    const std::string file = tmp("ebf.json"), out = tmp("ebf.out");
+    std::ofstream(file) << in.dump();
+    EXPECT_EQ(std::system((kExe + " eb-forward " + file + " > " + out).c_str()), 0);
+    const json t = json::parse(slurp(out))["tip"];
+    return std::vector<double>{t[0], t[1], t[2]};
+  };
+  const std::vector<double> lo = tip_at(commanded - 3000.0), hi = tip_at(commanded + 3000.0);
+  const double half_step = 0.5 * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  const double median_noise = 1.2533 * 0.35e-3 * std::sqrt(3.0) / std::sqrt(10.0);  // the median's standard deviation
+  return half_step + 3.0 * median_noise;
+}
+
 }  // namespace
 
 TEST(BridgeProcesses, TheClosedLoopBringsTheFingerToItsShapeAndLogsEveryPacket) {
@@ -129,9 +160,9 @@ TEST(BridgeProcesses, TheClosedLoopBringsTheFingerToItsShapeAndLogsEveryPacket) 
   BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4");
   ASSERT_EQ(r.code, 0) << r.err;
   const json& s = r.summary;
-  EXPECT_LT(s["final_tip_error"].get<double>(), 2e-3) << s.dump();
+  EXPECT_LT(s["final_tip_error"].get<double>(), settled_tip_bound(s["commanded"][0])) << s.dump();
   EXPECT_LT(s["final_shape_error"].get<double>(), 2e-3);
-  EXPECT_EQ(s["watchdog_trips"], 0);
+  EXPECT_EQ(s["watchdog_trips"], 0) << event_text(r);
   EXPECT_EQ(s["mode"], "run");
   EXPECT_GT(s["sent"].get<int>(), 3500);  // 1 kHz for 4 s
   EXPECT_GT(s["received"].get<int>(), 3500);
@@ -190,9 +221,13 @@ TEST(BridgeProcesses, DuplicatedReorderedAndCorruptTelemetryIsCountedAndDropped)
   EXPECT_GT(s["duplicate"].get<int>(), 0) << s.dump();
   EXPECT_GT(s["out_of_order"].get<int>(), 0);
   EXPECT_GT(s["malformed"].get<int>(), 0);
-  EXPECT_EQ(s["accepted"].get<int>() + s["duplicate"].get<int>() + s["out_of_order"].get<int>() + s["stale"].get<int>() + s["malformed"].get<int>(),
-            s["received"].get<int>());
-  EXPECT_EQ(s["watchdog_trips"], 0);
+  // every datagram has one verdict; a corrupted byte can also leave a well-formed packet with a wrong seq
+  // (a jump) or value (implausible), so those count too
+  EXPECT_EQ(s["accepted"].get<int>() + s["duplicate"].get<int>() + s["out_of_order"].get<int>() + s["stale"].get<int>() + s["malformed"].get<int>() +
+                s["jumps"].get<int>() + s["implausible"].get<int>(),
+            s["received"].get<int>()) << s.dump();
+  EXPECT_EQ(s["foreign"], 0);
+  EXPECT_EQ(s["watchdog_trips"], 0) << event_text(r);
   expect_commands_safe(r, 150000.0, 1e5);
 }
 
@@ -202,7 +237,7 @@ TEST(BridgeProcesses, TheF64CodecRunsTheSameLoop) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(r.summary["accepted"].get<int>(), 2500);
   EXPECT_EQ(r.summary["malformed"], 0);
-  EXPECT_LT(r.summary["final_tip_error"].get<double>(), 2e-3) << r.summary.dump();
+  EXPECT_LT(r.summary["final_tip_error"].get<double>(), settled_tip_bound(r.summary["commanded"][0])) << r.summary.dump();
 }
 
 TEST(BridgeProcesses, AnEstopVentsWithinOnePeriodAndStaysVentedUntilReset) {
@@ -214,8 +249,8 @@ TEST(BridgeProcesses, AnEstopVentsWithinOnePeriodAndStaysVentedUntilReset) {
     if (e["event"] == "estop: run -> estop") estop = e["t"];
     if (e["event"] == "reset: estop -> idle") reset = e["t"];
   }
-  ASSERT_GT(estop, 0);
-  ASSERT_GT(reset, estop);
+  ASSERT_GT(estop, 0) << event_text(r);
+  ASSERT_GT(reset, estop) << event_text(r);
   bool first = true;
   for (const json& tx : lines(r, "tx")) {
     const double t = tx["t"];
@@ -399,9 +434,9 @@ TEST(BridgeProcesses, ASecondSessionOnTheSameRigArmsOnlyOnceTheRigTakesItsComman
   ASSERT_GT(first_ack, 0);
   EXPECT_GT(unacknowledged, 50) << "the rig took the second console's commands at once";  // it had to wait
   EXPECT_GE(armed, first_ack);  // the arm, due at 0.05 s, was refused (silently retried) until then
-  EXPECT_EQ(second.summary["mode"], "run");
+  EXPECT_EQ(second.summary["mode"], "run") << second.summary.dump() << event_text(second);
   EXPECT_LT(second.summary["max_command"][0].get<double>(), 1.2 * second.summary["commanded"][0].get<double>()) << second.summary.dump();
-  EXPECT_LT(second.summary["final_tip_error"].get<double>(), 2e-3);
+  EXPECT_LT(second.summary["final_tip_error"].get<double>(), settled_tip_bound(second.summary["commanded"][0]));
   EXPECT_EQ(rig.summary()["sessions"], 2);
 }
 
@@ -482,5 +517,5 @@ TEST(BridgeProcesses, AWatchingConsoleNeverArms) {
   for (int i = 0; i < 100 && slurp(first_out).find("final_tip_error") == std::string::npos; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const json first = json::parse(slurp(first_out));
   EXPECT_EQ(first["mode"], "run");
-  EXPECT_LT(first["final_tip_error"].get<double>(), 2e-3) << first.dump();  // the controller was not disturbed
+  EXPECT_LT(first["final_tip_error"].get<double>(), settled_tip_bound(first["commanded"][0])) << first.dump();  // the controller was not disturbed
 }
