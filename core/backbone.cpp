@@ -167,9 +167,13 @@ namespace {
 // so p(xi) = p_0 + sum_{i,j} c_ij W_{i+j}(xi) A_i * A_j, W_k(xi) = (1/7) sum_{m>k} B^7_m(xi): the Jacobian
 // column of component e_c of A_m is 2 sum_j c_mj W_{m+j}(xi) e_c * A_j. The length is (1/7) sum c_ij <A_i, A_j>.
 constexpr int kFitSamples = 16;
+// The curvature bound [3.46] on the fitted curve: at xi_m = m / (kBoundSamples - 1) the hodograph is
+// h(xi) = sum_{i,j} c_ij B^6_{i+j}(xi) A_i * A_j and h'(xi) likewise with B^6'_{i+j}; kappa = |h x h'| / |h|^3.
+constexpr int kBoundSamples = 33;
 struct FitTables {
   double G[kFitSamples][4][4];  // c_ij W_{i+j}(xi_s)
   double c[4][4];
+  double H1[kBoundSamples][4][4], H2[kBoundSamples][4][4];  // c_ij B^6_{i+j}(xi_m), c_ij B^6'_{i+j}(xi_m)
 };
 const FitTables& fit_tables() {
   static const FitTables t = [] {
@@ -187,16 +191,71 @@ const FitTables& fit_tables() {
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j) f.G[s][i][j] = f.c[i][j] * W[i + j];
     }
+    for (int m = 0; m < kBoundSamples; ++m) {
+      const double xi = static_cast<double>(m) / (kBoundSamples - 1);
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) {
+          const int k = i + j;  // d/dxi B^6_k = 6 (B^5_{k-1} - B^5_k)
+          const double d = 6.0 * ((k > 0 ? bernstein(5, k - 1, xi) : 0.0) - (k < 6 ? bernstein(5, k, xi) : 0.0));
+          f.H1[m][i][j] = f.c[i][j] * bernstein(6, k, xi), f.H2[m][i][j] = f.c[i][j] * d;
+        }
+    }
     return f;
   }();
   return t;
 }
 
-std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a) {
+// The curvature residuals: w L^2 max(0, kappa(xi_m) - kappa_b(L xi_m)) at the bound's samples (a squared
+// hinge: zero, with zero Jacobian rows, where the bound holds), with their Jacobian in closed form:
+// d kappa = n.(dh x h' + h x dh') / (|n| |h|^3) - 3 kappa (h.dh) / |h|^2, n = h x h', and
+// d h / d(e_c of A_q) = 2 sum_j H1_qj e_c * A_j (likewise h' with H2).
+constexpr double kBoundWeight = 3.0;
+constexpr double kLengthWeight = 10.0;
+struct BoundResiduals {
+  Eigen::Matrix<double, kBoundSamples, 1> r = Eigen::Matrix<double, kBoundSamples, 1>::Zero();
+  bool active = false;
+};
+BoundResiduals bound_residuals(const std::vector<Quat>& a, const Vec3 (&st)[4][4], const double* kappa_b, double L,
+                               Eigen::Matrix<double, kBoundSamples, 16>* J) {
+  const FitTables& T = fit_tables();
+  BoundResiduals out;
+  const Quat basis[4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  Vec3 e_star[4][4];
+  if (J) {
+    J->setZero();
+    for (int c = 0; c < 4; ++c)
+      for (int j = 0; j < 4; ++j) e_star[c][j] = star(basis[c], a[j]);
+  }
+  for (int m = 0; m < kBoundSamples; ++m) {
+    Vec3 h = Vec3::Zero(), h2 = Vec3::Zero();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) h += T.H1[m][i][j] * st[i][j], h2 += T.H2[m][i][j] * st[i][j];
+    const Vec3 n = h.cross(h2);
+    const double hn = h.norm(), nn = n.norm();
+    if (hn < 1e-300 || nn < 1e-300) continue;
+    const double kappa = nn / (hn * hn * hn);
+    if (kappa <= kappa_b[m]) continue;
+    out.active = true;
+    out.r(m) = kBoundWeight * L * L * (kappa - kappa_b[m]);
+    if (!J) continue;
+    for (int q = 0; q < 4; ++q)
+      for (int c = 0; c < 4; ++c) {
+        Vec3 dh = Vec3::Zero(), dh2 = Vec3::Zero();
+        for (int j = 0; j < 4; ++j) dh += (2.0 * T.H1[m][q][j]) * e_star[c][j], dh2 += (2.0 * T.H2[m][q][j]) * e_star[c][j];
+        const double dk = n.dot(dh.cross(h2) + h.cross(dh2)) / (nn * hn * hn * hn) - 3.0 * kappa * h.dot(dh) / (hn * hn);
+        (*J)(m, 4 * q + c) = kBoundWeight * L * L * dk;
+      }
+  }
+  return out;
+}
+
+std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a, const BackboneOptions& bound) {
   const FitTables& T = fit_tables();
   const double L = b.length;
   Vec3 target[kFitSamples];
   for (int s = 0; s < kFitSamples; ++s) target[s] = backbone_point(b, L * (s + 1) / kFitSamples) - b.points.front();
+  double kappa_b[kBoundSamples];  // at s = L xi: the fit asks for a nearly uniform speed
+  for (int m = 0; m < kBoundSamples; ++m) kappa_b[m] = bound.kappa_at(L * m / (kBoundSamples - 1.0));
   const auto rescale = [&](std::vector<Quat>& x) {
     double len = 0.0;
     for (int i = 0; i < 4; ++i)
@@ -204,28 +263,34 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a) {
     if (len > 0.0)
       for (Quat& q : x) q = std::sqrt(L / len) * q;
   };
-  const auto residual = [&](const std::vector<Quat>& x) {
-    Vec3 st[4][4];
+  constexpr int kRows = 3 * kFitSamples + kBoundSamples;
+  using Residual = Eigen::Matrix<double, kRows, 1>;
+  const auto products = [](const std::vector<Quat>& x, Vec3 (&st)[4][4]) {
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) st[i][j] = star(x[i], x[j]);
-    Eigen::Matrix<double, 3 * kFitSamples, 1> r;
+  };
+  const auto residual = [&](const std::vector<Quat>& x, Eigen::Matrix<double, kBoundSamples, 16>* Jb) {
+    Vec3 st[4][4];
+    products(x, st);
+    Residual r;
     for (int s = 0; s < kFitSamples; ++s) {
       Vec3 p = -target[s];
       for (int i = 0; i < 4; ++i)
         for (int j = 0; j < 4; ++j) p += T.G[s][i][j] * st[i][j];
       r.segment<3>(3 * s) = p;
     }
+    r.tail<kBoundSamples>() = bound_residuals(x, st, kappa_b, L, Jb).r;
     return r;
   };
   const Quat basis[4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
   rescale(a);
-  Eigen::Matrix<double, 3 * kFitSamples, 1> r = residual(a);
+  Residual r = residual(a, nullptr);
   double mu = 1e-4;
-  for (int it = 0; it < 8; ++it) {  // from the previous step's curve it converges in a few
+  for (int it = 0; it < 12; ++it) {  // from the previous step's curve it converges in a few
     Vec3 e_star[4][4];  // e_c * A_j
     for (int c = 0; c < 4; ++c)
       for (int j = 0; j < 4; ++j) e_star[c][j] = star(basis[c], a[j]);
-    Eigen::Matrix<double, 3 * kFitSamples, 16> J;
+    Eigen::Matrix<double, kRows, 16> J;
     for (int s = 0; s < kFitSamples; ++s)
       for (int m = 0; m < 4; ++m)
         for (int c = 0; c < 4; ++c) {
@@ -233,7 +298,21 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a) {
           for (int j = 0; j < 4; ++j) d += (2.0 * T.G[s][m][j]) * e_star[c][j];
           J.block<3, 1>(3 * s, 4 * m + c) = d;
         }
-    const Eigen::Matrix<double, 16, 16> H = J.transpose().lazyProduct(J);
+    Eigen::Matrix<double, kBoundSamples, 16> Jb;
+    Vec3 st[4][4];
+    products(a, st);
+    bound_residuals(a, st, kappa_b, L, &Jb);
+    J.bottomRows<kBoundSamples>() = Jb;
+    // The length's gradient, d len / d(e_c of A_m) = (2/7) sum_j c_mj (A_j)_c, as a stiff row of the normal
+    // equations: the step keeps the length to first order, so the rescaling after it (which shrinks or
+    // grows the curve and with it every curvature) does not undo what the step did for the bound.
+    Eigen::Matrix<double, 1, 16> Jl;
+    for (int m = 0; m < 4; ++m) {
+      Quat g{};
+      for (int j = 0; j < 4; ++j) g = g + (2.0 / 7.0 * T.c[m][j]) * a[j];
+      Jl.segment<4>(4 * m) << g.w, g.x, g.y, g.z;
+    }
+    const Eigen::Matrix<double, 16, 16> H = J.transpose().lazyProduct(J) + (kLengthWeight * kLengthWeight) * Jl.transpose() * Jl;
     const Eigen::Matrix<double, 16, 1> grad = J.transpose() * r;
     bool improved = false, converged = false;
     for (int tries = 0; tries < 6 && !improved; ++tries) {
@@ -242,7 +321,7 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a) {
       std::vector<Quat> trial = a;
       for (int j = 0; j < 4; ++j) trial[j] = trial[j] + Quat{step(4 * j), step(4 * j + 1), step(4 * j + 2), step(4 * j + 3)};
       rescale(trial);
-      const Eigen::Matrix<double, 3 * kFitSamples, 1> rt = residual(trial);
+      const Residual rt = residual(trial, nullptr);
       if (rt.squaredNorm() < r.squaredNorm()) {
         converged = r.squaredNorm() - rt.squaredNorm() <= 1e-6 * r.squaredNorm();  // gains below 1e-3 of |r|
         a = trial, r = rt, mu = std::max(mu * 0.3, 1e-10), improved = true;
@@ -257,7 +336,25 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a) {
 
 }  // namespace
 
-Rom reduced_order_model(const Backbone& b, const RomHistory& previous) {
+CurvatureCheck rom_curvature(const PhCurve& c, const BackboneOptions& bound, double tolerance) {
+  const std::vector<Vec3> h = hodograph_coefficients(c.preimage);
+  const PowerPoly<Vec3> d1(h), d2(bernstein_derivative(h));
+  const ArcLength arc(c);
+  CurvatureCheck out;
+  constexpr int kSamples = 128;
+  for (int i = 0; i <= kSamples; ++i) {
+    const double xi = static_cast<double>(i) / kSamples;
+    const Vec3 a = d1(xi), b = d2(xi);
+    const double sp = a.norm();
+    const double kappa = sp > 0.0 ? a.cross(b).norm() / sp / sp / sp : std::numeric_limits<double>::infinity();
+    out.max_curvature = std::max(out.max_curvature, kappa);
+    out.worst_ratio = std::max(out.worst_ratio, kappa / bound.kappa_at(std::min(arc.length(xi), bound.length)));
+  }
+  out.ok = out.worst_ratio <= tolerance;
+  return out;
+}
+
+Rom reduced_order_model(const Backbone& b, const RomHistory& previous, const BackboneOptions& bound) {
   const GaussLobattoRule& gl = gauss_lobatto_cached(5);
   Rom rom;
   rom.polygon.push_back(b.points.front());
@@ -306,10 +403,12 @@ Rom reduced_order_model(const Backbone& b, const RomHistory& previous) {
   const double slack = 0.1 * 0.5 * std::pow(b.max_curvature, 2) * b.length + 1e-12 / b.length;
   rom.septic_exact = septic.has_value();
   double septic_error = std::numeric_limits<double>::infinity();
-  if (septic && septic->energy <= 2.0 * rom.backbone_energy + slack) {
+  std::optional<CurvatureCheck> septic_curvature;
+  if (septic && septic->energy <= 2.0 * rom.backbone_energy + slack && (septic_curvature = rom_curvature(septic->curve, bound))->ok) {
     septic_error = rom_error(septic->curve);
     rom.curve = septic->curve, rom.control_points = septic->control_points, rom.energy = septic->energy;
     rom.error = septic_error;
+    rom.max_curvature = septic_curvature->max_curvature, rom.curvature_ok = true;
     if (septic_error <= 2.5e-3 * b.length) return rom;
   }
   // Else the fitted septic (fit_septic), from the previous step's curve, or on the first step from the
@@ -324,17 +423,44 @@ Rom reduced_order_model(const Backbone& b, const RomHistory& previous) {
     return q ? elevate_preimage(q->curve.preimage)
              : elevate_preimage({star_sqrt(b.length * b.tangents.front()), Quat{}, Quat{}});  // straight
   };
-  PhCurve fitted{b.points.front(), fit_septic(b, previous.septic ? *previous.septic : quintic())};
-  double fitted_energy = energy(fitted, EnergyKind::bending, 1e-10);
-  if (fitted_energy > 2.0 * rom.backbone_energy + slack)
-    fitted.preimage = quintic(), fitted_energy = energy(fitted, EnergyKind::bending, 1e-10);
-  const double fitted_error = rom_error(fitted);
-  if (fitted_error >= septic_error) return rom;
+  // The fit from the previous step's curve is kept when it bends no more than the backbone allows (its
+  // energy, and kappa_max(s) within kRomCurvatureTolerance). Otherwise the fit from the quintic and the
+  // quintic itself are tried too, and the closest to the backbone of those that do is the ROM; if none
+  // does, the one least beyond the bound.
+  struct Candidate {
+    PhCurve curve;
+    double energy = 0.0, error = 0.0;
+    CurvatureCheck curvature;
+    bool acceptable = false;
+  };
+  const auto candidate = [&](std::vector<Quat> preimage) {
+    Candidate c;
+    c.curve = PhCurve{b.points.front(), std::move(preimage)};
+    c.energy = energy(c.curve, EnergyKind::bending, 1e-10);
+    c.curvature = rom_curvature(c.curve, bound);
+    c.acceptable = c.energy <= 2.0 * rom.backbone_energy + slack && c.curvature.ok;
+    c.error = rom_error(c.curve);
+    return c;
+  };
+  Candidate best = candidate(fit_septic(b, previous.septic ? *previous.septic : quintic(), bound));
+  if (!best.acceptable) {
+    const std::vector<Quat> q = quintic();
+    for (Candidate c : {candidate(fit_septic(b, q, bound)), candidate(q)}) {
+      const bool better = c.acceptable ? (!best.acceptable || c.error < best.error)
+                                       : (!best.acceptable && c.curvature.worst_ratio < best.curvature.worst_ratio);
+      if (better) best = c;
+    }
+  }
+  const PhCurve& fitted = best.curve;
+  const double fitted_energy = best.energy, fitted_error = best.error;
+  const CurvatureCheck& fitted_curvature = best.curvature;
+  if (fitted_error >= septic_error || (std::isfinite(septic_error) && !fitted_curvature.ok)) return rom;  // the septic, within the bound
   rom.curve = fitted;
   rom.error = fitted_error;
   rom.kind = RomKind::fit;
   rom.control_points = control_points(rom.curve);
   rom.energy = fitted_energy;
+  rom.max_curvature = fitted_curvature.max_curvature, rom.curvature_ok = fitted_curvature.ok;
   return rom;
 }
 

@@ -74,13 +74,29 @@ struct Rom {
   // integrates such a tangent only to ~1e-2 L, which bounds what any curve through the polygon can do.
   double polygon_error = 0.0;
   bool tried_exact = false;  // a cold exact solve (or a continuation of an exact curve) was attempted
+  // The curvature of the ROM curve itself against the bound kappa_max(s) [3.46] (rom_curvature below):
+  // the curve the planner reports and the studio draws is judged, not the backbone.
+  double max_curvature = 0.0;
+  bool curvature_ok = true;
 };
+
+// The curvature of a PH curve against kappa_max(s) [3.46], sampled at 129 parameters uniform in xi, with
+// s the arc length there: its largest curvature and largest kappa / kappa_max(s); `ok` while that ratio
+// is at most `tolerance` (the planner's 1.05: the fit constrains the curvature at 33 samples, and a
+// septic's curvature can peak a little between them).
+struct CurvatureCheck {
+  double max_curvature = 0.0, worst_ratio = 0.0;
+  bool ok = true;
+};
+constexpr double kRomCurvatureTolerance = 1.05;
+CurvatureCheck rom_curvature(const PhCurve& c, const BackboneOptions& bound, double tolerance = kRomCurvatureTolerance);
 struct RomHistory {
   std::optional<std::vector<Quat>> septic;  // the previous ROM curve's preimage
   RomKind kind = RomKind::fit;
   int steps_since_exact_try = 0;
 };
-Rom reduced_order_model(const Backbone& b, const RomHistory& previous);
+// `bound` gives kappa_max(s): an exact septic beyond it is not kept, and the fit is constrained to it.
+Rom reduced_order_model(const Backbone& b, const RomHistory& previous, const BackboneOptions& bound);
 
 // xi with arc length s along the curve (0 <= s <= its length), by Newton on the polynomial arc length.
 double parameter_at_arc_length(const PhCurve& c, double s, double start = -1.0);

@@ -62,13 +62,22 @@ PlanStep plan_step(const Scene& s, PlannerState& st) {
   bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps;
   bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
   out.backbone = sliding_mode_backbone(st.base, world_direction(s, st.heading), f, bo);
-  const Rom rom = reduced_order_model(out.backbone, st.rom);
+  const Rom rom = reduced_order_model(out.backbone, st.rom, bo);
   st.rom.septic = rom.curve.preimage;
   st.rom.kind = rom.kind;
   st.rom.steps_since_exact_try = rom.tried_exact ? 0 : st.rom.steps_since_exact_try + 1;
   out.control_points = rom.control_points;
-  out.tip = rom.polygon.back();  // = the curve's end point (the GL polygon interpolates it)
+  out.tip = rom.control_points.back();  // the ROM curve's end: a fit need not pass the GL polygon's end
   out.tip_error = (out.tip - f.target).norm();
+  out.rom_max_curvature = rom.max_curvature, out.rom_curvature_ok = rom.curvature_ok;
+  if (!rom.curvature_ok) ++st.rom_curvature_violations;
+  out.backbone_tip = out.backbone.points.back();
+  out.backbone_tip_error = (out.backbone_tip - f.target).norm();
+  for (const Vec3& p : out.backbone.points)
+    for (const Obstacle& o : f.obstacles) {
+      const double c = surface_distance(p, o);
+      out.backbone_min_clearance = out.backbone_min_clearance ? std::min(*out.backbone_min_clearance, c) : c;
+    }
   out.max_curvature = out.backbone.max_curvature;
   out.length = arc_length(rom.curve);
   out.energy = rom.energy;
@@ -134,6 +143,8 @@ PlanSummary summarize(const Scene& s, const PlannerState& st, const PlanStep& la
   sum.reached = st.reached, sum.stalled = st.stalled, sum.collided = st.collided;
   sum.steps = st.step;
   sum.final_tip_error = last.tip_error;
+  sum.final_backbone_tip_error = last.backbone_tip_error;
+  sum.rom_curvature_violations = st.rom_curvature_violations;
   if (!s.obstacles.empty()) sum.min_clearance = st.min_clearance;
   sum.delta_max = st.delta_max;
   sum.safety_limit = 1.0 / s.robot.kappa_max - st.delta_max;  // [3.61]

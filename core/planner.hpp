@@ -49,6 +49,7 @@ struct Scene {
 
 struct PlannerState {
   int step = 0;
+  int rom_curvature_violations = 0;  // steps whose ROM curve broke kRomCurvatureTolerance kappa_max
   Vec3 base = Vec3::Zero();
   double heading = 0.0;
   RomHistory rom;  // the ROM curves of the last step (continuation)
@@ -71,9 +72,16 @@ struct PlanStep {
   double heading = 0.0;
   double base_speed = 0.0, yaw_rate = 0.0;  // v_d and Omega_d = v_d kappa_0 applied after this step
   std::vector<Vec3> control_points;         // the ROM curve's 8 points
-  Vec3 tip;
-  double tip_error = 0.0;
+  // Every verdict is on the reported curve, the ROM septic (the curve plan prints and the studio draws);
+  // the backbone's figures stand beside them.
+  Vec3 tip;                             // the ROM curve's end point p(1) (its last control point)
+  double tip_error = 0.0;               // |tip - target|
   std::optional<double> min_clearance;  // over the ROM curve and the obstacles (none: no obstacles)
+  double rom_max_curvature = 0.0;       // of the ROM curve (rom_curvature, 129 samples)
+  bool rom_curvature_ok = true;         // within kRomCurvatureTolerance kappa_max(s) everywhere
+  Vec3 backbone_tip;                    // the backbone's end p_b(L)
+  double backbone_tip_error = 0.0;
+  std::optional<double> backbone_min_clearance;  // over the backbone's samples
   double max_curvature = 0.0;           // of the backbone, <= kappa_max
   double length = 0.0, energy = 0.0, sigma_max = 0.0, rom_error = 0.0, polygon_error = 0.0, existence_fraction = 1.0;
   RomKind rom_kind = RomKind::exact;
@@ -92,7 +100,9 @@ PlanStep plan_step(const Scene& scene, PlannerState& state);
 struct PlanSummary {
   bool reached = false, stalled = false, collided = false;
   int steps = 0;
-  double final_tip_error = 0.0;
+  double final_tip_error = 0.0;           // of the ROM curve's end, as every figure here
+  double final_backbone_tip_error = 0.0;  // beside it: the backbone's end
+  int rom_curvature_violations = 0;       // steps with rom_curvature_ok false
   std::optional<double> min_clearance;
   double delta_max = 0.0, safety_limit = 0.0;  // [3.61]: rho0 <= 1/kappa_max - Delta_max
   std::vector<int> safety_violations;         // obstacles whose rho0 exceeds the limit

@@ -257,6 +257,11 @@ OrderedJson plan_step_to_json(const PlanStep& p) {
   j["target"] = vec_json(p.target);
   j["tip_error"] = p.tip_error;
   j["min_clearance"] = p.min_clearance ? OrderedJson(*p.min_clearance) : OrderedJson(nullptr);
+  j["rom_max_curvature"] = p.rom_max_curvature;
+  j["rom_curvature_ok"] = p.rom_curvature_ok;
+  j["backbone_tip"] = vec_json(p.backbone_tip);
+  j["backbone_tip_error"] = p.backbone_tip_error;
+  j["backbone_min_clearance"] = p.backbone_min_clearance ? OrderedJson(*p.backbone_min_clearance) : OrderedJson(nullptr);
   j["max_curvature"] = p.max_curvature;
   j["length"] = p.length;
   j["energy"] = p.energy;
@@ -278,6 +283,8 @@ OrderedJson plan_summary_to_json(const PlanSummary& s) {
   j["collided"] = s.collided;
   j["steps"] = s.steps;
   j["final_tip_error"] = s.final_tip_error;
+  j["final_backbone_tip_error"] = s.final_backbone_tip_error;
+  j["rom_curvature_violations"] = s.rom_curvature_violations;
   j["min_clearance"] = s.min_clearance ? OrderedJson(*s.min_clearance) : OrderedJson(nullptr);
   j["safety"]["delta_max"] = s.delta_max;
   j["safety"]["limit"] = s.safety_limit;

@@ -230,13 +230,16 @@ TEST(Cli, PlanWritesJsonLinesAndASummary) {
     if (j.contains("summary")) {
       EXPECT_EQ(j["summary"]["steps"], 5);
       EXPECT_FALSE(j["summary"]["reached"].get<bool>());
-      for (const char* k : {"reached", "stalled", "steps", "final_tip_error", "min_clearance"}) EXPECT_TRUE(j["summary"].contains(k)) << k;
+      for (const char* k : {"reached", "stalled", "steps", "final_tip_error", "final_backbone_tip_error", "rom_curvature_violations", "min_clearance"})
+        EXPECT_TRUE(j["summary"].contains(k)) << k;
       continue;
     }
-    for (const char* k : {"t", "base", "heading", "control_points", "tip", "tip_error", "min_clearance", "max_curvature",
-                          "length", "energy", "sigma_max"})
+    for (const char* k : {"t", "base", "heading", "control_points", "tip", "tip_error", "min_clearance", "rom_max_curvature", "rom_curvature_ok",
+                          "backbone_tip", "backbone_tip_error", "backbone_min_clearance", "max_curvature", "length", "energy", "sigma_max"})
       EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_EQ(j["control_points"].size(), 8u);
+    EXPECT_EQ(j["tip"], j["control_points"].back());  // the reported curve's end
+    EXPECT_EQ(j["rom_curvature_ok"].get<bool>(), j["rom_max_curvature"].get<double>() <= 1.05 * 2.0);  // kappa_max 2, constant
     EXPECT_NEAR(j["length"].get<double>(), 0.33, 1e-9);
     ++steps;
   }

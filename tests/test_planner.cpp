@@ -204,6 +204,119 @@ TEST(Planner, ReachablePresetsReachWithoutCollision) {
   }
 }
 
+// --- Every figure on the reported curve (issue 18): the ROM septic, measured here from its 8 Bezier
+// control points alone, with the target and obstacles where they are at the step's time.
+
+// The Bezier curve's point, and its curvature |r' x r''| / |r'|^3 from the control points' differences.
+Vec3 bezier_point(const std::vector<Vec3>& cp, double t) { return de_casteljau(cp, t); }
+double bezier_curvature(const std::vector<Vec3>& cp, double t) {
+  const std::vector<Vec3> d1 = bernstein_derivative(cp), d2 = bernstein_derivative(d1);
+  const Vec3 a = de_casteljau(d1, t), b = de_casteljau(d2, t);
+  return a.cross(b).norm() / std::pow(a.norm(), 3);
+}
+
+Scene load_test_scene(const std::string& name) {
+  const std::string text = read_file(std::string(PHSTUDIO_SOURCE_DIR) + "/tests/scenes/" + name + ".json");
+  return scene_from_json(parse_json_text(text, name).value()).value();
+}
+
+// kappa_max(s), as the scene states it (a number, or a profile at equally spaced s).
+double bound_at(const Scene& s, double arc) {
+  const std::vector<double>& k = s.robot.kappa_profile;
+  if (k.size() < 2) return s.robot.kappa_max;
+  const double x = std::clamp(arc / s.robot.length, 0.0, 1.0) * (k.size() - 1);
+  const std::size_t j = std::min(static_cast<std::size_t>(x), k.size() - 2);
+  return k[j] + (x - j) * (k[j + 1] - k[j]);
+}
+
+// rom_curvature: its largest curvature is the curve's at the 129 samples (here from the Bezier control
+// points), and its verdict changes between 1.049 and 1.051 times the bound, on both sides of the 1.05.
+TEST(Backbone, RomCurvatureCheckOnBothSidesOfItsTolerance) {
+  std::mt19937_64 rng(18);
+  for (int trial = 0; trial < 20; ++trial) {
+    const PhCurve c = test::random_curve(rng, 3);
+    const std::vector<Vec3> cp = control_points(c);
+    double peak = 0.0;
+    for (int i = 0; i <= 128; ++i) peak = std::max(peak, bezier_curvature(cp, i / 128.0));
+    BackboneOptions bound;
+    bound.length = arc_length(c);
+    bound.kappa_max = peak / 1.049;
+    const CurvatureCheck inside = rom_curvature(c, bound);
+    EXPECT_NEAR(inside.max_curvature, peak, 1e-9 * peak);
+    EXPECT_NEAR(inside.worst_ratio, 1.049, 1e-9);
+    EXPECT_TRUE(inside.ok);
+    bound.kappa_max = peak / 1.051;
+    EXPECT_FALSE(rom_curvature(c, bound).ok);
+  }
+}
+
+// On every step of every mobile preset: the tip is the ROM curve's end and the tip error is measured to
+// the target where it is at t; the clearance is the ROM curve's to the obstacles where they are at t
+// (1025 samples here against the planner's 129: they agree within the sampling's 0.2 mm); the ROM curve
+// keeps kappa_max(s) within 5 % (the stated tolerance, kRomCurvatureTolerance) at 1025 samples, so its
+// energy is at most 1/2 (1.05 kappa_max)^2 L; and `reached` agrees with the tip errors printed.
+TEST(Planner, EveryFigureIsMeasuredOnTheReportedCurve) {
+  for (const char* name : {"three_obstacles", "one_obstacle", "moving_obstacle", "concave_trap", "cbha_table"}) {
+    const Scene s = load_preset(name);
+    const Trace tr = run(s);
+    int within = 0;
+    for (std::size_t k = 0; k < tr.steps.size(); ++k) {
+      const PlanStep& p = tr.steps[k];
+      const Vec3 target = s.target.point + p.t * s.target.velocity;
+      ASSERT_EQ(p.tip, p.control_points.back()) << name;
+      ASSERT_EQ(p.tip, bezier_point(p.control_points, 1.0)) << name;
+      EXPECT_NEAR(p.tip_error, (p.tip - target).norm(), 1e-15) << name;
+      EXPECT_NEAR(p.backbone_tip_error, (p.backbone_tip - target).norm(), 1e-15) << name;
+      double clearance = 1e300, worst = 0.0, arc = 0.0;
+      Vec3 prev = p.control_points.front();
+      for (int i = 0; i <= 1024; ++i) {
+        const double t = i / 1024.0;
+        const Vec3 x = bezier_point(p.control_points, t);
+        arc += (x - prev).norm(), prev = x;
+        for (const Obstacle& o : s.obstacles) clearance = std::min(clearance, (x - (o.center + p.t * o.velocity)).norm() - o.radius);
+        worst = std::max(worst, bezier_curvature(p.control_points, t) / bound_at(s, arc));
+      }
+      if (!s.obstacles.empty()) {
+        ASSERT_TRUE(p.min_clearance.has_value());
+        EXPECT_NEAR(*p.min_clearance, clearance, 2e-4) << name << " t " << p.t;
+      }
+      EXPECT_TRUE(p.rom_curvature_ok) << name << " t " << p.t << ": " << p.rom_max_curvature;
+      EXPECT_LE(worst, kRomCurvatureTolerance) << name << " t " << p.t;
+      const double top = s.robot.kappa_profile.empty() ? s.robot.kappa_max : *std::max_element(s.robot.kappa_profile.begin(), s.robot.kappa_profile.end());
+      EXPECT_LE(p.energy, 0.5 * std::pow(kRomCurvatureTolerance * top, 2) * s.robot.length * (1 + 1e-9)) << name;
+      within += p.tip_error <= s.planner.tolerance;
+      if (k + 1 < tr.steps.size()) {
+        EXPECT_GT(p.tip_error, s.planner.tolerance) << name << ": reached earlier than reported";
+      }
+    }
+    EXPECT_EQ(tr.summary.reached, within == 1) << name;
+    EXPECT_EQ(tr.summary.final_tip_error, tr.steps.back().tip_error);
+    EXPECT_EQ(tr.summary.rom_curvature_violations, 0) << name;
+  }
+}
+
+// A sphere of 20 mm sweeps at 0.1 m/s across the middle of a fixed, straight arm (the target straight
+// ahead, out of reach; an influence range of 1 mm, so the arm feels it only once inside). Its surface
+// meets the arm's line at t* = (0.1225 - 0.02) / 0.1 = 1.025 s: at step 20 (t = 1.0) the clearance is
+// +2.5 mm, at step 21 (t = 1.05) -2.5 mm, and that is the first collided step. Measured against where the
+// sphere started (0.1 m away) no step would collide.
+TEST(Planner, AnObstacleSweepingThroughAStillArmCollidesAtItsStep) {
+  const Scene s = load_test_scene("sweep_through_still_arm");
+  const Trace tr = run(s);
+  ASSERT_GE(tr.steps.size(), 22u);
+  int first = -1;
+  for (std::size_t k = 0; k < tr.steps.size() && first < 0; ++k)
+    if (*tr.steps[k].min_clearance <= 0.0) first = static_cast<int>(k);
+  EXPECT_EQ(first, 21);
+  EXPECT_NEAR(*tr.steps[20].min_clearance, 2.5e-3, 1e-5);  // the arm is still: straight to 1e-5
+  // inside, the backbone turns away at kappa_max (the gradient points out): never deeper than the straight arm
+  EXPECT_LT(*tr.steps[21].min_clearance, 0.0);
+  EXPECT_GT(*tr.steps[21].min_clearance, -2.5e-3 - 1e-5);
+  EXPECT_NEAR(*tr.steps[0].min_clearance, 0.1025, 1e-5);
+  EXPECT_TRUE(tr.summary.collided);
+  EXPECT_LT(*tr.summary.min_clearance, 0.0);
+}
+
 // The concave trap: the base walks into the cup and stops there (its speed falls with the arm's
 // clearance); the planner says it stalled, and the arm never touched an obstacle.
 TEST(Planner, ConcaveTrapReportsAStall) {

@@ -16,8 +16,8 @@
 namespace ph::ui {
 namespace {
 
-Scene preset(const std::string& name) {
-  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/" + name + ".json");
+Scene preset(const std::string& name, const std::string& folder = "/assets/scenes/") {
+  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + folder + name + ".json");
   std::stringstream ss;
   ss << f.rdbuf();
   return scene_from_json(parse_json_text(ss.str(), name).value()).value();
@@ -93,10 +93,14 @@ TEST(StudioModel, DragsKeepTheLength) {
   // an interior point of the planner's arm (a septic off the folds; the IKM's elevated quintic sits on one)
   Studio p = make_studio(preset("three_obstacles"));
   for (int k = 0; k < 150; ++k) planner_step(p);
-  const Vec3 r3 = p.doc.shape.polygon[3];
-  EXPECT_EQ(drag_point(p, 3, r3 + Vec3(0, 0.01, 0.01), DragKind::inextensible), "");
+  const std::vector<Vec3> r = p.doc.shape.polygon;
+  const Vec3 goal3 = r[3] + Vec3(0, 0.01, 0.01);
+  EXPECT_EQ(drag_point(p, 3, goal3, DragKind::inextensible), "");
   EXPECT_NEAR(p.derived.length, L, 1e-9 * L);
-  EXPECT_GT((p.doc.shape.polygon[3] - r3).norm(), 1e-4);  // on the spheroid of its neighbours, toward the target
+  // on the spheroid of its neighbours (the two edges keep their summed length), and nearer the goal
+  const std::vector<Vec3>& q = p.doc.shape.polygon;
+  EXPECT_NEAR((q[3] - q[2]).norm() + (q[4] - q[3]).norm(), (r[3] - r[2]).norm() + (r[4] - r[3]).norm(), 1e-9);
+  EXPECT_LT((q[3] - goal3).norm(), (r[3] - goal3).norm() - 1e-6);
   // free mode: the length follows the point
   begin_edit(s);
   drag_point(s, 5, s.derived.tip + Vec3(0.05, 0, 0), DragKind::free);
@@ -152,6 +156,32 @@ TEST(StudioModel, PlannerStepsMatchTheCommandLinePlanner) {
   for (int k = 0; k < 20; ++k) planner_step(s), last = plan_step(sc, st);
   EXPECT_EQ(s.derived.control_points, last.control_points);
   EXPECT_EQ(s.run.history.size(), 20u);
+}
+
+// The studio's figures beside the arm (tip error, clearance) are the planner's at the step shown, with
+// the target and obstacles where they were at that step's time, not at the planner's next step or at
+// t = 0: on the moving-obstacle preset, and on a sphere sweeping through a still arm (first inside the
+// arm at step 21, tests/scenes/sweep_through_still_arm.json, derived in test_planner.cpp).
+TEST(StudioModel, DerivedFiguresAreThePlannersAtTheStepShown) {
+  for (const auto& [name, folder] : {std::pair<std::string, std::string>{"moving_obstacle", "/assets/scenes/"}, {"sweep_through_still_arm", "/tests/scenes/"}}) {
+    const Scene sc = preset(name, folder);
+    Studio s = make_studio(sc);
+    PlannerState st = initial_state(sc);
+    for (int k = 0; k < 30; ++k) {
+      planner_step(s);
+      const PlanStep p = plan_step(sc, st);
+      ASSERT_TRUE(s.run.last.has_value());
+      EXPECT_EQ(s.run.last->t, p.t);
+      // the studio measures at 129 arc-length samples, the planner at 129 parameters: equal ends, and
+      // clearances within their sampling (0.2 mm)
+      EXPECT_NEAR(s.derived.tip_error, p.tip_error, 1e-9) << name << " step " << k;
+      ASSERT_TRUE(s.derived.clearance && p.min_clearance);
+      EXPECT_NEAR(*s.derived.clearance, *p.min_clearance, 2e-4) << name << " step " << k;
+      if (name == "sweep_through_still_arm") {
+        EXPECT_EQ(*s.derived.clearance <= 0.0, k >= 21 && k <= 28) << "step " << k;  // out at t = 1.425 s
+      }
+    }
+  }
 }
 
 TEST(StudioModel, PressuresFollowTheShape) {

@@ -19,7 +19,10 @@ constexpr int kSamples = 128;
 constexpr std::size_t kMaxHistory = 200;   // undo depth
 constexpr std::size_t kMaxTimeSamples = 4000;
 
-double now_t(const Studio& s) { return s.run.planner.step * s.doc.scene.planner.dt; }
+double now_t(const Studio& s) { return s.run.planner.step * s.doc.scene.planner.dt; }  // the planner's next step
+// The time of the arm on screen (the last step taken, t = 0 before any): the derived figures (tip error,
+// clearance) are measured against the target and obstacles where they were then, as phstudio plan's.
+double shown_t(const Studio& s) { return s.run.last ? s.run.last->t : now_t(s); }
 
 // The rotation taking the arm's base direction to +x (the rod frame of core/rod.hpp): the smallest one,
 // or a half turn about z when the direction is -x.
@@ -68,7 +71,7 @@ void compute_pressures(Studio& s, Derived& d) {
 
 void record_time_sample(Studio& s) {
   TimeSample t;
-  t.t = now_t(s);
+  t.t = shown_t(s);
   t.energy = s.derived.energy;
   t.tip_error = s.derived.tip_error;
   t.clearance = s.derived.clearance.value_or(0.0);
@@ -133,7 +136,7 @@ void update_derived(Studio& s) {
   d.energy = energy(c, EnergyKind::bending);
   BackboneOptions bound;  // kappa_max(s) [3.46]
   bound.length = sc.robot.length, bound.kappa_max = sc.robot.kappa_max, bound.kappa_profile = sc.robot.kappa_profile;
-  const PotentialField f = field_at(sc, now_t(s));
+  const PotentialField f = field_at(sc, shown_t(s));
   double xi = 0.0;
   for (int i = 0; i <= kSamples; ++i) {
     const double si = d.length * i / kSamples;
@@ -340,6 +343,7 @@ OrderedJson state_json(const Studio& s) {
   OrderedJson pl;
   pl["step"] = s.run.planner.step;
   pl["t"] = now_t(s);
+  pl["shown_t"] = shown_t(s);  // the time of the arm on screen and of tip_error, clearance
   pl["base"] = vec_json(s.run.planner.base);
   pl["heading"] = s.run.planner.heading;
   pl["reached"] = s.run.planner.reached;

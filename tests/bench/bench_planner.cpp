@@ -28,4 +28,20 @@ void BM_PlannerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PlannerStep)->Unit(benchmark::kMicrosecond);
 
+// A whole run of the three-obstacle preset, start to verdict: every step's cost, the steps where the ROM's
+// curvature bound is active included (BM_PlannerStep measures one step only). s_per_step: the mean step (printed with an SI prefix, u for us).
+void BM_PlanThreeObstaclesRun(benchmark::State& state) {
+  const ph::Scene s = three_obstacles();
+  int steps = 0;
+  for (auto _ : state) {
+    ph::PlannerState st = ph::initial_state(s);
+    do benchmark::DoNotOptimize(ph::plan_step(s, st));
+    while (!ph::plan_done(s, st, s.planner.max_steps));
+    steps = st.step;
+  }
+  state.counters["steps"] = steps;
+  state.counters["s_per_step"] = benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PlanThreeObstaclesRun)->Unit(benchmark::kMillisecond);
+
 }  // namespace
