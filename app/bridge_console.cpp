@@ -50,6 +50,17 @@ void sleep_until(double t_abs) {
   clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
 }
 
+PiMutex::PiMutex() {
+  pthread_mutexattr_t a;
+  pthread_mutexattr_init(&a);
+  pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
+  pthread_mutex_init(&m_, &a);
+  pthread_mutexattr_destroy(&a);
+}
+PiMutex::~PiMutex() { pthread_mutex_destroy(&m_); }
+void PiMutex::lock() { pthread_mutex_lock(&m_); }
+void PiMutex::unlock() { pthread_mutex_unlock(&m_); }
+
 bool request_realtime(std::string& why) {
   sched_param p{};
   p.sched_priority = 20;
@@ -66,7 +77,7 @@ bool BridgeLog::open(const std::string& path) {
 }
 
 void BridgeLog::write_queued() {
-  std::unique_lock<std::mutex> lock(mutex_);
+  std::unique_lock<PiMutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });
     std::deque<std::string> batch;
@@ -83,7 +94,7 @@ void BridgeLog::write_queued() {
 BridgeLog::~BridgeLog() {
   if (!f_) return;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     closing_ = true;
   }
   wake_.notify_one();
@@ -95,7 +106,7 @@ void BridgeLog::line(const OrderedJson& j) {
   if (!f_) return;
   std::string s = j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     queue_.push_back(std::move(s));
   }
   wake_.notify_one();
@@ -211,7 +222,7 @@ std::string BridgeSession::connect(const ui::BridgeConnect& c, const ShapeGoal& 
   auto loop = std::make_unique<ConsoleLoop>();
   ConsoleOptions o{*rig, c.codec, safety, goal, c.log};
   if (!loop->open(o, why)) return why;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   loop_ = std::move(loop);
   stop_ = false;
   snap_ = {};
@@ -223,30 +234,30 @@ std::string BridgeSession::connect(const ui::BridgeConnect& c, const ShapeGoal& 
 
 void BridgeSession::disconnect() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     if (!loop_) return;
     loop_->request(Request::vent);  // the last commands vent the rig
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   stop_ = true;
   if (thread_.joinable()) thread_.join();
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   loop_.reset();
   snap_.connected = false;
 }
 
 void BridgeSession::request(Request r) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   if (loop_) loop_->request(r);
 }
 
 void BridgeSession::set_goal(const ShapeGoal& g) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   if (loop_) loop_->set_goal(g);
 }
 
 ui::BridgeSnapshot BridgeSession::snapshot() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<PiMutex> lock(mutex_);
   return snap_;
 }
 
@@ -254,14 +265,14 @@ void BridgeSession::run() {
   std::string rt_why;
   const bool realtime = request_realtime(rt_why);
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<PiMutex> lock(mutex_);
     loop_->event(0.0, realtime ? "real-time priority: SCHED_FIFO 20" : "no real-time priority (" + rt_why + ")");
   }
   const double t0 = mono_s();
   long copied_events = -1;
   for (long k = 0; !stop_; ++k) {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<PiMutex> lock(mutex_);
       const double now = mono_s() - t0;
       loop_->step(now);
       snap_.state = loop_->state();

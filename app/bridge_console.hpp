@@ -3,6 +3,8 @@
 // requests, compute the target (core/bridge_control), tick the safety logic (core/bridge_safety),
 // check, encode, send, log. `phstudio bridge` runs it on the main thread; the studio's Bridge panel
 // runs it on a 1 kHz thread of its own (BridgeSession) and reads snapshots.
+#include <pthread.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
@@ -25,6 +27,22 @@ namespace ph::studio {
 // The monotonic clock (s) and an absolute sleep on it: the loops' timing.
 double mono_s();
 void sleep_until(double t_abs);
+
+// A mutex with priority inheritance: the real-time loop shares state with threads of normal priority (the
+// studio's UI, the log's writer); one of them preempted while holding a plain mutex would stall the loop
+// behind everything else the machine runs (priority inversion). BasicLockable, for std::lock_guard.
+class PiMutex {
+ public:
+  PiMutex();
+  ~PiMutex();
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock();
+  void unlock();
+
+ private:
+  pthread_mutex_t m_;
+};
 
 // Real-time priority for the calling thread (SCHED_FIFO 20, as a lab's control loop runs): a 1 kHz loop
 // and its 100 ms watchdog must not wait behind a compiler on a loaded machine. Needs root or CAP_SYS_NICE;
@@ -49,8 +67,8 @@ class BridgeLog {
   void write_queued();
   std::FILE* f_ = nullptr;
   std::thread writer_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
+  PiMutex mutex_;
+  std::condition_variable_any wake_;
   std::deque<std::string> queue_;
   bool closing_ = false;
 };
@@ -112,7 +130,7 @@ class BridgeSession : public ui::BridgeHost {
 
  private:
   void run();
-  mutable std::mutex mutex_;
+  mutable PiMutex mutex_;
   std::unique_ptr<ConsoleLoop> loop_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
