@@ -174,6 +174,7 @@ struct FitTables {
   double G[kFitSamples][4][4];  // c_ij W_{i+j}(xi_s)
   double c[4][4];
   double H1[kBoundSamples][4][4], H2[kBoundSamples][4][4];  // c_ij B^6_{i+j}(xi_m), c_ij B^6'_{i+j}(xi_m)
+  double B6[kBoundSamples][7], D6[kBoundSamples][7];         // B^6_k(xi_m), B^6_k'(xi_m)
 };
 const FitTables& fit_tables() {
   static const FitTables t = [] {
@@ -198,6 +199,7 @@ const FitTables& fit_tables() {
           const int k = i + j;  // d/dxi B^6_k = 6 (B^5_{k-1} - B^5_k)
           const double d = 6.0 * ((k > 0 ? bernstein(5, k - 1, xi) : 0.0) - (k < 6 ? bernstein(5, k, xi) : 0.0));
           f.H1[m][i][j] = f.c[i][j] * bernstein(6, k, xi), f.H2[m][i][j] = f.c[i][j] * d;
+          f.B6[m][k] = bernstein(6, k, xi), f.D6[m][k] = d;
         }
     }
     return f;
@@ -226,10 +228,13 @@ BoundResiduals bound_residuals(const std::vector<Quat>& a, const Vec3 (&st)[4][4
     for (int c = 0; c < 4; ++c)
       for (int j = 0; j < 4; ++j) e_star[c][j] = star(basis[c], a[j]);
   }
+  Vec3 hk[7];  // the hodograph's Bernstein coefficients h_k = sum_{i+j=k} c_ij A_i * A_j
+  for (Vec3& v : hk) v = Vec3::Zero();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) hk[i + j] += T.c[i][j] * st[i][j];
   for (int m = 0; m < kBoundSamples; ++m) {
     Vec3 h = Vec3::Zero(), h2 = Vec3::Zero();
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) h += T.H1[m][i][j] * st[i][j], h2 += T.H2[m][i][j] * st[i][j];
+    for (int k = 0; k < 7; ++k) h += T.B6[m][k] * hk[k], h2 += T.D6[m][k] * hk[k];
     const Vec3 n = h.cross(h2);
     const double hn = h.norm(), nn = n.norm();
     if (hn < 1e-300 || nn < 1e-300) continue;
@@ -290,7 +295,7 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a, const Backb
     Vec3 e_star[4][4];  // e_c * A_j
     for (int c = 0; c < 4; ++c)
       for (int j = 0; j < 4; ++j) e_star[c][j] = star(basis[c], a[j]);
-    Eigen::Matrix<double, kRows, 16> J;
+    Eigen::Matrix<double, 3 * kFitSamples, 16> J;  // the positions' rows
     for (int s = 0; s < kFitSamples; ++s)
       for (int m = 0; m < 4; ++m)
         for (int c = 0; c < 4; ++c) {
@@ -301,8 +306,7 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a, const Backb
     Eigen::Matrix<double, kBoundSamples, 16> Jb;
     Vec3 st[4][4];
     products(a, st);
-    bound_residuals(a, st, kappa_b, L, &Jb);
-    J.bottomRows<kBoundSamples>() = Jb;
+    const bool bound_active = bound_residuals(a, st, kappa_b, L, &Jb).active;
     // The length's gradient, d len / d(e_c of A_m) = (2/7) sum_j c_mj (A_j)_c, as a stiff row of the normal
     // equations: the step keeps the length to first order, so the rescaling after it (which shrinks or
     // grows the curve and with it every curvature) does not undo what the step did for the bound.
@@ -312,8 +316,13 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a, const Backb
       for (int j = 0; j < 4; ++j) g = g + (2.0 / 7.0 * T.c[m][j]) * a[j];
       Jl.segment<4>(4 * m) << g.w, g.x, g.y, g.z;
     }
-    const Eigen::Matrix<double, 16, 16> H = J.transpose().lazyProduct(J) + (kLengthWeight * kLengthWeight) * Jl.transpose() * Jl;
-    const Eigen::Matrix<double, 16, 1> grad = J.transpose() * r;
+    // the bound's rows only where it is active (their rows and residuals are zero elsewhere)
+    Eigen::Matrix<double, 16, 16> H = J.transpose().lazyProduct(J) +
+                                      (kLengthWeight * kLengthWeight) * Jl.transpose() * Jl;
+    Eigen::Matrix<double, 16, 1> grad = J.transpose() * r.head<3 * kFitSamples>();
+    if (bound_active)
+      for (int m = 0; m < kBoundSamples; ++m)
+        if (r(3 * kFitSamples + m) != 0.0) H += Jb.row(m).transpose() * Jb.row(m), grad += Jb.row(m).transpose() * r(3 * kFitSamples + m);
     bool improved = false, converged = false;
     for (int tries = 0; tries < 6 && !improved; ++tries) {
       const Eigen::Matrix<double, 16, 1> step =

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/bernstein.hpp"
+#include "core/validation.hpp"
 
 namespace ph {
 namespace {
@@ -138,6 +139,95 @@ bool plan_done(const Scene& s, const PlannerState& st, int max_steps) {
   return st.reached || st.stalled || st.step >= max_steps;
 }
 
+namespace {
+
+std::string mm(double metres) { return format_rounded(std::round(metres * 1e4) / 10.0, 6) + " mm"; }  // to 0.1 mm
+
+std::string list(const std::vector<int>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size(); ++i) out += (i ? (i + 1 == ids.size() ? " and " : ", ") : "") + std::to_string(ids[i]);
+  return (ids.size() > 1 ? "obstacles " : "obstacle ") + out;
+}
+
+// Distance from x to the segment a-b.
+double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double u = d.squaredNorm() > 0.0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - a - u * d).norm();
+}
+
+}  // namespace
+
+StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep& last) {
+  StallReport r;
+  const PotentialField f = field_at(s, last.t);
+  r.base = last.base, r.tip = last.tip, r.tip_error = last.tip_error;
+  r.best_tip_error = st.best_error, r.best_t = st.best_step * s.planner.dt;
+  const std::string head = "no progress for " + format_rounded(s.planner.stall_time, 4) + " s: ";
+  const std::string state_text = "the tip is " + mm(last.tip_error) + " from the target (the best, " + mm(st.best_error) + ", at t = " +
+                                 format_rounded(r.best_t, 4) + " s)";
+  // a fixed base: is the target within the arm's reach at all?
+  if (s.robot.kind == RobotKind::fixed && (f.target - last.base).norm() > s.robot.length) {
+    r.cause = "out_of_reach";
+    r.reason = head + "the target is " + mm((f.target - last.base).norm()) + " from the fixed base, beyond the arm's length (" + mm(s.robot.length) + "); " + state_text + ".";
+    r.suggestion = "Move the target within " + mm(s.robot.length) + " of the base, or make the robot mobile.";
+    return r;
+  }
+  // the target inside an obstacle's influence range
+  for (std::size_t i = 0; i < f.obstacles.size(); ++i)
+    if (surface_distance(f.target, f.obstacles[i]) < f.obstacles[i].influence) r.obstacles.push_back(static_cast<int>(i));
+  if (!r.obstacles.empty()) {
+    r.cause = "target_in_influence";
+    r.reason = head + "the target lies within the influence range of " + list(r.obstacles) + ", where their repulsion balances the attraction before the tip gets there [2.3.4]; " + state_text + ".";
+    r.suggestion = "Move the target at least one influence range (rho0) from the obstacles' surfaces, or reduce their influence.";
+    return r;
+  }
+  // obstacles within their influence range of the reported arm and between it and the target
+  std::vector<std::pair<double, int>> near;
+  const PowerPoly<Vec3> curve(last.control_points);
+  for (std::size_t i = 0; i < f.obstacles.size(); ++i) {
+    double c = 1e300;
+    for (int k = 0; k <= 128; ++k) c = std::min(c, surface_distance(curve(k / 128.0), f.obstacles[i]));
+    const double ahead = segment_distance(f.obstacles[i].center, last.tip, f.target) - f.obstacles[i].radius;
+    if (c < f.obstacles[i].influence || ahead < f.obstacles[i].influence) near.emplace_back(c, static_cast<int>(i));
+  }
+  std::sort(near.begin(), near.end());
+  for (const auto& [c, i] : near) r.obstacles.push_back(i);
+  // with their neighbours closer to them than both influence ranges: no way between (the arm would be
+  // inside both at once), so they block as one wall or cup
+  const std::size_t direct = r.obstacles.size();
+  for (std::size_t k = 0; k < r.obstacles.size(); ++k)
+    for (std::size_t j = 0; j < f.obstacles.size(); ++j) {
+      const Obstacle &a = f.obstacles[r.obstacles[k]], &b = f.obstacles[j];
+      const bool named = std::find(r.obstacles.begin(), r.obstacles.end(), static_cast<int>(j)) != r.obstacles.end();
+      if (!named && (a.center - b.center).norm() - a.radius - b.radius < a.influence + b.influence) r.obstacles.push_back(static_cast<int>(j));
+    }
+  if (!near.empty()) {
+    r.cause = "blocked";
+    const bool one = r.obstacles.size() == 1;
+    std::vector<int> sorted = r.obstacles;
+    std::sort(sorted.begin(), sorted.end());
+    const std::string what = r.obstacles.size() > direct ? list(sorted) + ", with gaps narrower than their influence ranges, form a wall"
+                                                         : list(r.obstacles) + (one ? " stands" : " stand");
+    bool base_feels = false;  // is the base within any influence range (does the field at the base see them)?
+    for (int i : r.obstacles) base_feels = base_feels || surface_distance(last.base, f.obstacles[i]) < f.obstacles[i].influence;
+    const std::string them = one ? "it" : "them";
+    r.reason = head + what + " between the arm and the target, " +
+               (one ? mm(near.front().first) + " from the arm" : "the nearest " + mm(near.front().first) + " from the arm (obstacle " + std::to_string(near.front().second) + ")") + "; " +
+               (s.robot.kind == RobotKind::mobile
+                    ? std::string("the base follows the field at the base") + (base_feels ? "" : std::string(", which ") + (one ? "it does" : "they do") + " not reach,") +
+                          " and stops before it pushes the arm into " + them + " (a local minimum of APF [2.3.4]); "
+                    : "the fixed arm cannot bend past " + them + " within kappa_max; ") +
+               state_text + (s.robot.kind == RobotKind::mobile ? ", the base at (" + mm(last.base.x()) + ", " + mm(last.base.y()) + ")" : std::string()) + ".";
+    r.suggestion = "Give the arm a way round: move the target or the base to the side, or move an obstacle out of the line from the arm to the target.";
+    return r;
+  }
+  r.cause = "no_progress";
+  r.reason = head + state_text + ": no obstacle is within its influence range of the arm or the line to the target, so the tip has settled in a local minimum of the field or against the curvature bound (kappa_max).";
+  r.suggestion = "Check that the target can be reached with the arm's length and kappa_max from where the base can go.";
+  return r;
+}
+
 PlanSummary summarize(const Scene& s, const PlannerState& st, const PlanStep& last) {
   PlanSummary sum;
   sum.reached = st.reached, sum.stalled = st.stalled, sum.collided = st.collided;
@@ -148,6 +238,7 @@ PlanSummary summarize(const Scene& s, const PlannerState& st, const PlanStep& la
   if (!s.obstacles.empty()) sum.min_clearance = st.min_clearance;
   sum.delta_max = st.delta_max;
   sum.safety_limit = 1.0 / s.robot.kappa_max - st.delta_max;  // [3.61]
+  if (st.stalled) sum.stall = explain_stall(s, st, last);
   for (std::size_t i = 0; i < s.obstacles.size(); ++i)
     if (s.obstacles[i].influence > sum.safety_limit) sum.safety_violations.push_back(static_cast<int>(i));
   return sum;

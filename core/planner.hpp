@@ -97,6 +97,23 @@ struct PlanStep {
 // scaled by sat(clearance / rho0): the base never pushes the arm into an obstacle (docs/planner.md).
 PlanStep plan_step(const Scene& scene, PlannerState& state);
 
+// Why a run stalled (issue 18: a stall explains itself), from the last step's reported arm and field:
+// what blocks it, where it is stuck, and what to try. `cause` is one of
+//   "out_of_reach"        a fixed base, the target farther from it than the arm's length;
+//   "target_in_influence" the target lies within an obstacle's influence range: attraction and
+//                          repulsion balance before the tip gets there [2.3.4];
+//   "blocked"             obstacles within their influence range of the arm, between it and the target:
+//                          the thesis's base follows the field at the base, which they do not reach, and
+//                          stops before it pushes the arm into them (a local minimum of APF);
+//   "no_progress"         none of these: the tip stopped improving (a local minimum of the field).
+struct StallReport {
+  std::string cause, reason, suggestion;
+  std::vector<int> obstacles;  // the ones named in the reason, nearest the arm first
+  Vec3 base = Vec3::Zero(), tip = Vec3::Zero();
+  double tip_error = 0.0, best_tip_error = 0.0, best_t = 0.0;
+};
+StallReport explain_stall(const Scene& scene, const PlannerState& state, const PlanStep& last);
+
 struct PlanSummary {
   bool reached = false, stalled = false, collided = false;
   int steps = 0;
@@ -106,6 +123,7 @@ struct PlanSummary {
   std::optional<double> min_clearance;
   double delta_max = 0.0, safety_limit = 0.0;  // [3.61]: rho0 <= 1/kappa_max - Delta_max
   std::vector<int> safety_violations;         // obstacles whose rho0 exceeds the limit
+  std::optional<StallReport> stall;           // when stalled: why
 };
 PlanSummary summarize(const Scene& scene, const PlannerState& state, const PlanStep& last);
 

@@ -289,6 +289,14 @@ OrderedJson plan_summary_to_json(const PlanSummary& s) {
   j["safety"]["delta_max"] = s.delta_max;
   j["safety"]["limit"] = s.safety_limit;
   j["safety"]["violations"] = s.safety_violations;
+  if (s.stall) {
+    j["reason"] = s.stall->reason;
+    OrderedJson st;
+    st["cause"] = s.stall->cause, st["obstacles"] = s.stall->obstacles, st["suggestion"] = s.stall->suggestion;
+    st["base"] = vec_json(s.stall->base), st["tip"] = vec_json(s.stall->tip);
+    st["tip_error"] = s.stall->tip_error, st["best_tip_error"] = s.stall->best_tip_error, st["best_t"] = s.stall->best_t;
+    j["stall"] = st;
+  }
   OrderedJson out;
   out["summary"] = j;
   return out;

@@ -327,6 +327,78 @@ TEST(Planner, ConcaveTrapReportsAStall) {
   EXPECT_LT(tr.summary.steps, load_preset("concave_trap").planner.max_steps);  // it stopped, not ran out
 }
 
+// The trap explains itself: the obstacles within their influence range of the reported arm (computed
+// here from the last step's control points) are named, with their neighbours closer than both influence
+// ranges (the cup: no way between), and the base, outside every influence range, is said not to feel them.
+TEST(Planner, TheTrapSaysWhichObstaclesHoldTheArmAndWhy) {
+  const Scene s = load_preset("concave_trap");
+  const Trace tr = run(s);
+  ASSERT_TRUE(tr.summary.stall.has_value());
+  const StallReport& why = *tr.summary.stall;
+  EXPECT_EQ(why.cause, "blocked");
+  const PlanStep& last = tr.steps.back();
+  std::vector<int> near;
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    double c = 1e300;
+    for (int k = 0; k <= 1024; ++k) c = std::min(c, surface_distance(bezier_point(last.control_points, k / 1024.0), s.obstacles[i]));
+    if (c < s.obstacles[i].influence) near.push_back(static_cast<int>(i));
+    EXPECT_GE(surface_distance(last.base, s.obstacles[i]), s.obstacles[i].influence);  // the base feels none
+  }
+  ASSERT_FALSE(near.empty());
+  EXPECT_EQ(why.obstacles.front(), near.front());
+  std::vector<int> named = why.obstacles;
+  std::sort(named.begin(), named.end());
+  EXPECT_EQ(named, (std::vector<int>{0, 1, 2, 3, 4}));  // the cup's five spheres overlap their neighbours' ranges
+  EXPECT_NE(why.reason.find("obstacles 0, 1, 2, 3 and 4"), std::string::npos) << why.reason;
+  EXPECT_NE(why.reason.find("which they do not reach"), std::string::npos) << why.reason;
+  EXPECT_FALSE(why.suggestion.empty());
+  EXPECT_EQ(plan_summary_to_json(tr.summary)["summary"]["reason"], why.reason);
+}
+
+// explain_stall's thresholds on both sides, on a straight arm from the origin along x (L = 0.33) with the
+// target 0.5 m ahead and one sphere (R 20 mm, rho0 50 mm): the target 49 / 51 mm from its surface
+// (inside / outside its influence), the sphere 49 / 51 mm from the arm off the line to the target, a
+// second sphere whose gap to the first is just under / over their two influence ranges, and a fixed base
+// with the target just beyond / within its reach.
+TEST(Planner, StallCausesOnBothSidesOfTheirThresholds) {
+  Scene s;
+  s.robot.kind = RobotKind::mobile;
+  s.robot.length = 0.33;
+  s.robot.base_point = Vec3::Zero();
+  s.target.point = Vec3(0.83, 0, 0);
+  PlannerState st = initial_state(s);
+  st.best_error = 0.5;
+  PlanStep last;
+  last.base = Vec3::Zero();
+  for (int k = 0; k < 8; ++k) last.control_points.push_back(Vec3(0.33 * k / 7.0, 0, 0));
+  last.tip = last.control_points.back();
+  last.tip_error = 0.5;
+  const auto cause = [&](const std::vector<Obstacle>& obs) {
+    s.obstacles = obs;
+    return explain_stall(s, st, last).cause;
+  };
+  const double R = 0.02, rho = 0.05;
+  // the target inside / outside the influence range (the sphere beyond the target, off the arm's line)
+  EXPECT_EQ(cause({{Vec3(0.83 + R + 0.049, 0, 0), R, rho, Vec3::Zero()}}), "target_in_influence");
+  EXPECT_NE(cause({{Vec3(0.83 + R + 0.051, 0, 0.0), R, rho, Vec3::Zero()}}), "target_in_influence");
+  // a sphere beside the arm (above its middle), 49 / 51 mm from it and from the line to the target
+  EXPECT_EQ(cause({{Vec3(0.165, 0, R + 0.049), R, rho, Vec3::Zero()}}), "blocked");
+  EXPECT_EQ(cause({{Vec3(0.165, 0, R + 0.051), R, rho, Vec3::Zero()}}), "no_progress");
+  // the wall: a second sphere 0.099 / 0.101 m from the first's surface (two influence ranges: 0.1 m)
+  const Obstacle first{Vec3(0.165, 0, R + 0.03), R, rho, Vec3::Zero()};
+  s.obstacles = {first, {first.center + Vec3(0, 0, 2 * R + 0.099), R, rho, Vec3::Zero()}};
+  EXPECT_EQ(explain_stall(s, st, last).obstacles, (std::vector<int>{0, 1}));
+  s.obstacles = {first, {first.center + Vec3(0, 0, 2 * R + 0.101), R, rho, Vec3::Zero()}};
+  EXPECT_EQ(explain_stall(s, st, last).obstacles, (std::vector<int>{0}));
+  // a fixed base: the target 0.331 m away is out of reach, 0.329 m is not
+  s.robot.kind = RobotKind::fixed;
+  s.obstacles.clear();
+  s.target.point = Vec3(0.331, 0, 0);
+  EXPECT_EQ(explain_stall(s, st, last).cause, "out_of_reach");
+  s.target.point = Vec3(0.329, 0, 0);
+  EXPECT_EQ(explain_stall(s, st, last).cause, "no_progress");
+}
+
 // A fixed robot never moves its base. With the target straight ahead at exactly L the backbone is
 // straight and ends on it: reached at once. Put it out of reach and the planner stalls, and says so.
 TEST(Planner, FixedRobotReachesOrStalls) {
@@ -342,6 +414,8 @@ TEST(Planner, FixedRobotReachesOrStalls) {
   const Trace out_of_reach = run(s);
   EXPECT_TRUE(out_of_reach.summary.stalled);
   EXPECT_FALSE(out_of_reach.summary.reached);
+  ASSERT_TRUE(out_of_reach.summary.stall.has_value());
+  EXPECT_EQ(out_of_reach.summary.stall->cause, "out_of_reach") << out_of_reach.summary.stall->reason;
   for (const PlanStep& p : out_of_reach.steps) EXPECT_EQ(p.base, s.robot.base_point);
 }
 

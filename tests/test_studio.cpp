@@ -184,6 +184,17 @@ TEST(StudioModel, DerivedFiguresAreThePlannersAtTheStepShown) {
   }
 }
 
+// A stall in the studio says why, as plan's summary does: the warning carries explain_stall's reason.
+TEST(StudioModel, AStallExplainsItselfInTheWarnings) {
+  const Scene sc = preset("concave_trap");
+  Studio s = make_studio(sc);
+  for (int k = 0; k < sc.planner.max_steps && !s.run.planner.stalled; ++k) planner_step(s);
+  ASSERT_TRUE(s.run.planner.stalled);
+  const std::string reason = explain_stall(sc, s.run.planner, *s.run.last).reason;
+  EXPECT_NE(reason.find("obstacles 0, 1, 2, 3 and 4"), std::string::npos) << reason;
+  EXPECT_NE(std::find(s.derived.warnings.begin(), s.derived.warnings.end(), "stall: " + reason), s.derived.warnings.end());
+}
+
 TEST(StudioModel, PressuresFollowTheShape) {
   Studio s = make_studio(preset("cbha_table"));
   ASSERT_TRUE(s.derived.pressures) << s.derived.pressure_note;

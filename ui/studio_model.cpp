@@ -171,7 +171,7 @@ void update_derived(Studio& s) {
   if (s.derived.kappa_exceeded)
     w.push_back("curvature " + format_rounded(s.derived.max_kappa, 4) + " 1/m exceeds kappa_max [3.46]");
   if (s.derived.clearance && *s.derived.clearance <= 0.0) w.push_back("the arm touches an obstacle");
-  if (s.run.planner.stalled) w.push_back("stall: the planner made no progress for " + format_rounded(sc.planner.stall_time, 4) + " s");
+  if (s.run.planner.stalled && s.run.last) w.push_back("stall: " + explain_stall(sc, s.run.planner, *s.run.last).reason);
   if (s.run.last) {
     const PlanSummary sum = summarize(sc, s.run.planner, *s.run.last);
     if (!sum.safety_violations.empty())

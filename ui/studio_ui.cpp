@@ -378,7 +378,17 @@ void planner_panel(StudioApp& app) {
   const PlannerState& p = s.run.planner;
   ImGui::Text("t = %.2f s, step %d", p.step * s.doc.scene.planner.dt, p.step);
   if (p.reached) ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1), "target reached (tolerance %.1f mm)", 1e3 * s.doc.scene.planner.tolerance);
-  if (p.stalled) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "STALL: no progress for %.1f s", s.doc.scene.planner.stall_time), tip("A local minimum of the potential: the planner stops and says so");
+  if (p.stalled) {
+    ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "STALL: no progress for %.1f s", s.doc.scene.planner.stall_time);
+    tip("The planner stops and says why: the cause below, from the arm shown and the field at its time");
+    if (s.run.last) {  // why, and what to try (core/planner: explain_stall)
+      const StallReport why = explain_stall(s.doc.scene, p, *s.run.last);
+      ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 360.0f);
+      ImGui::TextWrapped("%s", why.reason.c_str());
+      ImGui::TextColored(ImVec4(0.8f, 0.8f, 0.5f, 1), "Try: %s", why.suggestion.c_str());
+      ImGui::PopTextWrapPos();
+    }
+  }
   if (p.collided) ImGui::TextColored(ImVec4(1.0f, 0.3f, 0.3f, 1), "the arm touched an obstacle");
 }
 
