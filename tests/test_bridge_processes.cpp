@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -36,12 +37,22 @@ std::string slurp(const std::string& path) {
 }
 
 // A rig-sim in the background; its first line says where it listens.
+// Its process ends with the test (SIGTERM, which makes it print its summary and stop) if its --duration
+// has not ended it already: a rig given a long duration outlives whatever slow work the test does.
 struct Rig {
   std::string out, address;
+  pid_t pid = -1;
+  Rig(const Rig&) = delete;
+  Rig& operator=(const Rig&) = delete;
+  ~Rig() {
+    if (pid > 0) kill(pid, SIGTERM);
+  }
   explicit Rig(const std::string& options, double duration) {
     out = tmp("rig_" + std::to_string(reinterpret_cast<std::uintptr_t>(this)) + ".out");
-    const std::string cmd = kExe + " rig-sim --bind 127.0.0.1:0 --duration " + std::to_string(duration) + " " + options + " > " + out + " 2>&1 &";
+    const std::string pidfile = out + ".pid";
+    const std::string cmd = kExe + " rig-sim --bind 127.0.0.1:0 --duration " + std::to_string(duration) + " " + options + " > " + out + " 2>&1 & echo $! > " + pidfile;
     EXPECT_EQ(std::system(cmd.c_str()), 0);
+    pid = static_cast<pid_t>(std::atol(slurp(pidfile).c_str()));
     for (int i = 0; i < 200 && address.empty(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       const std::string text = slurp(out);
@@ -366,11 +377,11 @@ TEST(BridgeProcesses, BadOptionsExitTwoWithOneLine) {
 // The studio's Bridge panel (headless, EGL): a script connects, arms, runs and e-stops through the same
 // calls as the panel's buttons and F9; the session's log then replays in a second studio.
 TEST(BridgeProcesses, TheStudioConsoleDrivesTheRigEstopsItAndReplaysItsLog) {
-  Rig rig("--robot finger", 10);
+  Rig rig("--robot finger", 600);  // ended with the test: the studio's 135 headless frames may take long on a loaded machine
   const std::string log = tmp("studio.log"), script = tmp("studio_script.json"), state = tmp("studio_state.json");
   {
     std::ofstream f(script);
-    f << json::array({{{"action", "bridge"}, {"request", "connect"}, {"rig", rig.address}, {"log", log}},
+    f << json::array({{{"action", "bridge"}, {"request", "connect"}, {"rig", rig.address}, {"log", log}, {"watchdog", 0.3}},  // as kWatchdog
                       {{"action", "frames"}, {"count", 20}},
                       {{"action", "bridge"}, {"request", "arm"}},
                       {{"action", "frames"}, {"count", 5}},
@@ -452,9 +463,9 @@ TEST(BridgeProcesses, ASecondSessionOnTheSameRigArmsOnlyOnceTheRigTakesItsComman
 // rig's start: a console that starts late (here 1.2 s, as a loaded machine may make it) meets the silence
 // at the time it was scheduled, and the rig is still there for the whole session.
 TEST(BridgeProcesses, TheRigsScheduleCountsFromTheFirstSessionNotFromItsStart) {
-  Rig rig("--robot finger --faults silence=0.4@0.5", 3);
+  Rig rig("--robot finger --faults silence=0.4@0.5", 5);
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
-  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 2.5");
+  BridgeRun r = bridge(rig, "--scene " + kFinger + " --duration 4.5");
   ASSERT_EQ(r.code, 0) << r.err;
   double prev = -1, gap = 0, gap_from = -1, last = -1;
   for (const json& rx : lines(r, "rx")) {
@@ -464,12 +475,13 @@ TEST(BridgeProcesses, TheRigsScheduleCountsFromTheFirstSessionNotFromItsStart) {
   }
   // the one silence: 0.4 s from 0.5 s into the session (which starts with the console's first command)
   // (bounds loose enough for a console stalled by a loaded machine; counted from the rig's start, the
-  // silence would have ended before the console began, and the rig stopped before the console's 1.8 s)
+  // silence would have ended before the console began, and the rig stopped before the console's 3.8 s;
+  // a console that took up to 3.8 s to start, on a loaded machine, still finds the rig)
   EXPECT_GT(gap, 0.3) << "no silence in the session";
   EXPECT_LT(gap, 0.6);
   EXPECT_GT(gap_from, 0.4);
   EXPECT_LT(gap_from, 0.7);
-  EXPECT_GT(last, 2.4);  // 3.6 s and more after the rig started, within the session's 3 s
+  EXPECT_GT(last, 4.4);  // 5.6 s and more after the rig started, within the session's 5 s
   EXPECT_GT(rig.summary()["silenced"].get<int>(), 300);
 }
 

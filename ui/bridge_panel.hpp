@@ -19,6 +19,7 @@ struct BridgeConnect {
   std::string rig = "127.0.0.1:5005";
   bridge::Codec codec = bridge::Codec::json;
   std::string log;  // "" : no log file
+  double watchdog = 0.0;  // s; 0: the rig's default (safety_for: 0.1 s)
 };
 
 // What the panel shows of a live link, copied from the loop's thread.

@@ -70,7 +70,9 @@ std::string bridge_connect(StudioApp& app) {
   app.bridge.goal = *g;
   app.bridge.goal_polygon = app.studio.derived.control_points;
   app.bridge.replay.reset();
-  return app.host.bridge->connect(app.bridge.connect, *g, safety_of(app.studio));
+  SafetyConfig safety = safety_of(app.studio);
+  if (app.bridge.connect.watchdog > 0.0) safety.watchdog = app.bridge.connect.watchdog;
+  return app.host.bridge->connect(app.bridge.connect, *g, safety);
 }
 
 std::string bridge_load_replay(StudioApp& app, const std::string& path) {

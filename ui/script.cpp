@@ -121,12 +121,13 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(fields({"count"}, {"count"}));
     TRY(int_field(j, path, "count", 1, 10000, a.count));
   } else if (a.action == "bridge") {  // the Bridge panel: connect, replay, disconnect, or a request
-    TRY(fields({"request", "rig", "codec", "log", "file"}, {"request"}));
+    TRY(fields({"request", "rig", "codec", "log", "file", "watchdog"}, {"request"}));
     TRY(string_field(j, path, "request", a.name));
     static const char* const requests[] = {"connect", "disconnect", "replay", "arm", "run", "hold", "vent", "estop", "reset", "disarm"};
     if (std::find(std::begin(requests), std::end(requests), a.name) == std::end(requests))
       return Error{path + ".request", show(j["request"]), "is not a bridge request (connect, disconnect, replay, arm, run, hold, vent, estop, reset, disarm)"};
     if (a.name == "connect") TRY(string_field(j, path, "rig", a.rig));
+    if (j.contains("watchdog")) TRY(number_field(j, path, "watchdog", 0.01, 10.0, a.watchdog));
     if (a.name == "replay") TRY(string_field(j, path, "file", a.file));
     if (j.contains("log")) TRY(string_field(j, path, "log", a.log));
     if (j.contains("codec")) {

@@ -13,7 +13,7 @@
 //    {"action": "view", "preset": "front"|"side"|"top"|"iso"}, {"action": "overlay", "name": "ghosts", "on": true},
 //    {"action": "screenshot", "file": "out.png"}, {"action": "frames", "count": n},
 //    {"action": "save_scene", "file": "s.json"},
-//    {"action": "bridge", "request": "connect", "rig": "127.0.0.1:5005", "codec": "json", "log": "x.log"},
+//    {"action": "bridge", "request": "connect", "rig": "127.0.0.1:5005", "codec": "json", "log": "x.log", "watchdog": 0.1},
 //    {"action": "bridge", "request": "arm"|"run"|"hold"|"vent"|"estop"|"reset"|"disarm"|"disconnect"},
 //    {"action": "bridge", "request": "replay", "file": "x.log"},
 //    {"action": "grasp", "request": "open", "file": "assets/grasps/cap45_sphere.json"},
@@ -42,6 +42,7 @@ struct ScriptAction {
   PresetView view = PresetView::iso;
   std::string name, file;
   std::string rig, codec, log;  // bridge
+  double watchdog = 0.0;        // bridge connect: the link's watchdog period (s); 0: the default
   bool on = true;
 };
 

@@ -669,7 +669,7 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     if (app.host.message.rfind("saved ", 0) != 0) message = app.host.message;
   } else if (a.action == "bridge") {
     if (a.name == "connect") {
-      app.bridge.connect.rig = a.rig, app.bridge.connect.log = a.log;
+      app.bridge.connect.rig = a.rig, app.bridge.connect.log = a.log, app.bridge.connect.watchdog = a.watchdog;
       app.bridge.connect.codec = a.codec == "f64" ? bridge::Codec::f64 : bridge::Codec::json;
       message = bridge_connect(app);
     } else if (a.name == "replay") {
