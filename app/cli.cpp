@@ -1,6 +1,7 @@
 #include "app/cli.hpp"
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -179,8 +180,14 @@ bool emit_line(const OrderedJson& j, std::ostream& out, std::ostream& err, int& 
 int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
   std::vector<std::string> files;
   std::optional<int> steps;
+  std::optional<PlannerMode> mode;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--steps") {
+    if (args[i] == "--mode") {
+      if (i + 1 == args.size()) return invalid(err, "--mode: needs guided or thesis");
+      const std::string& v = args[++i];
+      if (v != "guided" && v != "thesis") return invalid(err, "--mode: must be guided or thesis, got '" + v + "'");
+      mode = v == "thesis" ? PlannerMode::thesis : PlannerMode::guided;
+    } else if (args[i] == "--steps") {
       if (i + 1 == args.size()) return invalid(err, "--steps: needs a number of steps");
       const std::string& v = args[++i];
       char* end = nullptr;
@@ -198,16 +205,24 @@ int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostrea
   Json j;
   int code = kOk;
   if (!read_input(files, in, j, err, code)) return code;
-  Result<Scene> scene = scene_from_json(j);
-  if (!scene) return invalid(err, scene.error().message());
+  Result<Scene> parsed = scene_from_json(j);
+  if (!parsed) return invalid(err, parsed.error().message());
+  Scene sc = *parsed;
+  if (mode) sc.planner.mode = *mode;
+  const Scene* scene = &sc;
   const int max_steps = steps.value_or(scene->planner.max_steps);
   PlannerState state = initial_state(*scene);
   PlanStep last;
+  std::chrono::steady_clock::duration planning{};  // the steps alone, not the output
   do {
+    const auto start = std::chrono::steady_clock::now();
     last = plan_step(*scene, state);
+    planning += std::chrono::steady_clock::now() - start;
     if (!emit_line(plan_step_to_json(last), out, err, code)) return code;
   } while (!plan_done(*scene, state, max_steps));
-  if (!emit_line(plan_summary_to_json(summarize(*scene, state, last)), out, err, code)) return code;
+  PlanSummary summary = summarize(*scene, state, last);
+  summary.planning_time = std::chrono::duration<double>(planning).count();
+  if (!emit_line(plan_summary_to_json(summary), out, err, code)) return code;
   out.flush();
   return kOk;
 }
@@ -335,11 +350,13 @@ const Subcommand kSubcommands[] = {
      "  \"solutions\": [{\"control_points\", \"preimage\", \"energy\", \"residual\", ...}]}, lowest energy first.\n",
      run_gl_inverse},
     {"plan", "mobile soft manipulator reaching a target among obstacles: APF + sliding mode (thesis 3.4-3.5)",
-     "usage: phstudio plan [SCENE.json] [--steps N]\n"
+     "usage: phstudio plan [SCENE.json] [--steps N] [--mode guided|thesis]\n"
      "  Reads a scene (format v1, docs/scene-format.md) from SCENE.json or standard input and writes JSON\n"
      "  Lines: one object per step {t, base, heading, control_points, tip, tip_error, min_clearance, ...}\n"
-     "  and a last line {\"summary\": {reached, stalled, steps, final_tip_error, min_clearance, safety}}.\n"
-     "  --steps N caps the steps (default: the scene's planner.max_steps).\n",
+     "  and a last line {\"summary\": {mode, reached, stalled, steps, final_tip_error, min_clearance, safety,\n"
+     "  reason (a stall's), planning_time (s, wall clock of the steps)}}.\n"
+     "  --steps N caps the steps (default: the scene's planner.max_steps).\n"
+     "  --mode overrides the scene's planner.mode: guided (the default planner) or thesis (the thesis's law).\n",
      run_plan},
     {"eb-forward", "Euler-Bernoulli rod under chamber pressures and loads, and its PH model (thesis 4.2-4.3)",
      "usage: phstudio eb-forward [FILE]\n"

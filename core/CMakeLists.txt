@@ -9,6 +9,7 @@ add_library(phcore STATIC
   potential.cpp
   backbone.cpp
   planner.cpp
+  guide.cpp
   actuation.cpp
   rod.cpp
   rod_json.cpp

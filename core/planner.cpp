@@ -54,11 +54,158 @@ PlannerState initial_state(const Scene& s) {
   return st;
 }
 
+namespace {
+
+// The thesis's base law [3.50, 3.57-3.59]: along -grad_xy Phi at the base, speed regulated by the tip.
+void thesis_base_update(const Scene& s, PlannerState& st, const PotentialField& f, PlanStep& out) {
+  Vec3 g = potential_gradient(st.base, f);
+  g.z() = 0.0;  // the ground plane
+  double heading = st.heading;
+  if (g.norm() > 1e-12) heading = std::atan2(-g.y(), -g.x());  // [3.58]
+  // the yaw swings the whole arm: at most kappa_max of path curvature, Omega <= base_speed kappa_max
+  const double max_yaw = s.robot.base_speed * s.robot.kappa_max * s.planner.dt;
+  heading = st.heading + std::clamp(wrap(heading - st.heading), -max_yaw, max_yaw);
+  const Vec3 tipT = out.backbone.tangents.back();
+  const double ahead = (f.target - out.backbone.points.back()).dot(tipT);
+  double v = s.robot.base_speed * std::clamp(ahead / s.planner.approach, -1.0, 1.0);
+  // The base carries the arm forward into whatever lies ahead of it, and the arm can bend away only
+  // at kappa_max: forward speed is scaled by the arm's clearance over the smallest influence range,
+  // so the base stops before it pushes the arm into an obstacle (a stall, reported, not a collision).
+  if (v > 0.0 && out.min_clearance) {
+    double rho0 = 1e300;
+    for (const Obstacle& o : s.obstacles) rho0 = std::min(rho0, o.influence);
+    v *= std::clamp((*out.min_clearance - 0.2 * rho0) / (0.8 * rho0), 0.0, 1.0);  // stops 0.2 rho0 away
+  }
+  const Vec3 u(std::cos(heading), std::sin(heading), 0.0);  // the base moves along its heading
+  out.base_speed = std::abs(v);
+  out.base_velocity = v * u;
+  out.yaw_rate = wrap(heading - st.heading) / s.planner.dt;  // Omega_d = v_d kappa_0 [3.59]
+  st.base += v * s.planner.dt * u;
+  st.heading = heading;
+}
+
+constexpr double kGuidedYawRate = 1.0;    // rad/s: the arm's tip sweeps at most L rad/s
+constexpr double kBarrier = 0.02;         // m: below this clearance the arm's repulsion moves the base
+constexpr double kBarrierLookahead = 0.5; // s: moving obstacles are also taken where they will be then
+constexpr double kLookahead = 0.06;       // m: the route point the base steers to, ahead of the nearest
+
+// The point on the polyline `route` kLookahead beyond the point nearest to x (and how far the route
+// goes on from the nearest point).
+std::pair<Vec3, double> carrot(const std::vector<Vec3>& route, const Vec3& x) {
+  std::size_t seg = 0;
+  double u = 0.0, best = 1e300;
+  for (std::size_t k = 0; k + 1 < route.size(); ++k) {
+    const Vec3 d = route[k + 1] - route[k];
+    const double a = d.squaredNorm() > 0.0 ? std::clamp((x - route[k]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    const double dist = (x - route[k] - a * d).norm();
+    if (dist < best) best = dist, seg = k, u = a;
+  }
+  double remaining = 0.0;
+  for (std::size_t k = seg; k + 1 < route.size(); ++k) remaining += (route[k + 1] - route[k]).norm();
+  remaining -= u * (route.size() > 1 ? (route[seg + 1] - route[seg]).norm() : 0.0);
+  double left = kLookahead;
+  Vec3 p = route.size() > 1 ? Vec3(route[seg] + u * (route[seg + 1] - route[seg])) : route.front();
+  for (std::size_t k = seg; k + 1 < route.size() && left > 0.0; ++k) {
+    const Vec3 q = route[k + 1];
+    const double d = (q - p).norm();
+    if (d >= left) return {p + left / d * (q - p), remaining};
+    left -= d, p = q;
+  }
+  return {p, remaining};
+}
+
+// The approach (guided): Gauss-Newton on the tip. J = d tip / d base_xy (3 x 2) by forward differences of
+// the backbone (1 mm, the base facing the target); the base velocity is v_t,xy + u with u solving
+// J u = (v_d / approach) e, e = p_d - tip on the reported curve, in damped least squares
+// (J^T J + 0.3^2 I) u = J^T (...): e decays like exp(-v_d t / approach) along what the base changes well
+// (|J| ~ 1); a direction it barely changes (the tip's height, often) gets no large motion; the target's
+// ground velocity is fed forward as it is (the arm translates with the base). The arm's repulsion is in J: near an obstacle the base goes where the bent arm reaches.
+Vec3 approach_velocity(const Scene& s, const PlannerState& st, const PotentialField& f, const PlanStep& out) {
+  BackboneOptions bo;
+  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps;
+  bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
+  const auto tip = [&](const Vec3& b) {
+    return sliding_mode_backbone(b, world_direction(s, facing_heading(b, f.target, st.heading)), f, bo).points.back();
+  };
+  constexpr double h = 1e-3;
+  const Vec3 t0 = tip(st.base);
+  Eigen::Matrix<double, 3, 2> J;
+  J.col(0) = (tip(st.base + Vec3(h, 0, 0)) - t0) / h;
+  J.col(1) = (tip(st.base + Vec3(0, h, 0)) - t0) / h;
+  const Vec3 e = f.target - out.tip;
+  const Vec3 want = s.robot.base_speed / s.planner.approach * e;
+  // damped (Levenberg): a direction the base barely changes (the tip's height, often) gets no large motion
+  constexpr double kDamping = 0.3;
+  const Eigen::Vector2d u = (J.transpose() * J + kDamping * kDamping * Eigen::Matrix2d::Identity()).ldlt().solve(J.transpose() * want);
+  return Vec3(u.x() + s.target.velocity.x(), u.y() + s.target.velocity.y(), 0.0);  // the arm moves with the base
+}
+
+// The guided base law (issue 18): the holonomic Robotino-XT base [3.57] follows the guide's route, then
+// regulates the reported tip onto the target; the arm's repulsion reaches the base as a barrier.
+void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& f, PlanStep& out) {
+  const double dt = s.planner.dt, vd = s.robot.base_speed;
+  bool moving_obstacles = false;
+  for (const Obstacle& o : s.obstacles) moving_obstacles = moving_obstacles || o.velocity.squaredNorm() > 0.0;
+  const int every = moving_obstacles || s.target.velocity.squaredNorm() > 0.0 ? 5 : 10;
+  if (st.route_step < 0 || st.step - st.route_step >= every) {
+    st.route = plan_guide(s, st.base, out.t, true);
+    if (!st.route.found && moving_obstacles) {
+      GuideRoute now = plan_guide(s, st.base, out.t, false);  // a way once the moving ones have passed
+      if (now.found) st.route = now, st.route.waits_on_moving = true;
+    }
+    st.route_step = st.step;
+  }
+  out.route_found = st.route.found;
+  const Vec3 vt(s.target.velocity.x(), s.target.velocity.y(), 0.0);
+  Vec3 v = Vec3::Zero();
+  const auto [aim, remaining] = carrot(st.route.points, st.base);
+  if (st.route.found && remaining < 1.5 * GuideOptions{}.cell) {
+    v = approach_velocity(s, st, f, out);
+  } else if (st.route.points.size() > 1 || remaining > 0.0) {
+    const Vec3 d = aim - st.base;
+    if (d.norm() > 1e-9) v = vd * std::min(1.0, d.norm() / kLookahead + 0.5) * d / d.norm();
+  }
+  // the barrier: the reported arm's clearance now and kBarrierLookahead ahead
+  double c = 1e300;
+  Vec3 away = Vec3::Zero();
+  const PowerPoly<Vec3> curve(out.control_points);
+  for (int i = 0; i <= 32; ++i) {
+    const Vec3 p = curve(i / 32.0);
+    for (const Obstacle& o : s.obstacles)
+      for (const double tau : {0.0, kBarrierLookahead}) {
+        const Vec3 q = o.center_at(out.t + tau);
+        const double d = (p - q).norm() - o.radius;
+        if (d < c) c = d, away = Vec3(p.x() - q.x(), p.y() - q.y(), 0.0);
+      }
+  }
+  if (c < kBarrier && away.norm() > 1e-9) {
+    const Vec3 n = away.normalized();
+    const double alpha = std::clamp((kBarrier - c) / kBarrier, 0.0, 1.0);
+    const double vn = v.dot(n);
+    if (vn < 0.0) v -= alpha * vn * n;
+    v += alpha * vd * n;
+  }
+  const double vmax = vd + vt.norm();
+  if (v.norm() > vmax) v *= vmax / v.norm();
+  const double desired = facing_heading(st.base, f.target, st.heading);
+  const double heading = st.heading + std::clamp(wrap(desired - st.heading), -kGuidedYawRate * dt, kGuidedYawRate * dt);
+  out.base_velocity = v, out.base_speed = v.norm();
+  out.yaw_rate = wrap(heading - st.heading) / dt;
+  // progress: the base moving along a route (or waiting for a moving obstacle to clear it)
+  if ((st.route.found && v.norm() >= 0.2 * vd) || st.route.waits_on_moving) st.last_progress = st.step;
+  st.base += dt * v;
+  st.heading = heading;
+}
+
+}  // namespace
+
+const char* mode_name(PlannerMode m) { return m == PlannerMode::thesis ? "thesis" : "guided"; }
+
 PlanStep plan_step(const Scene& s, PlannerState& st) {
   PlanStep out;
   out.t = st.step * s.planner.dt;
   const PotentialField f = field_at(s, out.t);
-  out.base = st.base, out.heading = st.heading, out.target = f.target;
+  out.base = st.base, out.heading = st.heading, out.target = f.target, out.mode = s.planner.mode;
   BackboneOptions bo;
   bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps;
   bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
@@ -100,43 +247,28 @@ PlanStep plan_step(const Scene& s, PlannerState& st) {
     st.min_clearance = std::min(st.min_clearance, *out.min_clearance);
     if (*out.min_clearance <= 0.0) st.collided = true;
   }
-  if (out.tip_error <= s.planner.tolerance) st.reached = true;
-  if (out.tip_error < st.best_error - 0.01 * s.planner.tolerance) st.best_error = out.tip_error, st.best_step = st.step;
-  const int window = std::max(1, static_cast<int>(std::ceil(s.planner.stall_time / s.planner.dt)));
-  if (!st.reached && st.step - st.best_step >= window) st.stalled = true;
-  // the base [3.50, 3.57-3.59]
-  if (s.robot.kind == RobotKind::mobile && !st.reached) {
-    Vec3 g = potential_gradient(st.base, f);
-    g.z() = 0.0;  // the ground plane
-    double heading = st.heading;
-    if (g.norm() > 1e-12) heading = std::atan2(-g.y(), -g.x());  // [3.58]
-    // the yaw swings the whole arm: at most kappa_max of path curvature, Omega <= base_speed kappa_max
-    const double max_yaw = s.robot.base_speed * s.robot.kappa_max * s.planner.dt;
-    heading = st.heading + std::clamp(wrap(heading - st.heading), -max_yaw, max_yaw);
-    const Vec3 tipT = out.backbone.tangents.back();
-    const double ahead = (f.target - out.backbone.points.back()).dot(tipT);
-    double v = s.robot.base_speed * std::clamp(ahead / s.planner.approach, -1.0, 1.0);
-    // The base carries the arm forward into whatever lies ahead of it, and the arm can bend away only
-    // at kappa_max: forward speed is scaled by the arm's clearance over the smallest influence range,
-    // so the base stops before it pushes the arm into an obstacle (a stall, reported, not a collision).
-    if (v > 0.0 && out.min_clearance) {
-      double rho0 = 1e300;
-      for (const Obstacle& o : s.obstacles) rho0 = std::min(rho0, o.influence);
-      v *= std::clamp((*out.min_clearance - 0.2 * rho0) / (0.8 * rho0), 0.0, 1.0);  // stops 0.2 rho0 away
-    }
-    const Vec3 u(std::cos(heading), std::sin(heading), 0.0);  // the base moves along its heading
-    out.base_speed = v;
-    out.yaw_rate = wrap(heading - st.heading) / s.planner.dt;  // Omega_d = v_d kappa_0 [3.59]
-    st.base += v * s.planner.dt * u;
-    st.heading = heading;
+  // reached: within tolerance at every step over settle_time
+  if (out.tip_error <= s.planner.tolerance && !st.collided) {  // a run that touched an obstacle never reaches
+    if (st.within_since < 0) st.within_since = st.step;
+    if ((st.step - st.within_since) * s.planner.dt >= s.planner.settle_time - 1e-9) st.reached = true;
+  } else {
+    st.within_since = -1;
   }
+  if (out.tip_error < st.best_error - 0.01 * s.planner.tolerance) st.best_error = out.tip_error, st.best_step = st.step;
+  if (st.best_step == st.step) st.last_progress = st.step;
+  if (s.robot.kind == RobotKind::mobile && !st.reached) {
+    if (s.planner.mode == PlannerMode::thesis) thesis_base_update(s, st, f, out);
+    else guided_base_update(s, st, f, out);
+  }
+  const int window = std::max(1, static_cast<int>(std::ceil(s.planner.stall_time / s.planner.dt)));
+  if (!st.reached && st.step - st.last_progress >= window) st.stalled = true;
   ++st.step;
   return out;
 }
 
 bool plan_done(const Scene& s, const PlannerState& st, int max_steps) {
   (void)s;
-  return st.reached || st.stalled || st.step >= max_steps;
+  return st.reached || st.stalled || st.collided || st.step >= max_steps;  // a collision ends the run
 }
 
 namespace {
@@ -214,12 +346,17 @@ StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep
     const std::string them = one ? "it" : "them";
     r.reason = head + what + " between the arm and the target, " +
                (one ? mm(near.front().first) + " from the arm" : "the nearest " + mm(near.front().first) + " from the arm (obstacle " + std::to_string(near.front().second) + ")") + "; " +
-               (s.robot.kind == RobotKind::mobile
+               (s.robot.kind != RobotKind::mobile ? "the fixed arm cannot bend past " + them + " within kappa_max; "
+                : s.planner.mode == PlannerMode::thesis
                     ? std::string("the base follows the field at the base") + (base_feels ? "" : std::string(", which ") + (one ? "it does" : "they do") + " not reach,") +
                           " and stops before it pushes the arm into " + them + " (a local minimum of APF [2.3.4]); "
-                    : "the fixed arm cannot bend past " + them + " within kappa_max; ") +
+                : st.route.found ? "the base has a route from the guide, but the arm's clearance barrier holds it back from " + them + "; "
+                    : "the guide searched " + std::to_string(st.route.cells_evaluated) + " base positions and found none reachable without collision from which the arm, facing the target, ends within " +
+                          mm(GuideOptions{}.goal_error) + " of it (the nearest it can get: " + mm(st.route.end_tip_error) + "); ") +
                state_text + (s.robot.kind == RobotKind::mobile ? ", the base at (" + mm(last.base.x()) + ", " + mm(last.base.y()) + ")" : std::string()) + ".";
-    r.suggestion = "Give the arm a way round: move the target or the base to the side, or move an obstacle out of the line from the arm to the target.";
+    r.suggestion = s.planner.mode == PlannerMode::guided && s.robot.kind == RobotKind::mobile
+                       ? "Open a way in: move one of these obstacles so that the arm can pass between them to the target, or move the target out of their enclosure."
+                       : "Give the arm a way round: move the target or the base to the side, or move an obstacle out of the line from the arm to the target.";
     return r;
   }
   r.cause = "no_progress";
@@ -230,7 +367,7 @@ StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep
 
 PlanSummary summarize(const Scene& s, const PlannerState& st, const PlanStep& last) {
   PlanSummary sum;
-  sum.reached = st.reached, sum.stalled = st.stalled, sum.collided = st.collided;
+  sum.reached = st.reached, sum.stalled = st.stalled, sum.collided = st.collided, sum.mode = s.planner.mode;
   sum.steps = st.step;
   sum.final_tip_error = last.tip_error;
   sum.final_backbone_tip_error = last.backbone_tip_error;

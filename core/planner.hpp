@@ -7,12 +7,18 @@
 #include <vector>
 
 #include "core/backbone.hpp"
+#include "core/guide.hpp"
 #include "core/potential.hpp"
 #include "core/rod.hpp"
 
 namespace ph {
 
 enum class RobotKind { mobile, fixed };
+// The base law (docs/planner.md): `guided`, the default, moves the holonomic base along the global guide's
+// route (core/guide.hpp) with the arm's repulsion reaching it; `thesis` is the thesis's law [3.50,
+// 3.57-3.59], the base along -grad Phi at the base, kept to show its local minima.
+enum class PlannerMode { guided, thesis };
+const char* mode_name(PlannerMode m);
 
 // Scene format v1 (docs/scene-format.md). SI units. World frame: z up, the ground plane is z = base.point.z.
 // base.direction is the arm's clamped base direction in the robot frame (x forward along the heading,
@@ -38,9 +44,11 @@ struct Scene {
   std::optional<Actuator> actuator;
   std::string name;  // a title for the studio and the figures (optional)
   struct Planner {
+    PlannerMode mode = PlannerMode::guided;
     double k_att = 2.0, k_rep = 2.0, dt = 0.05;
     int max_steps = 2000;
-    double tolerance = 1e-3;  // reached when the tip is this close to the target
+    double tolerance = 2e-3;   // reached when the tip stays this close to the target ...
+    double settle_time = 1.0;  // ... for this long
     int arc_steps = 256;      // backbone steps along the arc
     double approach = 0.1;    // base speed regulation distance (see plan_step)
     double stall_time = 2.0;  // no progress for this long: a stall
@@ -56,6 +64,10 @@ struct PlannerState {
   double best_error = 1e300;
   int best_step = 0;
   bool reached = false, stalled = false, collided = false;
+  int within_since = -1;   // the first step of the current run of steps within tolerance (-1: none)
+  int last_progress = 0;   // the last step that made progress (the tip closer, or the base along a route)
+  GuideRoute route;        // the guided planner's current route and when it was planned
+  int route_step = -1;
   double min_clearance = 1e300;
   double delta_max = 0.0;  // largest curve-to-control-polygon distance seen [3.61]
 };
@@ -70,7 +82,10 @@ struct PlanStep {
   double t = 0.0;
   Vec3 base, target;
   double heading = 0.0;
-  double base_speed = 0.0, yaw_rate = 0.0;  // v_d and Omega_d = v_d kappa_0 applied after this step
+  PlannerMode mode = PlannerMode::guided;
+  double base_speed = 0.0, yaw_rate = 0.0;  // |base velocity| and the yaw rate applied after this step
+  Vec3 base_velocity = Vec3::Zero();        // in the ground plane (thesis: along the heading)
+  bool route_found = false;                 // guided: the guide has a route to a pose that reaches
   std::vector<Vec3> control_points;         // the ROM curve's 8 points
   // Every verdict is on the reported curve, the ROM septic (the curve plan prints and the studio draws);
   // the backbone's figures stand beside them.
@@ -89,12 +104,15 @@ struct PlanStep {
   Backbone backbone;
 };
 
-// One step at t = step dt: field at t, backbone, ROM, errors; then the base update (mobile robots):
-// direction u = -grad_xy Phi(base) / |grad_xy Phi(base)| [3.50], heading atan2(u_y, u_x) [3.58], speed
-// v = base_speed sat(e / approach), e = (p_d - p(L)) . T(L) the target's distance ahead of the tip
-// along the tip tangent: the base slows as the tip comes to the target and backs up if it passes it,
-// so e -> 0 like exp(-base_speed t / approach) once the tip points at the target; forward speed is also
-// scaled by sat(clearance / rho0): the base never pushes the arm into an obstacle (docs/planner.md).
+// One step at t = step dt: field at t, backbone, ROM, errors; then the base update (mobile robots).
+// thesis: direction u = -grad_xy Phi(base) / |grad_xy Phi(base)| [3.50], heading atan2(u_y, u_x) [3.58],
+// speed v = base_speed sat(e / approach), e = (p_d - p(L)) . T(L) the target's distance ahead of the tip
+// along the tip tangent, scaled by sat(clearance / rho0): the base stops before it pushes the arm into an
+// obstacle (a stall). guided: the base follows the guide's route (replanned every 10 steps, 5 in a
+// moving scene) at base_speed, then regulates e on the reported tip along T(L)'s ground projection with
+// the target's velocity fed forward; the arm's clearance, now and 0.5 s ahead, pushes the base away from
+// the nearest obstacle below 20 mm; the heading faces the target at up to 1 rad/s (docs/planner.md).
+// reached: the tip within tolerance at every step over settle_time, and no collision (which ends the run).
 PlanStep plan_step(const Scene& scene, PlannerState& state);
 
 // Why a run stalled (issue 18: a stall explains itself), from the last step's reported arm and field:
@@ -124,10 +142,12 @@ struct PlanSummary {
   double delta_max = 0.0, safety_limit = 0.0;  // [3.61]: rho0 <= 1/kappa_max - Delta_max
   std::vector<int> safety_violations;         // obstacles whose rho0 exceeds the limit
   std::optional<StallReport> stall;           // when stalled: why
+  PlannerMode mode = PlannerMode::guided;
+  std::optional<double> planning_time;        // wall-clock seconds of the run (set by the app: core has no clock)
 };
 PlanSummary summarize(const Scene& scene, const PlannerState& state, const PlanStep& last);
 
-// True when the planner should stop after this step (reached, stalled or max_steps).
+// True when the planner should stop after this step (reached, stalled, collided or max_steps).
 bool plan_done(const Scene& scene, const PlannerState& state, int max_steps);
 
 }  // namespace ph

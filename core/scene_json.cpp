@@ -179,7 +179,17 @@ Result<Scene> scene_from_json(const Json& j) {
   }
   if (j.contains("planner")) {
     const Json& p = j["planner"];
-    PH_TRY(check_fields(p, "planner", {"k_att", "k_rep", "dt", "max_steps", "tolerance", "arc_steps", "approach", "stall_time"}, {}));
+    PH_TRY(check_fields(p, "planner", {"mode", "k_att", "k_rep", "dt", "max_steps", "tolerance", "settle_time", "arc_steps", "approach", "stall_time"}, {}));
+    if (p.contains("mode")) {
+      if (!p["mode"].is_string()) return Error{"planner.mode", p["mode"].dump(), "must be \"guided\" or \"thesis\""};
+      const std::string m = p["mode"].get<std::string>();
+      if (m != "guided" && m != "thesis") return Error{"planner.mode", "\"" + m + "\"", "must be \"guided\" or \"thesis\""};
+      s.planner.mode = m == "thesis" ? PlannerMode::thesis : PlannerMode::guided;
+    }
+    if (p.contains("settle_time")) {
+      PH_TRY(number(p, "planner", "settle_time", s.planner.settle_time, false));
+      PH_TRY(in_range(p, "planner", "settle_time", 0.0, 1e6, "s"));
+    }
     PH_TRY(number(p, "planner", "k_att", s.planner.k_att, true));
     PH_TRY(number(p, "planner", "k_rep", s.planner.k_rep, false));
     if (s.planner.k_rep < 0.0) return Error{"planner.k_rep", format_number(s.planner.k_rep), "must be >= 0"};
@@ -229,11 +239,13 @@ OrderedJson scene_to_json(const Scene& s) {
     j["obstacles"].push_back(e);
   }
   OrderedJson p;
+  p["mode"] = mode_name(s.planner.mode);
   p["k_att"] = s.planner.k_att;
   p["k_rep"] = s.planner.k_rep;
   p["dt"] = s.planner.dt;
   p["max_steps"] = s.planner.max_steps;
   p["tolerance"] = s.planner.tolerance;
+  p["settle_time"] = s.planner.settle_time;
   p["arc_steps"] = s.planner.arc_steps;
   p["approach"] = s.planner.approach;
   p["stall_time"] = s.planner.stall_time;
@@ -271,6 +283,9 @@ OrderedJson plan_step_to_json(const PlanStep& p) {
   j["rom"] = p.rom_kind == RomKind::exact ? "exact" : "fit";
   j["septic_exact"] = p.septic_exact;
   j["existence"] = p.existence_fraction;
+  j["mode"] = mode_name(p.mode);
+  j["route_found"] = p.route_found;
+  j["base_velocity"] = vec_json(p.base_velocity);
   j["base_speed"] = p.base_speed;
   j["yaw_rate"] = p.yaw_rate;
   return j;
@@ -278,6 +293,7 @@ OrderedJson plan_step_to_json(const PlanStep& p) {
 
 OrderedJson plan_summary_to_json(const PlanSummary& s) {
   OrderedJson j;
+  j["mode"] = mode_name(s.mode);
   j["reached"] = s.reached;
   j["stalled"] = s.stalled;
   j["collided"] = s.collided;
@@ -297,6 +313,7 @@ OrderedJson plan_summary_to_json(const PlanSummary& s) {
     st["tip_error"] = s.stall->tip_error, st["best_tip_error"] = s.stall->best_tip_error, st["best_t"] = s.stall->best_t;
     j["stall"] = st;
   }
+  if (s.planning_time) j["planning_time"] = *s.planning_time;
   OrderedJson out;
   out["summary"] = j;
   return out;

@@ -13,6 +13,7 @@ add_executable(phstudio_tests
   test_septic.cpp
   test_drag.cpp
   test_planner.cpp
+  test_planner_generated.cpp
   test_rod.cpp
   test_eb_inverse.cpp
   test_mechanics_cases.cpp

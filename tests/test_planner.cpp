@@ -254,7 +254,8 @@ TEST(Backbone, RomCurvatureCheckOnBothSidesOfItsTolerance) {
 // the target where it is at t; the clearance is the ROM curve's to the obstacles where they are at t
 // (1025 samples here against the planner's 129: they agree within the sampling's 0.2 mm); the ROM curve
 // keeps kappa_max(s) within 5 % (the stated tolerance, kRomCurvatureTolerance) at 1025 samples, so its
-// energy is at most 1/2 (1.05 kappa_max)^2 L; and `reached` agrees with the tip errors printed.
+// energy is at most 1/2 (1.05 kappa_max)^2 L; and `reached` agrees with the tip errors printed (within
+// tolerance at every step over the settle time, and not one step before the run ends).
 TEST(Planner, EveryFigureIsMeasuredOnTheReportedCurve) {
   for (const char* name : {"three_obstacles", "one_obstacle", "moving_obstacle", "concave_trap", "cbha_table"}) {
     const Scene s = load_preset(name);
@@ -284,12 +285,13 @@ TEST(Planner, EveryFigureIsMeasuredOnTheReportedCurve) {
       EXPECT_LE(worst, kRomCurvatureTolerance) << name << " t " << p.t;
       const double top = s.robot.kappa_profile.empty() ? s.robot.kappa_max : *std::max_element(s.robot.kappa_profile.begin(), s.robot.kappa_profile.end());
       EXPECT_LE(p.energy, 0.5 * std::pow(kRomCurvatureTolerance * top, 2) * s.robot.length * (1 + 1e-9)) << name;
-      within += p.tip_error <= s.planner.tolerance;
+      // the run of consecutive steps within tolerance, ending here: reached once it spans settle_time
+      within = p.tip_error <= s.planner.tolerance ? within + 1 : 0;
       if (k + 1 < tr.steps.size()) {
-        EXPECT_GT(p.tip_error, s.planner.tolerance) << name << ": reached earlier than reported";
+        EXPECT_LT((within - 1) * s.planner.dt, s.planner.settle_time - 1e-9) << name << ": reached earlier than reported";
       }
     }
-    EXPECT_EQ(tr.summary.reached, within == 1) << name;
+    EXPECT_EQ(tr.summary.reached, (within - 1) * s.planner.dt >= s.planner.settle_time - 1e-9) << name;
     EXPECT_EQ(tr.summary.final_tip_error, tr.steps.back().tip_error);
     EXPECT_EQ(tr.summary.rom_curvature_violations, 0) << name;
   }
@@ -320,18 +322,21 @@ TEST(Planner, AnObstacleSweepingThroughAStillArmCollidesAtItsStep) {
 // The concave trap: the base walks into the cup and stops there (its speed falls with the arm's
 // clearance); the planner says it stalled, and the arm never touched an obstacle.
 TEST(Planner, ConcaveTrapReportsAStall) {
-  const Trace tr = run(load_preset("concave_trap"));
+  Scene s = load_preset("concave_trap");
+  s.planner.mode = PlannerMode::thesis;  // the thesis's law (the guided planner goes round: test_planner_generated)
+  const Trace tr = run(s);
   EXPECT_TRUE(tr.summary.stalled);
   EXPECT_FALSE(tr.summary.reached);
   EXPECT_FALSE(tr.summary.collided);
-  EXPECT_LT(tr.summary.steps, load_preset("concave_trap").planner.max_steps);  // it stopped, not ran out
+  EXPECT_LT(tr.summary.steps, s.planner.max_steps);  // it stopped, not ran out
 }
 
 // The trap explains itself: the obstacles within their influence range of the reported arm (computed
 // here from the last step's control points) are named, with their neighbours closer than both influence
 // ranges (the cup: no way between), and the base, outside every influence range, is said not to feel them.
 TEST(Planner, TheTrapSaysWhichObstaclesHoldTheArmAndWhy) {
-  const Scene s = load_preset("concave_trap");
+  Scene s = load_preset("concave_trap");
+  s.planner.mode = PlannerMode::thesis;
   const Trace tr = run(s);
   ASSERT_TRUE(tr.summary.stall.has_value());
   const StallReport& why = *tr.summary.stall;
@@ -408,7 +413,7 @@ TEST(Planner, FixedRobotReachesOrStalls) {
   s.target.point = s.robot.base_point + s.robot.length * s.robot.base_direction;
   const Trace reached = run(s);
   EXPECT_TRUE(reached.summary.reached);
-  EXPECT_EQ(reached.summary.steps, 1);
+  EXPECT_EQ(reached.summary.steps, 1 + static_cast<int>(std::round(s.planner.settle_time / s.planner.dt)));  // settled
   EXPECT_LT(reached.summary.final_tip_error, 1e-12);
   s.target.point = s.robot.base_point + Vec3(1.0, 0.5, 0.0);
   const Trace out_of_reach = run(s);

@@ -161,13 +161,15 @@ TEST(StudioModel, PlannerStepsMatchTheCommandLinePlanner) {
 // The studio's figures beside the arm (tip error, clearance) are the planner's at the step shown, with
 // the target and obstacles where they were at that step's time, not at the planner's next step or at
 // t = 0: on the moving-obstacle preset, and on a sphere sweeping through a still arm (first inside the
-// arm at step 21, tests/scenes/sweep_through_still_arm.json, derived in test_planner.cpp).
+// arm at step 21, tests/scenes/sweep_through_still_arm.json, derived in test_planner.cpp; the collision
+// ends the run there).
 TEST(StudioModel, DerivedFiguresAreThePlannersAtTheStepShown) {
   for (const auto& [name, folder] : {std::pair<std::string, std::string>{"moving_obstacle", "/assets/scenes/"}, {"sweep_through_still_arm", "/tests/scenes/"}}) {
     const Scene sc = preset(name, folder);
     Studio s = make_studio(sc);
     PlannerState st = initial_state(sc);
-    for (int k = 0; k < 30; ++k) {
+    int k = 0;
+    for (; k < 30 && !plan_done(sc, st, sc.planner.max_steps); ++k) {
       planner_step(s);
       const PlanStep p = plan_step(sc, st);
       ASSERT_TRUE(s.run.last.has_value());
@@ -178,15 +180,23 @@ TEST(StudioModel, DerivedFiguresAreThePlannersAtTheStepShown) {
       ASSERT_TRUE(s.derived.clearance && p.min_clearance);
       EXPECT_NEAR(*s.derived.clearance, *p.min_clearance, 2e-4) << name << " step " << k;
       if (name == "sweep_through_still_arm") {
-        EXPECT_EQ(*s.derived.clearance <= 0.0, k >= 21 && k <= 28) << "step " << k;  // out at t = 1.425 s
+        EXPECT_EQ(*s.derived.clearance <= 0.0, k == 21) << "step " << k;
       }
+    }
+    if (name == "sweep_through_still_arm") {  // the collision at step 21 ends the run, in the studio as in plan
+      EXPECT_EQ(k, 22);
+      EXPECT_TRUE(s.run.planner.collided);
+      EXPECT_FALSE(s.run.playing);
+    } else {
+      EXPECT_EQ(k, 30);
     }
   }
 }
 
 // A stall in the studio says why, as plan's summary does: the warning carries explain_stall's reason.
 TEST(StudioModel, AStallExplainsItselfInTheWarnings) {
-  const Scene sc = preset("concave_trap");
+  Scene sc = preset("concave_trap");
+  sc.planner.mode = PlannerMode::thesis;  // the thesis's law stops in front of the cup (the guided one goes round)
   Studio s = make_studio(sc);
   for (int k = 0; k < sc.planner.max_steps && !s.run.planner.stalled; ++k) planner_step(s);
   ASSERT_TRUE(s.run.planner.stalled);

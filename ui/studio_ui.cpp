@@ -366,7 +366,7 @@ void planner_panel(StudioApp& app) {
     if (!s.run.playing && !s.doc.shape.from_planner) begin_edit(s);  // the run replaces an edited shape: undoable
     s.run.playing = !s.run.playing;
   }
-  tip("Run the planner: APF on the base [3.50], sliding-mode arm [3.52-3.54] (Space)");
+  tip("Run the planner: the base law chosen in Robot (guided or the thesis's [3.50]), the sliding-mode arm [3.52-3.54] (Space)");
   ImGui::SameLine();
   if (ImGui::Button("Step")) planner_step(s);
   tip("One planner step of dt (N)");
@@ -377,7 +377,12 @@ void planner_panel(StudioApp& app) {
   ImGui::SliderInt("steps / frame", &s.run.steps_per_frame, 1, 20), tip("Playback speed: planner steps per displayed frame");
   const PlannerState& p = s.run.planner;
   ImGui::Text("t = %.2f s, step %d", p.step * s.doc.scene.planner.dt, p.step);
-  if (p.reached) ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1), "target reached (tolerance %.1f mm)", 1e3 * s.doc.scene.planner.tolerance);
+  if (s.doc.scene.robot.kind == RobotKind::mobile) {
+    ImGui::Text("base law: %s%s", mode_name(s.doc.scene.planner.mode),
+                s.doc.scene.planner.mode == PlannerMode::guided && p.route_step >= 0 ? (p.route.found ? ", route found" : ", no route to the target") : "");
+    tip("guided: the route the base follows, searched over the ground around obstacles where they will be (core/guide.hpp)");
+  }
+  if (p.reached) ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1), "target reached (within %.1f mm for %.1f s)", 1e3 * s.doc.scene.planner.tolerance, s.doc.scene.planner.settle_time);
   if (p.stalled) {
     ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "STALL: no progress for %.1f s", s.doc.scene.planner.stall_time);
     tip("The planner stops and says why: the cause below, from the arm shown and the field at its time");
@@ -424,8 +429,18 @@ void scene_panel(StudioApp& app) {
     }
     double k = sc.robot.kappa_max;
     if (edit_double("kappa_max (1/m)", k, 1e-3, 1e4, "%.3f", "The sliding mode's curvature bound [3.46]")) sc.robot.kappa_max = k, sc.robot.kappa_profile.clear(), changed = true;
-    if (sc.robot.kind == RobotKind::mobile)
+    if (sc.robot.kind == RobotKind::mobile) {
       changed |= edit_double("base speed (m/s)", sc.robot.base_speed, 1e-6, 100.0, "%.3f", "v_d of the mobile base [3.57]");
+      int mode = sc.planner.mode == PlannerMode::thesis ? 1 : 0;
+      ImGui::SetNextItemWidth(120);
+      if (ImGui::Combo("base law", &mode, "guided\0thesis\0")) {
+        sc.planner.mode = mode == 1 ? PlannerMode::thesis : PlannerMode::guided;
+        changed = true;
+      }
+      tip("guided (default): the holonomic base follows a route searched over the ground, judged by the whole arm, and the "
+          "arm's repulsion reaches the base; thesis: the base follows -grad Phi at the base [3.50] and can stop in APF's local "
+          "minima (docs/planner.md)");
+    }
     changed |= edit_double("k_att", sc.planner.k_att, 1e-9, 1e9, "%.3f", "Attraction gain of Phi_att [3.60] (Table 3.2: 2)");
     changed |= edit_double("k_rep", sc.planner.k_rep, 0.0, 1e9, "%.3f", "Repulsion gain of Phi_rep [3.47] (Table 3.2: 2)");
     changed |= edit_double("dt (s)", sc.planner.dt, 1e-6, 10.0, "%.3f", "The planner's time step");

@@ -6,8 +6,10 @@ set(PHSTUDIO_BENCHMARK_DIR "" CACHE PATH "Google Benchmark 1.7.1 sources (Debian
 
 add_executable(phstudio_web ${PROJECT_SOURCE_DIR}/app/web_main.cpp)
 target_link_libraries(phstudio_web PRIVATE phui)
+# The preloaded presets are packed at link time: an edited preset re-links the page.
+file(GLOB PHSTUDIO_WEB_ASSETS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/*/*.json)
 set_target_properties(phstudio_web PROPERTIES OUTPUT_NAME phstudio RUNTIME_OUTPUT_DIRECTORY ${PHSTUDIO_WEB_OUT}
-  LINK_DEPENDS "${PROJECT_SOURCE_DIR}/web/shell.js")
+  LINK_DEPENDS "${PROJECT_SOURCE_DIR}/web/shell.js;${PHSTUDIO_WEB_ASSETS}")
 # Link to .js, never .html (Debian's emscripten lacks the HTML minifier): index.html is ours.
 target_link_options(phstudio_web PRIVATE
   -sUSE_GLFW=3 -sUSE_WEBGL2=1 -sFULL_ES3=1 -sMIN_WEBGL_VERSION=2 -sMAX_WEBGL_VERSION=2

@@ -7,6 +7,7 @@
 
 #include "core/planner.hpp"
 #include "core/scene_json.hpp"
+#include "tests/scene_generator.hpp"
 
 namespace {
 
@@ -43,5 +44,20 @@ void BM_PlanThreeObstaclesRun(benchmark::State& state) {
   state.counters["s_per_step"] = benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PlanThreeObstaclesRun)->Unit(benchmark::kMillisecond);
+
+// A whole generated witness scene (tests/scene_generator.hpp, seed 8: five obstacles, two of them moving),
+// start to verdict, with the default (guided) planner: the guide's searches and the approach included.
+void BM_PlanScene(benchmark::State& state) {
+  const ph::Scene s = ph::test::generate_witness_scene(8).scene;
+  int steps = 0;
+  for (auto _ : state) {
+    ph::PlannerState st = ph::initial_state(s);
+    do benchmark::DoNotOptimize(ph::plan_step(s, st));
+    while (!ph::plan_done(s, st, s.planner.max_steps));
+    steps = st.step;
+  }
+  state.counters["steps"] = steps;
+}
+BENCHMARK(BM_PlanScene)->Unit(benchmark::kMillisecond);
 
 }  // namespace
