@@ -350,7 +350,8 @@ StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep
                 : s.planner.mode == PlannerMode::thesis
                     ? std::string("the base follows the field at the base") + (base_feels ? "" : std::string(", which ") + (one ? "it does" : "they do") + " not reach,") +
                           " and stops before it pushes the arm into " + them + " (a local minimum of APF [2.3.4]); "
-                : st.route.found ? "the base has a route from the guide, but the arm's clearance barrier holds it back from " + them + "; "
+                : st.route.found ? (near.front().first < 0.02 ? "the base has a route from the guide, but the arm's clearance barrier (20 mm) holds it back from " + them + "; "
+                                                              : "the base has a route from the guide, but within " + std::string(one ? "its" : "their") + " influence range the repulsion bends the arm away from the target faster than the base's approach brings it back; ")
                     : "the guide searched " + std::to_string(st.route.cells_evaluated) + " base positions and found none reachable without collision from which the arm, facing the target, ends within " +
                           mm(GuideOptions{}.goal_error) + " of it (the nearest it can get: " + mm(st.route.end_tip_error) + "); ") +
                state_text + (s.robot.kind == RobotKind::mobile ? ", the base at (" + mm(last.base.x()) + ", " + mm(last.base.y()) + ")" : std::string()) + ".";

@@ -1,5 +1,5 @@
-// One full planner step of the three-obstacle preset (base, backbone of 256 arc steps, ROM), taken
-// from the state 100 steps into the run, where the arm is among the obstacles.
+// Planner steps of the three-obstacle preset (default planner: guide, base, backbone of 256 arc steps,
+// ROM), taken from the state 100 steps into the run, where the arm is among the obstacles.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -22,17 +22,19 @@ void BM_PlannerStep(benchmark::State& state) {
   const ph::Scene s = three_obstacles();
   ph::PlannerState warm = ph::initial_state(s);
   for (int i = 0; i < 100; ++i) ph::plan_step(s, warm);
+  // Ten consecutive steps (100-109) each iteration: the guided planner replans its route every 10th
+  // step, so one step in ten carries the guide's search; the time is per step (of those ten).
   for (auto _ : state) {
-    ph::PlannerState st = warm;  // the same step every time
-    benchmark::DoNotOptimize(ph::plan_step(s, st));
+    ph::PlannerState st = warm;
+    for (int k = 0; k < 10; ++k) benchmark::DoNotOptimize(ph::plan_step(s, st));
   }
+  state.SetItemsProcessed(10 * state.iterations());
+  state.counters["s_per_step"] = benchmark::Counter(10, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PlannerStep)->Unit(benchmark::kMicrosecond);
 
-// A whole run of the three-obstacle preset, start to verdict: every step's cost, the steps where the ROM's
-// curvature bound is active included (BM_PlannerStep measures one step only). s_per_step: the mean step (printed with an SI prefix, u for us).
-void BM_PlanThreeObstaclesRun(benchmark::State& state) {
-  const ph::Scene s = three_obstacles();
+// Runs the scene from start to verdict every iteration; counts its steps (and the mean step's time).
+void run_to_verdict(benchmark::State& state, const ph::Scene& s) {
   int steps = 0;
   for (auto _ : state) {
     ph::PlannerState st = ph::initial_state(s);
@@ -43,21 +45,15 @@ void BM_PlanThreeObstaclesRun(benchmark::State& state) {
   state.counters["steps"] = steps;
   state.counters["s_per_step"] = benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
+
+// A whole run of the three-obstacle preset, start to verdict: every step's cost, the steps where the ROM's
+// curvature bound is active included. s_per_step: the mean step (printed with an SI prefix, u for us).
+void BM_PlanThreeObstaclesRun(benchmark::State& state) { run_to_verdict(state, three_obstacles()); }
 BENCHMARK(BM_PlanThreeObstaclesRun)->Unit(benchmark::kMillisecond);
 
 // A whole generated witness scene (tests/scene_generator.hpp, seed 8: five obstacles, two of them moving),
 // start to verdict, with the default (guided) planner: the guide's searches and the approach included.
-void BM_PlanScene(benchmark::State& state) {
-  const ph::Scene s = ph::test::generate_witness_scene(8).scene;
-  int steps = 0;
-  for (auto _ : state) {
-    ph::PlannerState st = ph::initial_state(s);
-    do benchmark::DoNotOptimize(ph::plan_step(s, st));
-    while (!ph::plan_done(s, st, s.planner.max_steps));
-    steps = st.step;
-  }
-  state.counters["steps"] = steps;
-}
+void BM_PlanScene(benchmark::State& state) { run_to_verdict(state, ph::test::generate_witness_scene(8).scene); }
 BENCHMARK(BM_PlanScene)->Unit(benchmark::kMillisecond);
 
 }  // namespace
