@@ -89,9 +89,13 @@ constexpr double kBarrier = 0.02;         // m: below this clearance the arm's r
 constexpr double kBarrierLookahead = 0.5; // s: moving obstacles are also taken where they will be then
 constexpr double kLookahead = 0.06;       // m: the route point the base steers to, ahead of the nearest
 
-// The point on the polyline `route` kLookahead beyond the point nearest to x (and how far the route
-// goes on from the nearest point).
-std::pair<Vec3, double> carrot(const std::vector<Vec3>& route, const Vec3& x) {
+// The point on the polyline `route` kLookahead beyond the point nearest to x, how far the route goes on
+// from the nearest point, and how far x is from it.
+struct Carrot {
+  Vec3 aim;
+  double remaining = 0.0, off = 0.0;
+};
+Carrot carrot(const std::vector<Vec3>& route, const Vec3& x) {
   std::size_t seg = 0;
   double u = 0.0, best = 1e300;
   for (std::size_t k = 0; k + 1 < route.size(); ++k) {
@@ -105,13 +109,14 @@ std::pair<Vec3, double> carrot(const std::vector<Vec3>& route, const Vec3& x) {
   remaining -= u * (route.size() > 1 ? (route[seg + 1] - route[seg]).norm() : 0.0);
   double left = kLookahead;
   Vec3 p = route.size() > 1 ? Vec3(route[seg] + u * (route[seg + 1] - route[seg])) : route.front();
+  if (route.size() == 1) best = (x - route.front()).norm();
   for (std::size_t k = seg; k + 1 < route.size() && left > 0.0; ++k) {
     const Vec3 q = route[k + 1];
     const double d = (q - p).norm();
-    if (d >= left) return {p + left / d * (q - p), remaining};
+    if (d >= left) return {p + left / d * (q - p), remaining, best};
     left -= d, p = q;
   }
-  return {p, remaining};
+  return {p, remaining, best};
 }
 
 // The approach (guided): Gauss-Newton on the tip. J = d tip / d base_xy (3 x 2) by forward differences of
@@ -146,8 +151,14 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
   const double dt = s.planner.dt, vd = s.robot.base_speed;
   bool moving_obstacles = false;
   for (const Obstacle& o : s.obstacles) moving_obstacles = moving_obstacles || o.velocity.squaredNorm() > 0.0;
-  const int every = moving_obstacles || s.target.velocity.squaredNorm() > 0.0 ? 5 : 10;
-  if (st.route_step < 0 || st.step - st.route_step >= every) {
+  // Replanning: every 5 steps when anything moves; in a still scene the route stays valid, so only when
+  // the base has been pushed more than a cell off it (the barrier) or ran off its end.
+  const bool still = !moving_obstacles && s.target.velocity.squaredNorm() == 0.0;
+  const double cell = GuideOptions{}.cell;
+  bool replan = st.route_step < 0;
+  if (!replan && !still) replan = st.step - st.route_step >= 5;
+  if (!replan && still) replan = carrot(st.route.points, st.base).off > cell;
+  if (replan) {
     st.route = plan_guide(s, st.base, out.t, true);
     if (!st.route.found && moving_obstacles) {
       GuideRoute now = plan_guide(s, st.base, out.t, false);  // a way once the moving ones have passed
@@ -158,8 +169,10 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
   out.route_found = st.route.found;
   const Vec3 vt(s.target.velocity.x(), s.target.velocity.y(), 0.0);
   Vec3 v = Vec3::Zero();
-  const auto [aim, remaining] = carrot(st.route.points, st.base);
-  if (st.route.found && remaining < 1.5 * GuideOptions{}.cell) {
+  const Carrot follow = carrot(st.route.points, st.base);
+  const Vec3 aim = follow.aim;
+  const double remaining = follow.remaining;
+  if (st.route.found && remaining < 1.5 * cell) {
     v = approach_velocity(s, st, f, out);
   } else if (st.route.points.size() > 1 || remaining > 0.0) {
     const Vec3 d = aim - st.base;

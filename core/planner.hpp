@@ -108,8 +108,8 @@ struct PlanStep {
 // thesis: direction u = -grad_xy Phi(base) / |grad_xy Phi(base)| [3.50], heading atan2(u_y, u_x) [3.58],
 // speed v = base_speed sat(e / approach), e = (p_d - p(L)) . T(L) the target's distance ahead of the tip
 // along the tip tangent, scaled by sat(clearance / rho0): the base stops before it pushes the arm into an
-// obstacle (a stall). guided: the base follows the guide's route (replanned every 10 steps, 5 in a
-// moving scene) at base_speed, then regulates e on the reported tip along T(L)'s ground projection with
+// obstacle (a stall). guided: the base follows the guide's route (replanned every 5 steps in a moving
+// scene; in a still one when the base is pushed a cell off it) at base_speed, then regulates e on the reported tip along T(L)'s ground projection with
 // the target's velocity fed forward; the arm's clearance, now and 0.5 s ahead, pushes the base away from
 // the nearest obstacle below 20 mm; the heading faces the target at up to 1 rad/s (docs/planner.md).
 // reached: the tip within tolerance at every step over settle_time, and no collision (which ends the run).

@@ -244,6 +244,15 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
       circle(g.lines, d.points[i] + d.normals[i] / d.kappa[i], d.normals[i], d.tangents[i], 1.0 / d.kappa[i], {0.95f, 0.95f, 0.95f, 1});
   }
   if (o.backbone && s.run.last) polyline(g.lines, s.run.last->backbone.points, {0.95f, 0.3f, 0.3f, 1});
+  // the guided planner's route for the base, on the ground plane (cyan; dashed grey when it found none)
+  const GuideRoute& route = s.run.planner.route;
+  if (o.route && sc.robot.kind == RobotKind::mobile && sc.planner.mode == PlannerMode::guided && route.points.size() > 1) {
+    if (route.found) {
+      polyline(g.lines, route.points, {0.3f, 0.9f, 1.0f, 1});
+    } else {
+      for (std::size_t k = 0; k + 1 < route.points.size(); k += 2) line(g.lines, route.points[k], route.points[k + 1], {0.6f, 0.6f, 0.6f, 1});
+    }
+  }
   if (o.ghosts)
     for (std::size_t b = 0; b < d.branches.size(); ++b) {
       if (static_cast<int>(b) == d.branch) continue;

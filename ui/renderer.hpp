@@ -23,6 +23,7 @@ struct Overlays {
   bool curvature_comb = false;  // -kappa N at the samples [3.29]
   bool osculating_circle = false;  // radius 1/kappa at the sample under the cursor
   bool backbone = false;        // the sliding-mode backbone [3.52-3.54] next to its PH model
+  bool route = true;            // the guided planner's route for the base (core/guide.hpp)
   bool ghosts = false;          // the other septics with this GL polygon, with their energies
 };
 

@@ -107,11 +107,11 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(fields({"name", "on"}, {"name", "on"}));
     TRY(string_field(j, path, "name", a.name));
     static const char* const names[] = {"grid", "axes", "influence", "bezier_polygon", "gl_polygon", "gl_nodes", "hodograph",
-                                        "curvature_comb", "osculating_circle", "backbone", "ghosts"};
+                                        "curvature_comb", "osculating_circle", "backbone", "route", "ghosts"};
     if (std::find(std::begin(names), std::end(names), a.name) == std::end(names))
       return Error{path + ".name", show(j["name"]),
                    "is not an overlay (grid, axes, influence, bezier_polygon, gl_polygon, gl_nodes, hodograph, curvature_comb, "
-                   "osculating_circle, backbone, ghosts)"};
+                   "osculating_circle, backbone, route, ghosts)"};
     if (!j["on"].is_boolean()) return Error{path + ".on", show(j["on"]), "must be true or false"};
     a.on = j["on"].get<bool>();
   } else if (a.action == "screenshot" || a.action == "save_scene") {

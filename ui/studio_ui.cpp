@@ -332,6 +332,7 @@ void overlays_panel(StudioApp& app) {
   ImGui::Checkbox("Curvature comb", &o.curvature_comb), tip("-kappa(s) N(s) at the samples [3.29]: longer teeth, tighter bending");
   ImGui::Checkbox("Osculating circle", &o.osculating_circle), tip("The circle of radius 1/kappa at the curve point under the cursor");
   ImGui::Checkbox("Sliding-mode backbone", &o.backbone), tip("The planner's backbone [3.52-3.54] (red) next to its PH reduced model (the tube)");
+  ImGui::Checkbox("Base route", &o.route), tip("The guided planner's route for the base on the ground (cyan; dashed grey: no route to the target, the way to the nearest it can get)");
   ImGui::Checkbox("Other branches", &o.ghosts), tip("Every other septic with the same GL polygon [3.3], as ghost curves; pick one in the Shape panel");
 }
 
@@ -720,7 +721,7 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
                : a.name == "bezier_polygon" ? &ov.bezier_polygon : a.name == "gl_polygon" ? &ov.gl_polygon : a.name == "gl_nodes" ? &ov.gl_nodes
                : a.name == "hodograph" ? &ov.hodograph : a.name == "curvature_comb" ? &ov.curvature_comb
-               : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "ghosts" ? &ov.ghosts : nullptr;
+               : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "route" ? &ov.route : a.name == "ghosts" ? &ov.ghosts : nullptr;
     if (!flag) message = "overlay: no overlay named '" + a.name + "'";
     else *flag = a.on;
   } else {
