@@ -332,7 +332,9 @@ std::vector<Quat> fit_septic(const Backbone& b, std::vector<Quat> a, const Backb
       rescale(trial);
       const Residual rt = residual(trial, nullptr);
       if (rt.squaredNorm() < r.squaredNorm()) {
-        converged = r.squaredNorm() - rt.squaredNorm() <= 1e-6 * r.squaredNorm();  // gains below 1e-3 of |r|
+        // converged when |r|^2 fell by less than 1e-4 of itself (|r| by less than 5e-5): on the presets the
+        // largest ROM error moves by under 0.01 mm against 1e-6, in 32 % fewer iterations (docs/planner.md)
+        converged = r.squaredNorm() - rt.squaredNorm() <= 1e-4 * r.squaredNorm();
         a = trial, r = rt, mu = std::max(mu * 0.3, 1e-10), improved = true;
       } else {
         mu *= 10.0;

@@ -232,8 +232,12 @@ TEST(Cli, PlanWritesJsonLinesAndASummary) {
       EXPECT_FALSE(j["summary"]["reached"].get<bool>());
       for (const char* k : {"reached", "stalled", "steps", "final_tip_error", "final_backbone_tip_error", "rom_curvature_violations", "min_clearance"})
         EXPECT_TRUE(j["summary"].contains(k)) << k;
+      EXPECT_EQ(j["summary"]["mode"], "guided");  // the default planner
+      EXPECT_GT(j["summary"]["planning_time"].get<double>(), 0.0);
       continue;
     }
+    EXPECT_EQ(j["mode"], "guided");
+    EXPECT_TRUE(j["route_found"].get<bool>());
     for (const char* k : {"t", "base", "heading", "control_points", "tip", "tip_error", "min_clearance", "rom_max_curvature", "rom_curvature_ok",
                           "backbone_tip", "backbone_tip_error", "backbone_min_clearance", "max_curvature", "length", "energy", "sigma_max"})
       EXPECT_TRUE(j.contains(k)) << k;
@@ -255,6 +259,11 @@ TEST(Cli, PlanRefusesBadScenesAndOptions) {
                  "extra: unknown field (expected version, name, robot, target, obstacles, planner, actuator)");
   expect_refused(phstudio("plan --steps 0", "{}"), "--steps: must be an integer from 1 to 1000000, got '0'");
   expect_refused(phstudio("plan --fast", "{}"), "unknown option '--fast' (phstudio plan --help)");
+  expect_refused(phstudio("plan --mode fast", "{}"), "--mode: must be guided or thesis, got 'fast'");
+  expect_refused(phstudio("plan --mode", "{}"), "--mode: needs guided or thesis");
+  expect_refused(phstudio("plan", R"({"version": 1, "robot": {"kind": "fixed", "length": 0.33, "kappa_max": 2, "base": {"point": [0,0,0], "direction": [1,0,0]}},
+                                      "target": {"point": [0.3, 0, 0]}, "planner": {"mode": "apf"}})"),
+                 "planner.mode: must be \"guided\" or \"thesis\", got \"apf\"");
 }
 
 // `phstudio eb-forward`: one pressurized chamber, no load, is the arc of curvature

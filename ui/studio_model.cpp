@@ -171,9 +171,11 @@ void update_derived(Studio& s) {
   if (s.derived.kappa_exceeded)
     w.push_back("curvature " + format_rounded(s.derived.max_kappa, 4) + " 1/m exceeds kappa_max [3.46]");
   if (s.derived.clearance && *s.derived.clearance <= 0.0) w.push_back("the arm touches an obstacle");
-  if (s.run.planner.stalled && s.run.last) w.push_back("stall: " + explain_stall(sc, s.run.planner, *s.run.last).reason);
+  s.derived.stall.reset();
   if (s.run.last) {
-    const PlanSummary sum = summarize(sc, s.run.planner, *s.run.last);
+    const PlanSummary sum = summarize(sc, s.run.planner, *s.run.last);  // explains a stall once a frame
+    s.derived.stall = sum.stall;
+    if (sum.stall) w.push_back("stall: " + sum.stall->reason);
     if (!sum.safety_violations.empty())
       w.push_back("safety [3.61]: an obstacle's influence range exceeds 1/kappa_max - Delta_max = " + format_rounded(sum.safety_limit, 4) + " m");
   }

@@ -58,6 +58,7 @@ struct Derived {
   std::vector<SepticSolution> branches;  // every septic with this GL polygon (ghost curves), lowest energy first
   int branch = -1;                    // which of them is the shape
   std::vector<std::string> warnings;  // kappa > kappa_max, not realizable, stall, safety [3.61]
+  std::optional<StallReport> stall;   // why the run stalled (explain_stall), when it did
   double solve_us = 0.0;              // the last edit's core solve time, set by the caller (a clock is not core's)
 };
 

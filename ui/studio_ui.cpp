@@ -387,8 +387,8 @@ void planner_panel(StudioApp& app) {
   if (p.stalled) {
     ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "STALL: no progress for %.1f s", s.doc.scene.planner.stall_time);
     tip("The planner stops and says why: the cause below, from the arm shown and the field at its time");
-    if (s.run.last) {  // why, and what to try (core/planner: explain_stall)
-      const StallReport why = explain_stall(s.doc.scene, p, *s.run.last);
+    if (s.derived.stall) {  // why, and what to try (core/planner: explain_stall, derived once a frame)
+      const StallReport& why = *s.derived.stall;
       ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + 360.0f);
       ImGui::TextWrapped("%s", why.reason.c_str());
       ImGui::TextColored(ImVec4(0.8f, 0.8f, 0.5f, 1), "Try: %s", why.suggestion.c_str());
