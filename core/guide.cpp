@@ -22,7 +22,8 @@ struct CellArm {
 };
 
 // The coarse arm at a base position, facing the target, in the field at the arrival time t_a; its
-// clearance against each obstacle where it is then (moving ones over [t_a - w, t_a + w] when swept).
+// clearance against each obstacle where it is then (moving ones over [t_a - w, t_a + w] when swept,
+// left out when not).
 CellArm evaluate_cell(const Scene& s, const Vec3& base, double t_a, double w, bool sweep, const GuideOptions& o) {
   const PotentialField f = field_at(s, t_a);
   BackboneOptions bo;
@@ -35,7 +36,8 @@ CellArm evaluate_cell(const Scene& s, const Vec3& base, double t_a, double w, bo
   for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
     const Obstacle& ob = s.obstacles[k];
     const bool moving = ob.velocity.squaredNorm() > 0.0;
-    const Vec3 a = ob.center_at(sweep && moving ? t_a - w : t_a), e = ob.center_at(sweep && moving ? t_a + w : t_a);
+    if (moving && !sweep) continue;  // the way once the moving obstacles have passed
+    const Vec3 a = ob.center_at(moving ? t_a - w : t_a), e = ob.center_at(moving ? t_a + w : t_a);
     for (const Vec3& p : b.points) c.clearance = std::min(c.clearance, segment_distance(p, a, e) - ob.radius);
   }
   c.tip_error = (b.points.back() - f.target).norm();
@@ -50,13 +52,26 @@ double facing_heading(const Vec3& base, const Vec3& target, double fallback) {
   return std::hypot(dx, dy) > 1e-9 ? std::atan2(dy, dx) : fallback;
 }
 
-GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, const GuideOptions& o) {
+GuideOptions guide_options(const Scene& s) {
+  GuideOptions o;
+  const double k = s.robot.length / 0.33;
+  o.cell *= k, o.min_clearance *= k, o.preferred_clearance *= k, o.goal_error *= k;
+  const double pairs = static_cast<double>(o.arc_steps + 1) * std::max<std::size_t>(6, s.obstacles.size());
+  o.max_cells = static_cast<int>(std::min<double>(o.max_cells, 60000.0 * 49.0 * 6.0 / pairs));
+  return o;
+}
+
+GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, const GuideOptions& options) {
   GuideRoute r;
+  GuideOptions o = options;
   const Vec3 target = field_at(s, t).target;
   // the grid: the box around the base and the target, 2 L beyond it on every side (and at least 0.5 m)
   const double margin = std::max(0.5, 2.0 * s.robot.length);
   const double x0 = std::min(base.x(), target.x()) - margin, x1 = std::max(base.x(), target.x()) + margin;
   const double y0 = std::min(base.y(), target.y()) - margin, y1 = std::max(base.y(), target.y()) + margin;
+  constexpr double kMaxGrid = 250000.0;  // cells in the grid (its arrays), whatever the scene's extent
+  o.cell = std::max(o.cell, std::sqrt((x1 - x0) * (y1 - y0) / kMaxGrid));
+  r.cell = o.cell;
   const int i0 = static_cast<int>(std::floor((x0 - base.x()) / o.cell)), i1 = static_cast<int>(std::ceil((x1 - base.x()) / o.cell));
   const int j0 = static_cast<int>(std::floor((y0 - base.y()) / o.cell)), j1 = static_cast<int>(std::ceil((y1 - base.y()) / o.cell));
   const int ni = i1 - i0 + 1, nj = j1 - j0 + 1;
@@ -83,7 +98,7 @@ GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, co
     if (closed[id]) continue;
     const Vec3 p = position(id);
     const double t_a = t + length[id] / v;
-    const CellArm arm = evaluate_cell(s, p, t_a, o.window + 0.25 * (t_a - t), sweep, o);
+    const CellArm arm = evaluate_cell(s, p, t_a, std::min(10.0, o.window + 0.25 * (t_a - t)), sweep, o);
     ++r.cells_evaluated;
     closed[id] = 1;
     if (!arm.free && id != start) continue;  // the base's own cell is where it is, free or not
@@ -109,6 +124,7 @@ GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, co
       }
   }
   r.found = goal >= 0;
+  r.exhausted = !r.found && !open.empty() && r.cells_evaluated >= o.max_cells;
   const int end = r.found ? goal : best;
   r.end_tip_error = r.found ? 0.0 : best_error;
   for (int id = end; id >= 0; id = parent[id]) r.points.push_back(position(id));

@@ -85,17 +85,18 @@ void thesis_base_update(const Scene& s, PlannerState& st, const PotentialField& 
 }
 
 constexpr double kGuidedYawRate = 1.0;    // rad/s: the arm's tip sweeps at most L rad/s
-constexpr double kBarrier = 0.02;         // m: below this clearance the arm's repulsion moves the base
 constexpr double kBarrierLookahead = 0.5; // s: moving obstacles are also taken where they will be then
-constexpr double kLookahead = 0.06;       // m: the route point the base steers to, ahead of the nearest
+// Lengths for the thesis's arm (L = 0.33 m), scaled with the scene's L:
+double barrier(const Scene& s) { return 0.02 * s.robot.length / 0.33; }    // below this clearance the arm's repulsion moves the base
+double lookahead(const Scene& s) { return 0.06 * s.robot.length / 0.33; }  // the route point steered to, beyond the nearest
 
-// The point on the polyline `route` kLookahead beyond the point nearest to x, how far the route goes on
+// The point on the polyline `route` `ahead` beyond the point nearest to x, how far the route goes on
 // from the nearest point, and how far x is from it.
 struct Carrot {
   Vec3 aim;
   double remaining = 0.0, off = 0.0;
 };
-Carrot carrot(const std::vector<Vec3>& route, const Vec3& x) {
+Carrot carrot(const std::vector<Vec3>& route, const Vec3& x, double ahead) {
   std::size_t seg = 0;
   double u = 0.0, best = 1e300;
   for (std::size_t k = 0; k + 1 < route.size(); ++k) {
@@ -107,7 +108,7 @@ Carrot carrot(const std::vector<Vec3>& route, const Vec3& x) {
   double remaining = 0.0;
   for (std::size_t k = seg; k + 1 < route.size(); ++k) remaining += (route[k + 1] - route[k]).norm();
   remaining -= u * (route.size() > 1 ? (route[seg + 1] - route[seg]).norm() : 0.0);
-  double left = kLookahead;
+  double left = ahead;
   Vec3 p = route.size() > 1 ? Vec3(route[seg] + u * (route[seg + 1] - route[seg])) : route.front();
   if (route.size() == 1) best = (x - route.front()).norm();
   for (std::size_t k = seg; k + 1 < route.size() && left > 0.0; ++k) {
@@ -138,7 +139,8 @@ Vec3 approach_velocity(const Scene& s, const PlannerState& st, const PotentialFi
   J.col(0) = (tip(st.base + Vec3(h, 0, 0)) - t0) / h;
   J.col(1) = (tip(st.base + Vec3(0, h, 0)) - t0) / h;
   const Vec3 e = f.target - out.tip;
-  const Vec3 want = s.robot.base_speed / s.planner.approach * e;
+  // the gain, at most 0.5 / dt: a step never moves the base by more than half the error (no overshoot)
+  const Vec3 want = std::min(s.robot.base_speed / s.planner.approach, 0.5 / s.planner.dt) * e;
   // damped (Levenberg): a direction the base barely changes (the tip's height, often) gets no large motion
   constexpr double kDamping = 0.3;
   const Eigen::Vector2d u = (J.transpose() * J + kDamping * kDamping * Eigen::Matrix2d::Identity()).ldlt().solve(J.transpose() * want);
@@ -154,29 +156,32 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
   // Replanning: every 5 steps when anything moves; in a still scene the route stays valid, so only when
   // the base has been pushed more than a cell off it (the barrier) or ran off its end.
   const bool still = !moving_obstacles && s.target.velocity.squaredNorm() == 0.0;
-  const double cell = GuideOptions{}.cell;
+  const double cell = st.route.cell > 0.0 ? st.route.cell : guide_options(s).cell;
   bool replan = st.route_step < 0;
   if (!replan && !still) replan = st.step - st.route_step >= 5;
-  if (!replan && still) replan = carrot(st.route.points, st.base).off > cell;
+  if (!replan && still) replan = carrot(st.route.points, st.base, lookahead(s)).off > cell;
   if (replan) {
-    st.route = plan_guide(s, st.base, out.t, true);
+    st.route = plan_guide(s, st.base, out.t, true, guide_options(s));
     if (!st.route.found && moving_obstacles) {
-      GuideRoute now = plan_guide(s, st.base, out.t, false);  // a way once the moving ones have passed
+      GuideRoute now = plan_guide(s, st.base, out.t, false, guide_options(s));  // a way once the moving ones have passed
       if (now.found) st.route = now, st.route.waits_on_moving = true;
     }
     st.route_step = st.step;
   }
-  out.route_found = st.route.found;
+  out.route = st.route.found ? RouteState::found : st.route.waits_on_moving ? RouteState::waiting : RouteState::none;
   const Vec3 vt(s.target.velocity.x(), s.target.velocity.y(), 0.0);
   Vec3 v = Vec3::Zero();
-  const Carrot follow = carrot(st.route.points, st.base);
+  const Carrot follow = carrot(st.route.points, st.base, lookahead(s));
   const Vec3 aim = follow.aim;
   const double remaining = follow.remaining;
-  if (st.route.found && remaining < 1.5 * cell) {
+  if (st.route.waits_on_moving) {
+    // no route clears the moving obstacles' sweeps, one clears them where they are: hold (the barrier
+    // below still moves the base out of an obstacle's way) until a replan finds a way through
+  } else if (st.route.found && remaining < 1.5 * cell) {
     v = approach_velocity(s, st, f, out);
   } else if (st.route.points.size() > 1 || remaining > 0.0) {
     const Vec3 d = aim - st.base;
-    if (d.norm() > 1e-9) v = vd * std::min(1.0, d.norm() / kLookahead + 0.5) * d / d.norm();
+    if (d.norm() > 1e-9) v = vd * std::min(1.0, d.norm() / lookahead(s) + 0.5) * d / d.norm();
   }
   // the barrier: the reported arm's clearance now and kBarrierLookahead ahead
   double c = 1e300;
@@ -191,9 +196,9 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
         if (d < c) c = d, away = Vec3(p.x() - q.x(), p.y() - q.y(), 0.0);
       }
   }
-  if (c < kBarrier && away.norm() > 1e-9) {
+  if (c < barrier(s) && away.norm() > 1e-9) {
     const Vec3 n = away.normalized();
-    const double alpha = std::clamp((kBarrier - c) / kBarrier, 0.0, 1.0);
+    const double alpha = std::clamp((barrier(s) - c) / barrier(s), 0.0, 1.0);
     const double vn = v.dot(n);
     if (vn < 0.0) v -= alpha * vn * n;
     v += alpha * vd * n;
@@ -204,8 +209,11 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
   const double heading = st.heading + std::clamp(wrap(desired - st.heading), -kGuidedYawRate * dt, kGuidedYawRate * dt);
   out.base_velocity = v, out.base_speed = v.norm();
   out.yaw_rate = wrap(heading - st.heading) / dt;
-  // progress: the base moving along a route (or waiting for a moving obstacle to clear it)
-  if ((st.route.found && v.norm() >= 0.2 * vd) || st.route.waits_on_moving) st.last_progress = st.step;
+  // progress: the base getting on along its route (the route left shorter than on any step since it was
+  // planned, by 1 % of a cell), or waiting for a moving obstacle to clear the way
+  if (replan) st.best_remaining = 1e300;
+  if (st.route.found && remaining < st.best_remaining - 0.01 * cell) st.best_remaining = remaining, st.last_progress = st.step;
+  if (st.route.waits_on_moving) st.last_progress = st.step;
   st.base += dt * v;
   st.heading = heading;
 }
@@ -213,6 +221,10 @@ void guided_base_update(const Scene& s, PlannerState& st, const PotentialField& 
 }  // namespace
 
 const char* mode_name(PlannerMode m) { return m == PlannerMode::thesis ? "thesis" : "guided"; }
+
+const char* route_name(RouteState r) {
+  return r == RouteState::found ? "found" : r == RouteState::waiting ? "waiting" : r == RouteState::none ? "none" : nullptr;
+}
 
 PlanStep plan_step(const Scene& s, PlannerState& st) {
   PlanStep out;
@@ -248,17 +260,18 @@ PlanStep plan_step(const Scene& s, PlannerState& st) {
   out.existence_fraction = out.backbone.existence_fraction;
   // clearance of the arm (the ROM curve, densely sampled) and the curve-to-polygon distance [3.61]
   const PowerPoly<Vec3> curve(out.control_points);
+  int nearest = -1;
   for (int i = 0; i <= 128; ++i) {
     const Vec3 p = curve(i / 128.0);
-    for (const Obstacle& o : f.obstacles) {
-      const double c = surface_distance(p, o);
-      out.min_clearance = out.min_clearance ? std::min(*out.min_clearance, c) : c;
+    for (std::size_t k = 0; k < f.obstacles.size(); ++k) {
+      const double c = surface_distance(p, f.obstacles[k]);
+      if (!out.min_clearance || c < *out.min_clearance) out.min_clearance = c, nearest = static_cast<int>(k);
     }
     st.delta_max = std::max(st.delta_max, polyline_distance(p, out.control_points));
   }
   if (out.min_clearance) {
     st.min_clearance = std::min(st.min_clearance, *out.min_clearance);
-    if (*out.min_clearance <= 0.0) st.collided = true;
+    if (*out.min_clearance <= 0.0 && !st.collided) st.collided = true, st.collided_step = st.step, st.collided_obstacle = nearest;
   }
   // reached: within tolerance at every step over settle_time
   if (out.tip_error <= s.planner.tolerance && !st.collided) {  // a run that touched an obstacle never reaches
@@ -268,12 +281,12 @@ PlanStep plan_step(const Scene& s, PlannerState& st) {
     st.within_since = -1;
   }
   if (out.tip_error < st.best_error - 0.01 * s.planner.tolerance) st.best_error = out.tip_error, st.best_step = st.step;
-  if (st.best_step == st.step) st.last_progress = st.step;
+  if (st.best_step == st.step || st.within_since >= 0) st.last_progress = st.step;  // settling is progress
   if (s.robot.kind == RobotKind::mobile && !st.reached) {
     if (s.planner.mode == PlannerMode::thesis) thesis_base_update(s, st, f, out);
     else guided_base_update(s, st, f, out);
   }
-  const int window = std::max(1, static_cast<int>(std::ceil(s.planner.stall_time / s.planner.dt)));
+  const double window = std::max(1.0, std::ceil(s.planner.stall_time / s.planner.dt));  // steps (up to 1e12)
   if (!st.reached && st.step - st.last_progress >= window) st.stalled = true;
   ++st.step;
   return out;
@@ -302,6 +315,13 @@ double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
 }
 
 }  // namespace
+
+// What the guide's last search found (guided, no route): how far it looked and the nearest it got.
+static std::string guide_searched(const Scene& s, const PlannerState& st) {
+  return std::string(st.route.exhausted ? "the guide's search stopped at its budget of " : "the guide searched ") + std::to_string(st.route.cells_evaluated) +
+         " base positions and found none reachable without collision from which the arm, facing the target, ends within " + mm(guide_options(s).goal_error) +
+         " of it (the nearest it can get: " + mm(st.route.end_tip_error) + "); ";
+}
 
 StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep& last) {
   StallReport r;
@@ -357,20 +377,29 @@ StallReport explain_stall(const Scene& s, const PlannerState& st, const PlanStep
     bool base_feels = false;  // is the base within any influence range (does the field at the base see them)?
     for (int i : r.obstacles) base_feels = base_feels || surface_distance(last.base, f.obstacles[i]) < f.obstacles[i].influence;
     const std::string them = one ? "it" : "them";
+    // caught by the arm's clearance, or only by the line from the tip to the target
+    const bool on_line = near.front().first >= f.obstacles[near.front().second].influence;
     r.reason = head + what + " between the arm and the target, " +
-               (one ? mm(near.front().first) + " from the arm" : "the nearest " + mm(near.front().first) + " from the arm (obstacle " + std::to_string(near.front().second) + ")") + "; " +
+               (one ? mm(near.front().first) + " from the arm" : "the nearest " + mm(near.front().first) + " from the arm (obstacle " + std::to_string(near.front().second) + ")") +
+               (on_line ? std::string(" and within ") + (one ? "its" : "its own") + " influence range of the line from the tip to the target" : std::string()) + "; " +
                (s.robot.kind != RobotKind::mobile ? "the fixed arm cannot bend past " + them + " within kappa_max; "
                 : s.planner.mode == PlannerMode::thesis
                     ? std::string("the base follows the field at the base") + (base_feels ? "" : std::string(", which ") + (one ? "it does" : "they do") + " not reach,") +
                           " and stops before it pushes the arm into " + them + " (a local minimum of APF [2.3.4]); "
-                : st.route.found ? (near.front().first < 0.02 ? "the base has a route from the guide, but the arm's clearance barrier (20 mm) holds it back from " + them + "; "
-                                                              : "the base has a route from the guide, but within " + std::string(one ? "its" : "their") + " influence range the repulsion bends the arm away from the target faster than the base's approach brings it back; ")
-                    : "the guide searched " + std::to_string(st.route.cells_evaluated) + " base positions and found none reachable without collision from which the arm, facing the target, ends within " +
-                          mm(GuideOptions{}.goal_error) + " of it (the nearest it can get: " + mm(st.route.end_tip_error) + "); ") +
+                : st.route.found ? (near.front().first < barrier(s) ? "the base has a route from the guide, but the arm's clearance barrier (" + mm(barrier(s)) + ") holds it back from " + them + "; "
+                                    : on_line ? "the base has a route from the guide, but the repulsion ahead of the tip balances the attraction before the tip gets there [2.3.4]; "
+                                              : "the base has a route from the guide, but within " + std::string(one ? "its" : "their") + " influence range the repulsion bends the arm away from the target faster than the base's approach brings it back; ")
+                    : guide_searched(s, st)) +
                state_text + (s.robot.kind == RobotKind::mobile ? ", the base at (" + mm(last.base.x()) + ", " + mm(last.base.y()) + ")" : std::string()) + ".";
     r.suggestion = s.planner.mode == PlannerMode::guided && s.robot.kind == RobotKind::mobile
                        ? "Open a way in: move one of these obstacles so that the arm can pass between them to the target, or move the target out of their enclosure."
                        : "Give the arm a way round: move the target or the base to the side, or move an obstacle out of the line from the arm to the target.";
+    return r;
+  }
+  if (s.robot.kind == RobotKind::mobile && s.planner.mode == PlannerMode::guided && st.route_step >= 0 && !st.route.found) {
+    r.cause = "no_route";
+    r.reason = head + guide_searched(s, st) + state_text + ", the base at (" + mm(last.base.x()) + ", " + mm(last.base.y()) + "); no obstacle is within its influence range of the arm or the line to the target.";
+    r.suggestion = "Move the target where the arm, facing it, can reach it from ground the base can cover: its height, L and kappa_max bound what the arm reaches.";
     return r;
   }
   r.cause = "no_progress";
@@ -389,7 +418,12 @@ PlanSummary summarize(const Scene& s, const PlannerState& st, const PlanStep& la
   if (!s.obstacles.empty()) sum.min_clearance = st.min_clearance;
   sum.delta_max = st.delta_max;
   sum.safety_limit = 1.0 / s.robot.kappa_max - st.delta_max;  // [3.61]
-  if (st.stalled) sum.stall = explain_stall(s, st, last);
+  if (st.stalled) sum.stall = explain_stall(s, st, last), sum.reason = sum.stall->reason;
+  if (st.collided)
+    sum.reason = "the arm touched obstacle " + std::to_string(st.collided_obstacle) + " at t = " + format_rounded(st.collided_step * s.planner.dt, 6) +
+                 " s (clearance " + mm(last.min_clearance.value_or(0.0)) + "): a collision ends the run";
+  if (!st.reached && !st.stalled && !st.collided)
+    sum.reason = "stopped after " + std::to_string(st.step) + " steps (max_steps) with the tip " + mm(last.tip_error) + " from the target, still making progress";
   for (std::size_t i = 0; i < s.obstacles.size(); ++i)
     if (s.obstacles[i].influence > sum.safety_limit) sum.safety_violations.push_back(static_cast<int>(i));
   return sum;

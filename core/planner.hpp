@@ -64,10 +64,12 @@ struct PlannerState {
   double best_error = 1e300;
   int best_step = 0;
   bool reached = false, stalled = false, collided = false;
+  int collided_step = -1, collided_obstacle = -1;  // the first step whose arm touched an obstacle, and which
   int within_since = -1;   // the first step of the current run of steps within tolerance (-1: none)
   int last_progress = 0;   // the last step that made progress (the tip closer, or the base along a route)
   GuideRoute route;        // the guided planner's current route and when it was planned
   int route_step = -1;
+  double best_remaining = 1e300;  // the shortest the route left to go has been since it was planned
   double min_clearance = 1e300;
   double delta_max = 0.0;  // largest curve-to-control-polygon distance seen [3.61]
 };
@@ -78,6 +80,12 @@ Vec3 world_direction(const Scene& scene, double heading);
 // The field at time t: the target and the obstacles moved by their velocities.
 PotentialField field_at(const Scene& scene, double t);
 
+// The guided planner's route: `found` (to a pose whose arm reaches the target), `waiting` (only once the
+// moving obstacles have passed: the base holds), `none` (no reachable pose reaches: the base goes where
+// its arm ends nearest); `unplanned` for the thesis's law and fixed robots (printed as null).
+enum class RouteState { unplanned, found, waiting, none };
+const char* route_name(RouteState r);  // "found", "waiting", "none"; nullptr for unplanned
+
 struct PlanStep {
   double t = 0.0;
   Vec3 base, target;
@@ -85,7 +93,7 @@ struct PlanStep {
   PlannerMode mode = PlannerMode::guided;
   double base_speed = 0.0, yaw_rate = 0.0;  // |base velocity| and the yaw rate applied after this step
   Vec3 base_velocity = Vec3::Zero();        // in the ground plane (thesis: along the heading)
-  bool route_found = false;                 // guided: the guide has a route to a pose that reaches
+  RouteState route = RouteState::unplanned;  // guided: the guide's route after this step's search
   std::vector<Vec3> control_points;         // the ROM curve's 8 points
   // Every verdict is on the reported curve, the ROM septic (the curve plan prints and the studio draws);
   // the backbone's figures stand beside them.
@@ -109,9 +117,11 @@ struct PlanStep {
 // speed v = base_speed sat(e / approach), e = (p_d - p(L)) . T(L) the target's distance ahead of the tip
 // along the tip tangent, scaled by sat(clearance / rho0): the base stops before it pushes the arm into an
 // obstacle (a stall). guided: the base follows the guide's route (replanned every 5 steps in a moving
-// scene; in a still one when the base is pushed a cell off it) at base_speed, then regulates e on the reported tip along T(L)'s ground projection with
-// the target's velocity fed forward; the arm's clearance, now and 0.5 s ahead, pushes the base away from
-// the nearest obstacle below 20 mm; the heading faces the target at up to 1 rad/s (docs/planner.md).
+// scene; in a still one when the base is pushed a cell off it) at base_speed, holds while the route
+// waits on a moving obstacle, then drives the reported tip onto the target (damped Gauss-Newton on
+// d tip / d base_xy, the target's velocity fed forward); the arm's clearance, now and 0.5 s ahead,
+// pushes the base away from the nearest obstacle below 20 mm (x L / 0.33 m); the heading faces the
+// target at up to 1 rad/s (docs/planner.md).
 // reached: the tip within tolerance at every step over settle_time, and no collision (which ends the run).
 PlanStep plan_step(const Scene& scene, PlannerState& state);
 
@@ -123,6 +133,8 @@ PlanStep plan_step(const Scene& scene, PlannerState& state);
 //   "blocked"             obstacles within their influence range of the arm, between it and the target:
 //                          the thesis's base follows the field at the base, which they do not reach, and
 //                          stops before it pushes the arm into them (a local minimum of APF);
+//   "no_route"            (guided, mobile) the guide found no reachable base pose whose arm ends at the
+//                          target, and no obstacle is near the arm or the line to the target;
 //   "no_progress"         none of these: the tip stopped improving (a local minimum of the field).
 struct StallReport {
   std::string cause, reason, suggestion;
@@ -142,6 +154,8 @@ struct PlanSummary {
   double delta_max = 0.0, safety_limit = 0.0;  // [3.61]: rho0 <= 1/kappa_max - Delta_max
   std::vector<int> safety_violations;         // obstacles whose rho0 exceeds the limit
   std::optional<StallReport> stall;           // when stalled: why
+  std::string reason;                         // why the run ended, unless reached: the stall's reason, the
+                                              // collision (which obstacle, when), or max_steps
   PlannerMode mode = PlannerMode::guided;
   std::optional<double> planning_time;        // wall-clock seconds of the run (set by the app: core has no clock)
 };

@@ -284,7 +284,7 @@ OrderedJson plan_step_to_json(const PlanStep& p) {
   j["septic_exact"] = p.septic_exact;
   j["existence"] = p.existence_fraction;
   j["mode"] = mode_name(p.mode);
-  j["route_found"] = p.route_found;
+  j["route"] = route_name(p.route) ? OrderedJson(route_name(p.route)) : OrderedJson(nullptr);
   j["base_velocity"] = vec_json(p.base_velocity);
   j["base_speed"] = p.base_speed;
   j["yaw_rate"] = p.yaw_rate;
@@ -305,8 +305,8 @@ OrderedJson plan_summary_to_json(const PlanSummary& s) {
   j["safety"]["delta_max"] = s.delta_max;
   j["safety"]["limit"] = s.safety_limit;
   j["safety"]["violations"] = s.safety_violations;
+  if (!s.reason.empty()) j["reason"] = s.reason;
   if (s.stall) {
-    j["reason"] = s.stall->reason;
     OrderedJson st;
     st["cause"] = s.stall->cause, st["obstacles"] = s.stall->obstacles, st["suggestion"] = s.stall->suggestion;
     st["base"] = vec_json(s.stall->base), st["tip"] = vec_json(s.stall->tip);

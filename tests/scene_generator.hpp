@@ -32,6 +32,7 @@ struct WitnessScene {
   std::vector<Vec3> witness_base;  // the witness's base at t = k dt
   double witness_clearance = 0.0;  // its arm's smallest clearance (m)
   double witness_time = 0.0;       // when its base arrives (s)
+  double max_yaw_rate = 0.0;       // its heading's fastest turn (rad/s), facing the target
   int attempts = 0;                // obstacle placements tried
 };
 
@@ -161,15 +162,21 @@ inline WitnessScene generate_witness_scene(std::uint64_t seed) {
       s = with, witness = std::move(again);
       break;
     }
+  for (int k = 1; k <= samples; ++k) {
+    const double a = facing_heading(w.witness_base[k - 1], field_at(s, (k - 1) * dt).target, 0.0);
+    const double b = facing_heading(w.witness_base[k], field_at(s, k * dt).target, 0.0);
+    w.max_yaw_rate = std::max(w.max_yaw_rate, std::abs(std::remainder(b - a, 2.0 * kPi)) / dt);
+  }
   w.witness_clearance = 1e300;
   for (int k = 0; k <= samples; ++k)
     for (const Obstacle& ob : s.obstacles) w.witness_clearance = std::min(w.witness_clearance, clearance(witness[k], ob, k * dt));
   return w;
 }
 
-// A trap: the target enclosed by a ring of 8-10 spheres at its height (gaps narrower than the arm can pass),
-// with spheres above and below it (their surfaces 0.5 ring from the target, beyond its influence); sometimes the ring has a gap of one sphere (then the arm may get in).
-inline Scene generate_trap(std::uint64_t seed) {
+// A trap: the target enclosed by a ring of 8-10 spheres at its height (neighbours overlap: no gap), with
+// spheres above and below it (their surfaces 0.5 ring from the target, beyond its influence); with `gap`
+// one sphere of the ring is left out (then the arm may get in). The ring's spheres come first.
+inline Scene generate_trap(std::uint64_t seed, bool gap) {
   std::mt19937_64 rng(seed);
   Scene s = robotino(rng);
   s.name = "generated trap, seed " + std::to_string(seed);
@@ -179,7 +186,6 @@ inline Scene generate_trap(std::uint64_t seed) {
   s.robot.heading = facing_heading(s.robot.base_point, s.target.point, 0.0);
   const int n = 8 + static_cast<int>(uniform(rng, 0, 3));
   const double ring = uniform(rng, 0.12, 0.16), phase = uniform(rng, 0, 2 * kPi);
-  const bool gap = uniform(rng, 0, 1) < 0.25;
   for (int k = 0; k < n; ++k) {
     if (gap && k == 0) continue;
     const double a = phase + 2 * kPi * k / n;

@@ -237,7 +237,7 @@ TEST(Cli, PlanWritesJsonLinesAndASummary) {
       continue;
     }
     EXPECT_EQ(j["mode"], "guided");
-    EXPECT_TRUE(j["route_found"].get<bool>());
+    EXPECT_EQ(j["route"], "found");
     for (const char* k : {"t", "base", "heading", "control_points", "tip", "tip_error", "min_clearance", "rom_max_curvature", "rom_curvature_ok",
                           "backbone_tip", "backbone_tip_error", "backbone_min_clearance", "max_curvature", "length", "energy", "sigma_max"})
       EXPECT_TRUE(j.contains(k)) << k;

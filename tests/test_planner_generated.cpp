@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/bernstein.hpp"
+#include "core/guide.hpp"
 #include "core/planner.hpp"
 #include "core/scene_json.hpp"
 #include "tests/scene_generator.hpp"
@@ -64,6 +65,8 @@ TEST(GeneratedScenes, WitnessScenesAreReachedWithoutCollision) {
     for (const Obstacle& o : s.obstacles) moving_obstacles += o.velocity.squaredNorm() > 0.0;
     moving_targets += s.target.velocity.squaredNorm() > 0.0;
     if (!s.obstacles.empty()) worst_witness = std::min(worst_witness, w.witness_clearance);
+    EXPECT_LE(w.max_yaw_rate, 1.0) << s.name << ": the witness turns faster than the robot as modelled";
+    EXPECT_GE(w.witness_clearance, 0.02) << s.name;  // the witness's promise, checked
     const PlanRun r = run(s);
     times.push_back(r.seconds);
     EXPECT_FALSE(r.summary.collided) << s.name << ": clearance " << r.worst_clearance;
@@ -88,27 +91,63 @@ TEST(GeneratedScenes, WitnessScenesAreReachedWithoutCollision) {
   EXPECT_GT(moving_targets, 20);
 }
 
-// 20 traps: the target inside a ring of spheres with caps above and below. No run may touch an obstacle,
-// and each either reaches (a ring with a gap can let the arm in) or stalls with a reason that names
-// obstacles, before max_steps.
+// Traps: the target inside a ring of spheres with caps above and below, 20 closed and 5 with a gap. No run
+// may touch an obstacle, and each either reaches (over the ring, or through the gap) or stalls before
+// max_steps with a reason that names obstacles of the ring (the first indices) holding the arm.
 TEST(GeneratedScenes, TrapsNeverCollideAndEndReachedOrExplained) {
-  int reached = 0, explained = 0;
-  for (int seed = 1; seed <= 20; ++seed) {
-    const Scene s = test::generate_trap(static_cast<std::uint64_t>(seed));
+  int reached = 0, explained = 0, traps = 0;
+  for (int seed = 1; seed <= 25; ++seed, ++traps) {
+    const bool gap = seed > 20;
+    const Scene s = test::generate_trap(static_cast<std::uint64_t>(seed), gap);
+    const int ring = static_cast<int>(s.obstacles.size()) - 2;
     const PlanRun r = run(s);
     EXPECT_FALSE(r.summary.collided) << s.name;
     EXPECT_TRUE(r.summary.reached || r.summary.stalled) << s.name << ": ran to max_steps";
     if (r.summary.reached) ++reached;
     if (r.summary.stalled) {
       ASSERT_TRUE(r.summary.stall.has_value()) << s.name;
-      EXPECT_FALSE(r.summary.stall->reason.empty());
-      EXPECT_FALSE(r.summary.stall->suggestion.empty());
-      EXPECT_FALSE(r.summary.stall->obstacles.empty()) << s.name << ": " << r.summary.stall->reason;
-      explained += !r.summary.stall->obstacles.empty();
+      const StallReport& why = *r.summary.stall;
+      EXPECT_EQ(why.cause, "blocked") << s.name << ": " << why.reason;
+      const bool names_ring = std::any_of(why.obstacles.begin(), why.obstacles.end(), [&](int i) { return i < ring; });
+      EXPECT_TRUE(names_ring) << s.name << ": " << why.reason;
+      EXPECT_NE(why.reason.find("obstacle"), std::string::npos) << why.reason;
+      explained += why.cause == "blocked" && names_ring;
     }
   }
-  std::printf("[ generated ] 20 traps: reached %d, stalled with a reason naming the obstacles %d\n", reached, explained);
-  EXPECT_EQ(reached + explained, 20);
+  std::printf("[ generated ] %d traps (20 closed, 5 with a gap): reached %d, stalled blocked by the ring's obstacles %d\n", traps, reached, explained);
+  EXPECT_EQ(reached + explained, traps);
+}
+
+// The guide's contract with moving obstacles: along its route, the arm at each point (coarse, facing the
+// target, as the guide models it) clears each obstacle where that obstacle will be when the base gets
+// there at v_d. A sphere crosses the straight route 6 s in, when the arm would be there, and is 0.3 m to
+// the side at t = 0: the route that leaves it out runs into it at those times, the swept one does not.
+TEST(Guide, ARouteClearsMovingObstaclesWhereTheyWillBeOnArrival) {
+  Scene s = preset("one_obstacle");
+  s.target.point = Vec3(1.2, 0.0, 0.36);
+  s.obstacles = {{Vec3(0.9, -0.3, 0.33), 0.06, 0.05, Vec3(0.0, 0.05, 0.0)}};
+  const GuideOptions opt = guide_options(s);
+  const auto worst = [&](const GuideRoute& r) {
+    double len = 0.0, c = 1e300;
+    BackboneOptions bo;
+    bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = opt.arc_steps, bo.k_rep = s.planner.k_rep;
+    for (std::size_t k = 0; k < r.points.size(); ++k) {
+      if (k > 0) len += (r.points[k] - r.points[k - 1]).norm();
+      const double t_a = len / s.robot.base_speed;
+      const PotentialField f = field_at(s, t_a);
+      const Backbone arm = sliding_mode_backbone(r.points[k], world_direction(s, facing_heading(r.points[k], f.target, 0.0)), f, bo);
+      for (const Vec3& p : arm.points) c = std::min(c, surface_distance(p, f.obstacles[0]));
+    }
+    return c;
+  };
+  const GuideRoute swept = plan_guide(s, s.robot.base_point, 0.0, true, opt);
+  const GuideRoute ignoring = plan_guide(s, s.robot.base_point, 0.0, false, opt);
+  ASSERT_TRUE(swept.found);
+  ASSERT_TRUE(ignoring.found);
+  EXPECT_GE(worst(swept), opt.min_clearance);
+  EXPECT_LT(worst(ignoring), 0.0);
+  std::printf("[ guide ] swept route %.3f m, clearance at arrival %.1f mm; ignoring the sphere %.3f m, %.1f mm\n", swept.length,
+              1e3 * worst(swept), ignoring.length, 1e3 * worst(ignoring));
 }
 
 // Settling: with settle_time 0 the run ends at the first step within tolerance; with 1 s it ends exactly
@@ -131,8 +170,8 @@ TEST(GeneratedScenes, ReachedMeansWithinToleranceForTheSettleTime) {
   EXPECT_FALSE(run(s).summary.reached);
 }
 
-// A target moving at 10 mm/s (the case) is tracked with its velocity: reached and settled, and
-// the tip error never grows for a second while the arm closes in.
+// A target moving at 10 mm/s (the case) is tracked with its velocity: reached and settled, never
+// stalled, and the tip error shrinks over every second until it is within tolerance.
 TEST(GeneratedScenes, AMovingTargetIsTrackedAndReached) {
   Scene s = preset("one_obstacle");
   s.obstacles.clear();
@@ -140,7 +179,12 @@ TEST(GeneratedScenes, AMovingTargetIsTrackedAndReached) {
   const PlanRun r = run(s, true);
   EXPECT_TRUE(r.summary.reached);
   EXPECT_FALSE(r.summary.stalled);
-  EXPECT_LE(r.summary.final_tip_error, s.planner.tolerance);
+  // closing in: over every second of the run the tip gets closer, until it is within tolerance
+  const std::size_t second = static_cast<std::size_t>(std::round(1.0 / s.planner.dt));
+  for (std::size_t k = 0; k + second < r.steps.size(); ++k)
+    if (r.steps[k].tip_error > s.planner.tolerance) {
+      EXPECT_LT(r.steps[k + second].tip_error, r.steps[k].tip_error) << "t " << r.steps[k].t;
+    }
 }
 
 // The moving_obstacle preset's sphere does cross the arm's route: with the arm's run made without it, the

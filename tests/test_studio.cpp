@@ -193,6 +193,19 @@ TEST(StudioModel, DerivedFiguresAreThePlannersAtTheStepShown) {
   }
 }
 
+// An edit during a run (an obstacle added in the base's way) makes the guided planner search its route
+// again at the next step; a still scene otherwise keeps the route it found at step 0.
+TEST(StudioModel, AnEditedSceneIsReplannedByTheGuide) {
+  Studio s = make_studio(preset("three_obstacles"));
+  for (int k = 0; k < 20; ++k) planner_step(s);
+  EXPECT_EQ(s.run.planner.route_step, 0);
+  add_obstacle(s, Obstacle{Vec3(1.0, 0.0, 0.33), 0.05, 0.05, Vec3::Zero()});
+  planner_step(s);
+  EXPECT_EQ(s.run.planner.route_step, 20);
+  ASSERT_TRUE(s.run.planner.route.found);
+  for (const Vec3& p : s.run.planner.route.points) EXPECT_GT((p - Vec3(1.0, 0.0, p.z())).norm(), 0.05) << "the route crosses the new sphere";
+}
+
 // A stall in the studio says why, as plan's summary does: the warning carries explain_stall's reason.
 TEST(StudioModel, AStallExplainsItselfInTheWarnings) {
   Scene sc = preset("concave_trap");

@@ -166,7 +166,8 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
   const Scene& sc = s.doc.scene;
   const Derived& d = s.derived;
   const Overlays& o = v.overlays;
-  const double L = sc.robot.length, t = s.run.planner.step * sc.planner.dt;
+  // the time of the step shown (the arm, the target and the obstacles together), not of the next step
+  const double L = sc.robot.length, t = s.run.last ? s.run.last->t : s.run.planner.step * sc.planner.dt;
   // ground grid and axes
   if (o.grid) {
     Vec3 c;

@@ -290,26 +290,34 @@ void select_branch(Studio& s, int index) {
   update_derived(s);
 }
 
+namespace {
+// The scene changed under a run: the guided planner's route was searched in the old one.
+void scene_edited(Studio& s) {
+  s.run.planner.route_step = -1;
+  update_derived(s);
+}
+}  // namespace
+
 void add_obstacle(Studio& s, const Obstacle& o) {
   s.doc.scene.obstacles.push_back(o);
-  update_derived(s);
+  scene_edited(s);
 }
 
 void set_obstacle(Studio& s, int i, const Obstacle& o) {
   if (i < 0 || i >= static_cast<int>(s.doc.scene.obstacles.size())) return;
   s.doc.scene.obstacles[i] = o;
-  update_derived(s);
+  scene_edited(s);
 }
 
 void delete_obstacle(Studio& s, int i) {
   if (i < 0 || i >= static_cast<int>(s.doc.scene.obstacles.size())) return;
   s.doc.scene.obstacles.erase(s.doc.scene.obstacles.begin() + i);
-  update_derived(s);
+  scene_edited(s);
 }
 
 void set_target(Studio& s, const Vec3& p) {
   s.doc.scene.target.point = p;
-  update_derived(s);
+  scene_edited(s);
 }
 
 std::optional<Error> set_scene(Studio& s, const Scene& scene) {
@@ -320,7 +328,7 @@ std::optional<Error> set_scene(Studio& s, const Scene& scene) {
                            checked->robot.base_direction != s.doc.scene.robot.base_direction || checked->robot.heading != s.doc.scene.robot.heading;
   s.doc.scene = *checked;
   if (arm_changed) planner_reset(s);
-  else update_derived(s);
+  else scene_edited(s);
   return std::nullopt;
 }
 

@@ -380,7 +380,9 @@ void planner_panel(StudioApp& app) {
   ImGui::Text("t = %.2f s, step %d", p.step * s.doc.scene.planner.dt, p.step);
   if (s.doc.scene.robot.kind == RobotKind::mobile) {
     ImGui::Text("base law: %s%s", mode_name(s.doc.scene.planner.mode),
-                s.doc.scene.planner.mode == PlannerMode::guided && p.route_step >= 0 ? (p.route.found ? ", route found" : ", no route to the target") : "");
+                s.doc.scene.planner.mode == PlannerMode::guided && p.route_step >= 0
+                    ? (p.route.found ? ", route found" : p.route.waits_on_moving ? ", waiting for a moving obstacle to pass" : ", no route to the target")
+                    : "");
     tip("guided: the route the base follows, searched over the ground around obstacles where they will be (core/guide.hpp)");
   }
   if (p.reached) ImGui::TextColored(ImVec4(0.3f, 0.9f, 0.3f, 1), "target reached (within %.1f mm for %.1f s)", 1e3 * s.doc.scene.planner.tolerance, s.doc.scene.planner.settle_time);

@@ -22,8 +22,8 @@ void BM_PlannerStep(benchmark::State& state) {
   const ph::Scene s = three_obstacles();
   ph::PlannerState warm = ph::initial_state(s);
   for (int i = 0; i < 100; ++i) ph::plan_step(s, warm);
-  // Ten consecutive steps (100-109) each iteration: the guided planner replans its route every 10th
-  // step, so one step in ten carries the guide's search; the time is per step (of those ten).
+  // Ten consecutive steps (100-109) each iteration, the time per step. A still scene keeps the route it
+  // found at step 0, so none of these searches (BM_PlanScene has a moving scene's searches).
   for (auto _ : state) {
     ph::PlannerState st = warm;
     for (int k = 0; k < 10; ++k) benchmark::DoNotOptimize(ph::plan_step(s, st));
