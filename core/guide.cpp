@@ -9,12 +9,6 @@
 namespace ph {
 namespace {
 
-// Distance from x to the segment a-b.
-double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
-  const double u = d.squaredNorm() > 0.0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (x - a - u * d).norm();
-}
 
 struct CellArm {
   bool free = false;
@@ -26,9 +20,8 @@ struct CellArm {
 // left out when not).
 CellArm evaluate_cell(const Scene& s, const Vec3& base, double t_a, double w, bool sweep, const GuideOptions& o) {
   const PotentialField f = field_at(s, t_a);
-  BackboneOptions bo;
-  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = o.arc_steps;
-  bo.kappa_profile = s.robot.kappa_profile, bo.k_rep = s.planner.k_rep;
+  BackboneOptions bo = backbone_options(s, o.arc_steps);
+  bo.self_avoidance.reset();  // the coarse arm leaves the arm's own points out
   const Vec3 dir = world_direction(s, facing_heading(base, f.target, s.robot.heading));
   const Backbone b = sliding_mode_backbone(base, dir, f, bo);
   CellArm c;
@@ -46,6 +39,12 @@ CellArm evaluate_cell(const Scene& s, const Vec3& base, double t_a, double w, bo
 }
 
 }  // namespace
+
+double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double u = d.squaredNorm() > 0.0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (x - a - u * d).norm();
+}
 
 double facing_heading(const Vec3& base, const Vec3& target, double fallback) {
   const double dx = target.x() - base.x(), dy = target.y() - base.y();
@@ -91,7 +90,7 @@ GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, co
   cost[start] = 0.0;
   open.push({heuristic(base), start});
   int best = start, goal = -1;
-  double best_error = 1e300;
+  double best_error = 1e300, goal_error = 0.0;
   while (!open.empty() && r.cells_evaluated < o.max_cells) {
     const auto [f, id] = open.top();
     open.pop();
@@ -104,7 +103,7 @@ GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, co
     if (!arm.free && id != start) continue;  // the base's own cell is where it is, free or not
     if (arm.tip_error < best_error) best_error = arm.tip_error, best = id;
     if (arm.tip_error <= o.goal_error && arm.free) {
-      goal = id;
+      goal = id, goal_error = arm.tip_error;
       break;
     }
     const double weight = 1.0 + 3.0 * std::max(0.0, (o.preferred_clearance - arm.clearance) / o.preferred_clearance);
@@ -126,12 +125,11 @@ GuideRoute plan_guide(const Scene& s, const Vec3& base, double t, bool sweep, co
   r.found = goal >= 0;
   r.exhausted = !r.found && !open.empty() && r.cells_evaluated >= o.max_cells;
   const int end = r.found ? goal : best;
-  r.end_tip_error = r.found ? 0.0 : best_error;
+  r.end_tip_error = r.found ? goal_error : best_error;
   for (int id = end; id >= 0; id = parent[id]) r.points.push_back(position(id));
   std::reverse(r.points.begin(), r.points.end());
   r.points.front() = base;
   for (std::size_t k = 1; k < r.points.size(); ++k) r.length += (r.points[k] - r.points[k - 1]).norm();
-  if (r.found) r.end_tip_error = evaluate_cell(s, r.points.back(), t + r.length / v, 0.0, false, o).tip_error;
   return r;
 }
 

@@ -41,6 +41,9 @@ struct GuideRoute {
   bool exhausted = false;       // the search stopped at its budget (max_cells), not at the grid's end
 };
 
+// Distance from x to the segment a-b.
+double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b);
+
 // The heading at which the base faces the target (the guided planner's heading law).
 double facing_heading(const Vec3& base, const Vec3& target, double fallback);
 

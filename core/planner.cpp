@@ -20,11 +20,7 @@ double wrap(double a) {
 // Distance from x to the polyline through pts.
 double polyline_distance(const Vec3& x, const std::vector<Vec3>& pts) {
   double best = 1e300;
-  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
-    const Vec3 d = pts[k + 1] - pts[k];
-    const double u = d.squaredNorm() > 0.0 ? std::clamp((x - pts[k]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (x - pts[k] - u * d).norm());
-  }
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) best = std::min(best, segment_distance(x, pts[k], pts[k + 1]));
   return best;
 }
 
@@ -45,6 +41,13 @@ PotentialField field_at(const Scene& s, double t) {
     f.obstacles.push_back(o);
   }
   return f;
+}
+
+BackboneOptions backbone_options(const Scene& s, int steps) {
+  BackboneOptions bo;
+  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = steps;
+  bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
+  return bo;
 }
 
 PlannerState initial_state(const Scene& s) {
@@ -127,9 +130,7 @@ Carrot carrot(const std::vector<Vec3>& route, const Vec3& x, double ahead) {
 // (|J| ~ 1); a direction it barely changes (the tip's height, often) gets no large motion; the target's
 // ground velocity is fed forward as it is (the arm translates with the base). The arm's repulsion is in J: near an obstacle the base goes where the bent arm reaches.
 Vec3 approach_velocity(const Scene& s, const PlannerState& st, const PotentialField& f, const PlanStep& out) {
-  BackboneOptions bo;
-  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps;
-  bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
+  const BackboneOptions bo = backbone_options(s, s.planner.arc_steps);
   const auto tip = [&](const Vec3& b) {
     return sliding_mode_backbone(b, world_direction(s, facing_heading(b, f.target, st.heading)), f, bo).points.back();
   };
@@ -231,9 +232,7 @@ PlanStep plan_step(const Scene& s, PlannerState& st) {
   out.t = st.step * s.planner.dt;
   const PotentialField f = field_at(s, out.t);
   out.base = st.base, out.heading = st.heading, out.target = f.target, out.mode = s.planner.mode;
-  BackboneOptions bo;
-  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps;
-  bo.kappa_profile = s.robot.kappa_profile, bo.self_avoidance = s.robot.self_avoidance, bo.k_rep = s.planner.k_rep;
+  const BackboneOptions bo = backbone_options(s, s.planner.arc_steps);
   out.backbone = sliding_mode_backbone(st.base, world_direction(s, st.heading), f, bo);
   const Rom rom = reduced_order_model(out.backbone, st.rom, bo);
   st.rom.septic = rom.curve.preimage;
@@ -307,12 +306,6 @@ std::string list(const std::vector<int>& ids) {
   return (ids.size() > 1 ? "obstacles " : "obstacle ") + out;
 }
 
-// Distance from x to the segment a-b.
-double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
-  const Vec3 d = b - a;
-  const double u = d.squaredNorm() > 0.0 ? std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  return (x - a - u * d).norm();
-}
 
 }  // namespace
 

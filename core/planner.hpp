@@ -75,6 +75,9 @@ struct PlannerState {
 };
 
 PlannerState initial_state(const Scene& scene);
+// The backbone's options of the scene's arm [3.46, 3.52-3.54]: L, kappa_max(s), self-avoidance, k_rep,
+// integrated in `steps` arc steps.
+BackboneOptions backbone_options(const Scene& scene, int steps);
 // The arm's clamped base direction in the world at a heading: R_z(heading) robot.base.direction.
 Vec3 world_direction(const Scene& scene, double heading);
 // The field at time t: the target and the obstacles moved by their velocities.

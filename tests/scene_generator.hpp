@@ -50,9 +50,7 @@ inline Scene robotino(std::mt19937_64& rng) {
 // The backbone the robot as modelled has with its base at b facing the target, at time t.
 inline Backbone witness_arm(const Scene& s, const Vec3& b, double t) {
   const PotentialField f = field_at(s, t);
-  BackboneOptions bo;
-  bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = s.planner.arc_steps, bo.k_rep = s.planner.k_rep;
-  return sliding_mode_backbone(b, world_direction(s, facing_heading(b, f.target, 0.0)), f, bo);
+  return sliding_mode_backbone(b, world_direction(s, facing_heading(b, f.target, 0.0)), f, backbone_options(s, s.planner.arc_steps));
 }
 
 inline double clearance(const Backbone& arm, const Obstacle& o, double t) {

@@ -129,8 +129,7 @@ TEST(Guide, ARouteClearsMovingObstaclesWhereTheyWillBeOnArrival) {
   const GuideOptions opt = guide_options(s);
   const auto worst = [&](const GuideRoute& r) {
     double len = 0.0, c = 1e300;
-    BackboneOptions bo;
-    bo.length = s.robot.length, bo.kappa_max = s.robot.kappa_max, bo.steps = opt.arc_steps, bo.k_rep = s.planner.k_rep;
+    const BackboneOptions bo = backbone_options(s, opt.arc_steps);
     for (std::size_t k = 0; k < r.points.size(); ++k) {
       if (k > 0) len += (r.points[k] - r.points[k - 1]).norm();
       const double t_a = len / s.robot.base_speed;
