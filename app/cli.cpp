@@ -354,7 +354,8 @@ const Subcommand kSubcommands[] = {
      "  Reads a scene (format v1, docs/scene-format.md) from SCENE.json or standard input and writes JSON\n"
      "  Lines: one object per step {t, base, heading, control_points, tip, tip_error, min_clearance, ...}\n"
      "  and a last line {\"summary\": {mode, reached, stalled, steps, final_tip_error, min_clearance, safety,\n"
-     "  reason (a stall's), planning_time (s, wall clock of the steps)}}.\n"
+     "  reason (why a run that did not reach ended: a stall, a collision, max_steps), planning_time (s, wall\n"
+     "  clock of the steps)}}.\n"
      "  --steps N caps the steps (default: the scene's planner.max_steps).\n"
      "  --mode overrides the scene's planner.mode: guided (the default planner) or thesis (the thesis's law).\n",
      run_plan},
