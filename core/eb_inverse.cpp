@@ -398,11 +398,8 @@ void compensate_along_the_rod(const std::vector<RodSegment>& seg, const RodLoads
   }
   const double tol = 1e-10 * scale, h = 1e-6 * scale;
   bool ok = F(x, f);
-  for (int it = 0; ok && it < o.load_iterations; ++it) {
-    if (f.lpNorm<Eigen::Infinity>() <= tol) {
-      sol.load_converged = true;
-      break;
-    }
+  const bool evaluated = ok;  // f is the residual at x from here on (a failed trial leaves both as they were)
+  for (int it = 0; ok && f.lpNorm<Eigen::Infinity>() > tol && it < o.load_iterations; ++it) {
     Eigen::MatrixXd J(n, n);
     for (int k = 0; k < n && ok; ++k) {
       Eigen::VectorXd xk = x;
@@ -424,9 +421,13 @@ void compensate_along_the_rod(const std::vector<RodSegment>& seg, const RodLoads
     if (!better) break;
   }
   set(x);  // the state of the best iterate (a Jacobian column may have been the last evaluation)
+  // Judged after the last step too: a root reached by the last allowed step is converged.
+  sol.load_converged = evaluated && f.lpNorm<Eigen::Infinity>() <= tol;
+  sol.load_compensation = sol.load_converged ? LoadCompensation::converged : LoadCompensation::not_converged;
+  if (sol.load_converged) return;
   if (!failure.empty() && !ok) {
     sol.messages.push_back("load compensation: the forward model failed (" + failure + "); the pressures compensate the load along the best shape found");
-  } else if (!sol.load_converged) {
+  } else {
     sol.messages.push_back("load compensation: the rod's load moment did not settle (residual " + format_rounded(f.lpNorm<Eigen::Infinity>()) +
                            " N m after " + std::to_string(sol.load_iterations) + " forward solves); the best iterate is used");
   }
@@ -442,6 +443,7 @@ Result<InverseSolution> inverse_pressures(const std::vector<Vec3>& P, const std:
     if (seg[i].chambers.size() == 2 || seg[i].chambers.size() > 3)
       return Error{"segments[" + std::to_string(i) + "].chambers", std::to_string(seg[i].chambers.size()) + " chambers",
                    "the inverse model takes 0, 1 or 3 chambers per segment"};
+  if (o.load_iterations < 0) return Error{"load_iterations", std::to_string(o.load_iterations), "must be >= 0"};
   if (o.samples_per_segment < 2 || o.samples_per_segment % 2)
     return Error{"samples_per_segment", std::to_string(o.samples_per_segment), "must be even and >= 2"};
   double L = 0.0;
@@ -481,11 +483,29 @@ Result<InverseSolution> inverse_pressures(const std::vector<Vec3>& P, const std:
     }
   }
   solve_pressures(seg, o.model, L, sol);
-  if (loaded && o.load_iterations > 0) {
+  if (!o.compensate_load) {
+    sol.load_compensation = LoadCompensation::off;
+  } else if (!loaded) {  // no load: its moment is zero along every shape, the compensation's root exactly
+    sol.load_compensation = LoadCompensation::no_load;
+    sol.load_converged = true;
+  } else if (o.load_iterations == 0) {
+    sol.load_compensation = LoadCompensation::one_pass;
+  } else {
     compensate_along_the_rod(seg, loads, o, L, sol);
     if (!sol.load_converged) sol.achievable = false;  // the pressures do not give the shape under the loads
   }
   return sol;
+}
+
+const char* load_compensation_name(LoadCompensation c) {
+  switch (c) {
+    case LoadCompensation::off: return "off";
+    case LoadCompensation::no_load: return "no_load";
+    case LoadCompensation::one_pass: return "one_pass";
+    case LoadCompensation::converged: return "converged";
+    case LoadCompensation::not_converged: return "not_converged";
+  }
+  return "off";
 }
 
 std::vector<Vec3> bezier_points_at_arc_lengths(const std::vector<Vec3>& P, const std::vector<double>& s) {

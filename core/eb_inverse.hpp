@@ -45,14 +45,27 @@ struct SegmentInverse {
   Eigen::Vector2d achievable_curvature = Eigen::Vector2d::Zero();  // what `pressures` give, 1/m
 };
 
+// What the load compensation did (InverseOptions::compensate_load).
+enum class LoadCompensation {
+  off,            // compensate_load false: the loads, if any, are ignored
+  no_load,        // nothing to compensate (no tip force, tip moment or weight): exact, no forward solve
+  one_pass,       // load_iterations = 0: the desired shape's load moment only, not checked on the rod
+  converged,      // the forward rod's load moment equals the compensated one (to 1e-10 of the loads' scale)
+  not_converged,  // the iterations ran out, stalled, or a forward solve failed: the shape is not achievable
+};
+const char* load_compensation_name(LoadCompensation c);
+
 struct InverseSolution {
   std::vector<SegmentInverse> segments;
-  bool achievable = true;             // every segment reachable
+  bool achievable = true;             // every segment reachable, and the compensation (if it ran) converged
   std::vector<std::string> messages;  // one per unreachable segment
   double length = 0.0;                // the shape's arc length
   bool planar = false;                // the shape lies in the xy-plane (to 1e-12 L): curvatures about z only
+  LoadCompensation load_compensation = LoadCompensation::off;
   int load_iterations = 0;            // forward solves the load compensation took
-  bool load_converged = false;        // its fixed point was reached
+  // The compensated load moment is the forward rod's own: converged, or no_load (zero along any shape).
+  // Whenever the compensation iterated and did not converge, `achievable` is false.
+  bool load_converged = false;
 };
 
 // `control_points`: the desired shape as a Bezier curve starting at the origin with tangent +x (the

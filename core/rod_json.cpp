@@ -450,7 +450,11 @@ Result<OrderedJson> eb_inverse_json(const Json& j) {
   out["messages"] = inv->messages;
   out["moment_model"] = moment_model_name(*model);
   out["compensate_load"] = o.compensate_load;
-  if (o.compensate_load) out["load_iterations"] = inv->load_iterations, out["load_converged"] = inv->load_converged;
+  if (o.compensate_load) {
+    out["load_compensation"] = load_compensation_name(inv->load_compensation);
+    out["load_iterations"] = inv->load_iterations;
+    out["load_converged"] = inv->load_converged;
+  }
   out["segments"] = segments;
   // What the forward model predicts for the commanded pressures under the loads, against the shape.
   RodOptions fo;

@@ -316,16 +316,18 @@ TEST(Cli, EbForwardTakesAnActuatorPreset) {
 }
 
 // `phstudio eb-inverse` of the IKM curve (via `phstudio ikm`) to the tip pose of an arc of length L
-// turning theta, for one Agilus-like chamber with the given upper pressure limit.
-Outcome arc_inverse(double L, double theta, double p_max) {
+// turning theta, for one Agilus-like chamber with the given upper pressure limit; `extra` adds fields
+// to the input (loads, compensate_load).
+Outcome arc_inverse(double L, double theta, double p_max, const nlohmann::json& extra = nlohmann::json::object()) {
   const nlohmann::json ikm_in = {{"base", {{"point", {0, 0, 0}}, {"direction", {1, 0, 0}}}},
                                  {"tip", {{"point", {std::sin(theta) / theta * L, (1 - std::cos(theta)) / theta * L, 0}},
                                           {"direction", {std::cos(theta), std::sin(theta), 0}}}},
                                  {"length", L}};
   const Outcome ikm = phstudio("ikm", ikm_in.dump());
   if (ikm.code != 0) return ikm;
-  const nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
-                             {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, p_max}}}}}};
+  nlohmann::json in = {{"control_points", nlohmann::json::parse(ikm.out)["control_points"]},
+                       {"segments", {{{"length", L}, {"E", 4e5}, {"I", 6.72e-9}, {"moment_arm", 1.28e-6}, {"pressure_range", {0, p_max}}}}}};
+  in.update(extra);
   return phstudio("eb-inverse", in.dump());
 }
 
@@ -355,6 +357,34 @@ TEST(Cli, EbInverseReportsAnUnreachableShape) {
   EXPECT_GT(j["segments"][0]["required_pressures"][0].get<double>(), 1e5);
   ASSERT_EQ(j["messages"].size(), 1u);
   EXPECT_NE(j["messages"][0].get<std::string>().find("above the limit 100000 Pa (1 bar); achievable: "), std::string::npos) << j["messages"][0];
+}
+
+// The load compensation's flags agree with `achievable`: on a load-free input there is nothing to
+// compensate (no_load: converged, no forward solve, the uncompensated pressures); a load runs it on the
+// rod; without compensate_load the fields are absent.
+TEST(Cli, EbInverseLoadCompensationFlagsAgree) {
+  const double L = 0.087, theta = 1.2;
+  const Outcome plain = arc_inverse(L, theta, 1.5e5);
+  const Outcome none = arc_inverse(L, theta, 1.5e5, {{"compensate_load", true}});
+  const Outcome loaded = arc_inverse(L, theta, 1.5e5, {{"compensate_load", true}, {"tip_force", {0, -0.01, 0}}});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  ASSERT_EQ(none.code, 0) << none.err;
+  ASSERT_EQ(loaded.code, 0) << loaded.err;
+  const nlohmann::json p = nlohmann::json::parse(plain.out), n = nlohmann::json::parse(none.out), l = nlohmann::json::parse(loaded.out);
+  EXPECT_FALSE(p.contains("load_converged"));
+  EXPECT_FALSE(p.contains("load_compensation"));
+  EXPECT_EQ(n["load_compensation"], "no_load");
+  EXPECT_TRUE(n["load_converged"].get<bool>());
+  EXPECT_EQ(n["load_iterations"].get<int>(), 0);
+  EXPECT_TRUE(n["achievable"].get<bool>());
+  EXPECT_EQ(n["pressures"], p["pressures"]);
+  EXPECT_EQ(l["load_compensation"], "converged");
+  EXPECT_TRUE(l["load_converged"].get<bool>());
+  EXPECT_GT(l["load_iterations"].get<int>(), 0);
+  EXPECT_TRUE(l["achievable"].get<bool>()) << l["messages"];
+  const Outcome ignored = arc_inverse(L, theta, 1.5e5, {{"tip_force", {0, -0.01, 0}}});  // the load left out
+  ASSERT_EQ(ignored.code, 0) << ignored.err;
+  EXPECT_LT(l["predicted"]["max_error"].get<double>(), 0.5 * nlohmann::json::parse(ignored.out)["predicted"]["max_error"].get<double>());
 }
 
 TEST(Cli, MechanicsCommandsRefuseBadInput) {

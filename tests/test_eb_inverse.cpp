@@ -266,6 +266,92 @@ TEST(EbInverse, LoadCompensationReachesTheCurvatureUnderLoad) {
   }
 }
 
+// The compensation's verdict and `achievable` agree (docs/mechanics.md, "Reachability"). With no load
+// there is nothing to compensate: the load moment is zero along every shape, the compensation's root
+// exactly, so it is converged without a forward solve and the pressures are the uncompensated ones. The
+// other side of that threshold: the smallest load runs the compensation on the rod (and converges).
+TEST(EbInverse, AnUnloadedCompensationIsTriviallyConverged) {
+  const IkmSolution s = shape(Vec3(0.05, 0.08, 0), Vec3(-0.5, 1, 0), 0.12);
+  InverseOptions o;
+  o.compensate_load = true;
+  const InverseSolution plain = inverse_pressures(s.control_points, finger(), {}).value();
+  EXPECT_EQ(plain.load_compensation, LoadCompensation::off);
+  EXPECT_FALSE(plain.load_converged);
+  RodLoads weightless;  // a line density without gravity, and gravity without a line density: no load
+  weightless.line_density = 0.05;
+  RodLoads massless;
+  massless.gravity = Vec3(0, -9.81, 0);
+  for (const RodLoads& none : {RodLoads{}, weightless, massless}) {
+    const InverseSolution inv = inverse_pressures(s.control_points, finger(), none, o).value();
+    EXPECT_EQ(inv.load_compensation, LoadCompensation::no_load);
+    EXPECT_TRUE(inv.load_converged);
+    EXPECT_TRUE(inv.achievable);
+    EXPECT_EQ(inv.load_iterations, 0);
+    EXPECT_TRUE(inv.messages.empty());
+    for (int k = 0; k < 2; ++k) EXPECT_EQ(inv.segments[k].pressures, plain.segments[k].pressures) << k;
+  }
+  RodLoads tiny;
+  tiny.tip_force = Vec3(0, -1e-9, 0);
+  const InverseSolution inv = inverse_pressures(s.control_points, finger(), tiny, o).value();
+  EXPECT_EQ(inv.load_compensation, LoadCompensation::converged);
+  EXPECT_TRUE(inv.load_converged);
+  EXPECT_TRUE(inv.achievable);
+  EXPECT_GT(inv.load_iterations, 0);
+  // load_iterations = 0, the thesis's one pass: not iterated, so it claims no convergence; the shape's
+  // reachability is the balance's alone (as without compensation)
+  InverseOptions one = o;
+  one.load_iterations = 0;
+  const InverseSolution pass = inverse_pressures(s.control_points, finger(), tiny, one).value();
+  EXPECT_EQ(pass.load_compensation, LoadCompensation::one_pass);
+  EXPECT_FALSE(pass.load_converged);
+  EXPECT_TRUE(pass.achievable);
+  EXPECT_EQ(pass.load_iterations, 0);
+  one.load_iterations = -1;
+  EXPECT_EQ(inverse_pressures(s.control_points, finger(), tiny, one).error().field, "load_iterations");
+}
+
+// Both sides of the iteration cap on the CBHA under its weight and 200 g: a cap one Newton step short
+// of the root is not converged, makes the shape unachievable and says why; a cap the root is reached
+// within (the last allowed step included: a review found that one reported as not converged) is
+// converged, with the same pressures as the default cap.
+TEST(EbInverse, TheIterationCapJudgesTheCompensationOnBothSides) {
+  const IkmSolution s = shape(Vec3(0.3, 0.09, 0.07), Vec3(0.6, 0.6, 0.5), 0.33);
+  RodLoads loads;
+  loads.line_density = 3.0909;
+  loads.gravity = Vec3(-9.81, 0, 0);
+  loads.tip_force = Vec3(-0.2 * 9.81, 0, 0);
+  InverseOptions o;
+  o.compensate_load = true;
+  const InverseSolution full = inverse_pressures(s.control_points, trunk(), loads, o).value();
+  ASSERT_TRUE(full.load_converged);
+  ASSERT_TRUE(full.achievable) << (full.messages.empty() ? "" : full.messages[0]);
+  int first = 0;  // the smallest cap that converges
+  for (int cap = 1; cap <= o.load_iterations; ++cap) {
+    InverseOptions c = o;
+    c.load_iterations = cap;
+    const InverseSolution inv = inverse_pressures(s.control_points, trunk(), loads, c).value();
+    bool same = true;
+    for (int k = 0; k < 2; ++k) same = same && inv.segments[k].pressures == full.segments[k].pressures;
+    EXPECT_EQ(inv.load_converged, inv.load_compensation == LoadCompensation::converged) << cap;
+    EXPECT_EQ(inv.achievable, inv.load_converged) << cap;  // every segment is reachable here
+    if (same) {
+      EXPECT_TRUE(inv.load_converged) << cap << ": the default's root, reported as not converged";
+    }
+    if (inv.load_converged) {
+      if (!first) first = cap;
+      EXPECT_TRUE(same) << cap;
+      EXPECT_EQ(inv.load_iterations, full.load_iterations) << cap;
+      EXPECT_TRUE(inv.messages.empty()) << cap;
+    } else {
+      EXPECT_EQ(first, 0) << cap << ": a larger cap converged, this one not";
+      EXPECT_EQ(inv.load_compensation, LoadCompensation::not_converged) << cap;
+      ASSERT_FALSE(inv.messages.empty()) << cap;
+      EXPECT_NE(inv.messages.back().find("did not settle"), std::string::npos) << inv.messages.back();
+    }
+  }
+  EXPECT_GT(first, 1);  // both sides seen: cap 1 is short of the root
+}
+
 // A planar shape under an out-of-plane load (the CBHA lying on its side, its weight along -z): the
 // compensation solves both body components (a review found it kept only the in-plane one), and the
 // forward rod under the load then reproduces both equivalent curvatures.
