@@ -2,6 +2,7 @@
 #   make run    install what is missing, build, run the main job
 #   make test   install what is missing, build, run every test
 # Also: make build (everything into build/), make bench (Google Benchmark, phstudio_bench),
+#       make figures (the documents' measured figures re-made from build/phstudio: tools/figures.py),
 #       make web (the browser demo into build/web/), make serve-web, make bench-web (WebAssembly vs native).
 
 SHELL    := /bin/bash
@@ -29,7 +30,7 @@ EMENV     := NODE_PATH=/usr/share/nodejs
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test run bench clean update-golden web web-test-deps serve-web bench-web fuzz
+.PHONY: all deps build test run bench clean update-golden web web-test-deps serve-web bench-web fuzz figures
 
 all: build
 
@@ -91,6 +92,11 @@ bench: build
 
 clean:
 	rm -rf $(BUILD)
+
+# Rewrites the measured figures between <!-- figures:NAME --> markers in docs/*.md from the built
+# phstudio (tools/figures.py); ctest's docs_figures_current fails while one is stale. Review and commit.
+figures: build
+	python3 tools/figures.py --phstudio $(BUILD)/phstudio
 
 # Regenerates the golden images of the rendering tests (tests/golden/cases.txt) deliberately: review the
 # new pictures before committing them.

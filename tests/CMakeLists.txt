@@ -79,6 +79,15 @@ if(PHSTUDIO_PYTHON3)
            COMMAND ${PHSTUDIO_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/rig_client.py $<TARGET_FILE:phstudio>)
 endif()
 
+# The documents' measured figures (docs/*.md, <!-- figures:NAME --> blocks) are what tools/figures.py
+# makes from this build's phstudio: re-make them with `make figures` after a change that moves them.
+if(PHSTUDIO_PYTHON3)
+  add_test(NAME docs_figures_current
+           COMMAND ${PHSTUDIO_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/figures.py --check --phstudio $<TARGET_FILE:phstudio>)
+  set_tests_properties(docs_figures_current PROPERTIES TIMEOUT 300)
+  add_test(NAME figures_script COMMAND ${PHSTUDIO_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/python/figures_test.py)
+endif()
+
 # web/fetch-sources.sh derives its deb-src entry from the machine's own apt sources (no mirror in the repo).
 add_test(NAME FetchSources.DerivesTheDebSrcEntryFromTheMachinesAptSources
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/shell/fetch_sources_test.sh)
