@@ -30,6 +30,7 @@ add_library(phcore STATIC
   gripper.cpp
   grasp.cpp
   grasp_approach.cpp
+  grasp_optimal.cpp
   finger_contact.cpp
   grasp_json.cpp
 )

@@ -182,6 +182,7 @@ ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, con
   // what the sensors and the cap see
   const std::vector<V2> x = positions(c, theta);
   st.theta = theta;
+  st.energy = energy(c, in, box, theta);
   st.s = c.s;
   st.force.assign(N + 1, 0.0);
   for (std::size_t i = 0; i <= N; ++i) {

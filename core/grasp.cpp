@@ -14,19 +14,15 @@ using V2 = Eigen::Vector2d;
 
 V2 radial(const FingerSpec& f) { return V2(std::cos(f.azimuth), std::sin(f.azimuth)); }
 
-// The force is regulated on the proximal phalange: its pressure swings the whole finger into the cap,
-// so the FSR's force rises with it wherever the contact is. (Scaling the distal one too curls the tip
-// under the cap and can lift the pad off it: the force then falls as the pressure rises.)
-double scale(std::size_t k, double alpha) { return k == 0 ? 1.0 + alpha : 1.0; }
-
-// The regulator's command: the goal's pressures, the proximal one scaled by (1 + alpha), within each
-// phalange's range.
-std::vector<double> command(const FingerGoal& goal, const std::vector<RodSegment>& segs, double alpha) {
+// The regulator's command at the PI's output u: the hold's pressures moved by u along the regulation's
+// direction, within each phalange's range. Thesis mode: the goal's pressures, the proximal one scaled by
+// (1 + u) (its pressure swings the whole finger into the cap, so the FSR's force rises with it; scaling
+// the distal one too curls the tip under the cap and can lift the pad off it). Optimal mode: p* + u F_set d,
+// d the direction of the least shape change per newton at the FSR.
+std::vector<double> command(const FingerState& f, const std::vector<RodSegment>& segs, double u) {
   std::vector<double> p;
-  for (std::size_t k = 0; k < segs.size(); ++k) {
-    const double goal_p = goal.pressures.segments[k].pressures.empty() ? 0.0 : goal.pressures.segments[k].pressures[0];
-    p.push_back(std::clamp(scale(k, alpha) * goal_p, segs[k].pressure_min, segs[k].pressure_max));
-  }
+  for (std::size_t k = 0; k < segs.size(); ++k)
+    p.push_back(std::clamp(f.hold[k] + u * f.direction[k], segs[k].pressure_min, segs[k].pressure_max));
   return p;
 }
 
@@ -42,11 +38,17 @@ std::vector<double> quantized(const std::vector<double>& c, std::vector<double>&
   return q;
 }
 
-// +1 when the proximal command at alpha is above its phalange's maximum, -1 when at or below its
-// minimum, else 0 (the distal phalange keeps the goal's pressure).
-int saturation(const FingerGoal& goal, const std::vector<RodSegment>& segs, double alpha) {
-  const double p = scale(0, alpha) * (goal.pressures.segments[0].pressures.empty() ? 0.0 : goal.pressures.segments[0].pressures[0]);
-  return p > segs[0].pressure_max ? 1 : p <= segs[0].pressure_min ? -1 : 0;
+// +1 when the command at u is beyond a phalange's range on the side a larger u pushes it, -1 when on the
+// side a smaller u pushes it, else 0.
+int saturation(const FingerState& f, const std::vector<RodSegment>& segs, double u) {
+  int sat = 0;
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const double d = f.direction[k], p = f.hold[k] + u * d;
+    if (d == 0) continue;
+    if (p > segs[k].pressure_max) sat = d > 0 ? 1 : -1;
+    if (p <= segs[k].pressure_min) sat = d > 0 ? -1 : 1;
+  }
+  return sat;
 }
 
 std::vector<RodSegment> pressurised(std::vector<RodSegment> segs, const std::vector<double>& p) {
@@ -69,12 +71,14 @@ ContactInput contact_input(const GraspSim& sim, std::size_t i, double shift) {
 }
 
 // Every finger's contact with the cap moved by d, and the cap's horizontal residual
-// sum_f H_f e_f + push - k_stem d; with J, its Jacobian (each finger's contact stiffness by a finite
+// R = sum_f H_f e_f + push - k_stem d; its energy E (the fingers' minimised energies, the stem's, less the
+// push's work), whose gradient in d is -R; with J, dR/dd (each finger's contact stiffness by a finite
 // difference).
-V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, Eigen::Matrix2d* J) {
+V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, double& E, Eigen::Matrix2d* J) {
   constexpr double kShift = 1e-6;
   const double k_stem = sim.scene.cap.stem_stiffness;
   V2 residual = push - k_stem * d;
+  E = 0.5 * k_stem * d.squaredNorm() - push.dot(d);
   if (J) *J = -k_stem * Eigen::Matrix2d::Identity();
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     const FingerSpec& spec = sim.scene.gripper.fingers[i];
@@ -82,6 +86,7 @@ V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, Eigen::Matrix2d* J) 
     FingerState& f = sim.state[i];
     f.contact = solve_contact(contact_input(sim, i, d.dot(e)), spec, f.contact.theta);
     residual += f.contact.on_cap.x() * e;
+    E += f.contact.energy;
     if (J) {
       const ContactState moved = solve_contact(contact_input(sim, i, d.dot(e) + kShift), spec, f.contact.theta);
       *J += (moved.on_cap.x() - f.contact.on_cap.x()) / kShift * e * e.transpose();
@@ -90,46 +95,43 @@ V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, Eigen::Matrix2d* J) 
   return residual;
 }
 
-// The cap's horizontal equilibrium: sum_f (finger f's radial force on the cap) e_f + push - k_stem d = 0,
-// each finger seeing the cap moved by d . e_f in its plane. Newton in steps of at most 0.5 mm, halved
-// until the residual falls.
+// The cap's horizontal equilibrium, R(d) = 0: the minimum of the energy E(d), which exists for any push
+// (the stem's term grows without bound). Newton on R with the Jacobian of the step's start (refreshed
+// when a step fails), in steps of at most 0.5 mm, each a descent on E with an Armijo line search; where
+// the Newton direction does not descend (the fingers' stiffness not positive), the residual's own (the
+// steepest descent on E). So a step always lowers E, and the search ends at an equilibrium.
 V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d, double& residual) {
   Eigen::Matrix2d J;
-  V2 r = cap_residual(sim, push, d, &J);
-  for (int it = 0; it < 20 && r.norm() >= 1e-6; ++it) {
+  double E = 0.0;
+  V2 r = cap_residual(sim, push, d, E, &J);
+  bool fresh = true;
+  for (int it = 0; it < 40 && r.norm() >= 1e-6; ++it) {
     V2 step = -J.fullPivLu().solve(r);
-    if (!step.allFinite()) break;
+    if (!step.allFinite() || r.dot(step) <= 0) step = r / std::max(-J.trace(), sim.scene.cap.stem_stiffness);  // -grad E . step < 0
     if (step.norm() > 5e-4) step *= 5e-4 / step.norm();
     const std::vector<FingerState> saved = sim.state;
     bool fell = false;
-    for (int half = 0; half < 8; ++half, step *= 0.5) {
-      Eigen::Matrix2d Jn;
-      const V2 rn = cap_residual(sim, push, d + step, &Jn);
-      fell = rn.norm() < r.norm();
-      if (fell || half == 7) {
-        d += step, r = rn, J = Jn;
+    double En = 0.0;
+    V2 rn;
+    for (int half = 0; half < 30; ++half, step *= 0.5) {
+      rn = cap_residual(sim, push, d + step, En, nullptr);
+      if (En <= E - 1e-4 * r.dot(step) || (En <= E && rn.norm() < r.norm())) {
+        fell = true;
         break;
       }
       sim.state = saved;
     }
-    if (!fell) break;  // no step lowers the residual: the cap is leaving the grasp (judge_grasp says so)
+    if (fell) {
+      d += step, r = rn, E = En;
+      fresh = false;
+      continue;
+    }
+    if (fresh) break;  // no descent even with a fresh Jacobian: at E's minimum to round-off
+    r = cap_residual(sim, push, d, E, &J);
+    fresh = true;
   }
   residual = r.norm();
   return d;
-}
-
-// The final centreline's largest distance to the goal curve.
-double achieved_error(const FingerResult& r) {
-  std::vector<double> s;
-  for (int i = 0; i <= 200; ++i) s.push_back(r.length * i / 200.0);
-  const std::vector<Vec3> goal = bezier_points_at_arc_lengths(r.goal.control_points, s);
-  double worst = 0.0;
-  for (const V2& q : r.contact.nodes) {
-    double best = INFINITY;
-    for (const Vec3& g : goal) best = std::min(best, (g.head<2>() - q).norm());
-    worst = std::max(worst, best);
-  }
-  return worst;
 }
 
 Vec3 push_at(const GraspSim& sim, double t) {
@@ -161,7 +163,120 @@ CapProfile resampled(const CapProfile& cap, std::size_t n) {
   return out;
 }
 
+// Thesis mode: the regulation holds each finger at its goal's pressures and scales the proximal one.
+void hold_thesis(FingerResult& r, const FingerSpec& fs) {
+  r.hold_pressures.clear();
+  r.regulation_direction.assign(fs.segments.size(), 0.0);
+  for (const SegmentInverse& si : r.goal.pressures.segments) r.hold_pressures.push_back(si.pressures.empty() ? 0.0 : si.pressures[0]);
+  r.regulation_direction[0] = r.hold_pressures[0];
+}
+
+std::vector<const FingerGoal*> goals_of(const GraspSim& sim) {
+  std::vector<const FingerGoal*> goals;
+  for (const FingerResult& r : sim.result.fingers) goals.push_back(&r.goal);
+  return goals;
+}
+
+// The regulation acts on the proximal pressure, as the thesis's (its pressure swings the whole finger into
+// the cap, so the FSR's force rises with it over the whole range, on every cap: the plant a PI needs),
+// scaled so that a unit of the PI's output is F_set of force to first order: D = F_set / (dFSR/dp_1) e_1.
+// (The direction of the least shape change per newton mixes in the distal pressure with the opposite
+// sign; it is the better one at the optimum, but as the flesh gives, the contact leaves the FSR's pad
+// along it and the FSR's response changes sign: docs/gripper.md.)
+std::vector<double> regulation_direction(const std::vector<double>& gradient, const std::vector<double>& hold, double setpoint) {
+  std::vector<double> D(hold.size(), 0.0);
+  D[0] = gradient.size() == hold.size() && gradient[0] > 0 ? std::min(setpoint / gradient[0], 10 * std::max(hold[0], 1e4)) : hold[0];
+  return D;
+}
+
+// Optimal mode: each finger's warm start alone (the equivalent-curvature pressures moved to the set
+// point, against the centred cap), then the whole grasp's optimum from there (docs/gripper.md).
+void hold_optimal(GraspSim& sim) {
+  const GraspScene& scene = sim.scene;
+  GraspOptimumAt at;
+  for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
+    FingerResult& r = sim.result.fingers[i];
+    OptimumAt alone;
+    alone.max_iterations = 0;
+    r.optimum = optimal_pressures(r.goal, scene.gripper.fingers[i], sim.cap, scene.cap.contact_stiffness, scene.control.force_setpoint, alone);
+    at.start.push_back(r.optimum->start_pressures);
+    at.theta.push_back(r.optimum->contact.theta);
+  }
+  const GraspOptimum o = optimal_grasp(scene, sim.cap, goals_of(sim), at);
+  for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
+    FingerResult& r = sim.result.fingers[i];
+    ShapeOptimum& opt = *r.optimum;
+    if (o.met) {
+      opt.pressures = o.pressures[i];
+      opt.error = o.error[i];
+      opt.fsr = o.fsr[i];
+      opt.force_direction = o.force_direction[i];
+      opt.force_gradient = o.force_gradient[i];
+      opt.contact = o.contacts[i];
+    }
+    opt.force_met = opt.force_met && o.met;
+    opt.iterations = o.iterations;
+    opt.evaluations += o.evaluations;
+    r.hold_pressures = opt.pressures;
+    r.regulation_direction = regulation_direction(opt.force_gradient, opt.pressures, scene.control.force_setpoint);
+  }
+  if (o.met) sim.cap_shift = o.cap_shift;  // the equilibrium's first guess
+}
+
+// The shape loop tracks a slowly moving optimum from the last one: a few tangent steps each period.
+constexpr int kTrackingSteps = 4;
+
+// The shape loop: the whole grasp's optimum again at the flesh's present give and the load the cap
+// feels besides the fingers and the stem (observed as the last equilibrium's k_stem d - sum_f H_f e_f;
+// in the lab, from the cap's measured shift), tracked from the present centres: each centre moves toward
+// it by at most kShapeStep a phalange, so the loop is slow beside the PI and never kicks the grasp. Not
+// while a finger's force is outside its band (a push, a slip: no steady hold to optimise). Each PI's
+// integral is set so that its command's force is kept to first order, g . (p* + u D) = g . p: the centre
+// moves along the force constraint (the shape), not in force.
+constexpr double kShapeStep = 3e4;  // Pa a period
+
+// Optimal mode: the PI's output u (a unit is F_set of force to first order) is held within +-kReach of
+// the centre. The FSR's force is not monotone in the pressures: past a peak the pad leaves the cap while
+// the rest of the finger presses harder (the flesh's give moves a hold toward it), and a PI beyond it
+// winds the pressure to its limit and shoves the cap away. The shape loop moves the centre instead.
+constexpr double kReach = 1.0;
+double pi_output(const ControlSpec& ctl, double u) { return ctl.mode == ControlMode::optimal ? std::clamp(u, -kReach, kReach) : u; }
+
+void reoptimize(GraspSim& sim) {
+  const ControlSpec& ctl = sim.scene.control;
+  GraspOptimumAt at;
+  V2 load = sim.scene.cap.stem_stiffness * sim.cap_shift;
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
+    const FingerState& f = sim.state[i];
+    load -= f.contact.on_cap.x() * radial(sim.scene.gripper.fingers[i]);
+    at.creep.push_back(f.creep);
+    at.start.push_back(f.hold);
+    at.theta.push_back(f.contact.theta);
+  }
+  at.cap_shift = sim.cap_shift;
+  at.push = load;
+  at.max_iterations = kTrackingSteps;
+  at.continuation = false;
+  const GraspOptimum o = optimal_grasp(sim.scene, sim.cap, goals_of(sim), at);
+  if (!o.met) return;  // keep the centres: the PIs cope, and report a range they cannot
+  for (std::size_t i = 0; i < sim.state.size(); ++i) {
+    FingerState& f = sim.state[i];
+    std::vector<double> hold = f.hold;
+    for (std::size_t k = 0; k < hold.size(); ++k) hold[k] += std::clamp(o.pressures[i][k] - hold[k], -kShapeStep, kShapeStep);
+    const std::vector<double> D = regulation_direction(o.force_gradient[i], hold, f.setpoint);
+    double gap = 0.0, gD = 0.0;  // g . (p - p*), g . D
+    for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (f.pressures[k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
+    if (!(gD > 0)) continue;
+    const double e = (f.setpoint - f.fsr) / f.setpoint;
+    f.hold = hold;
+    f.direction = D;
+    f.alpha_i = gap / gD - ctl.kp * e;
+  }
+}
+
 }  // namespace
+
+const char* control_mode_name(ControlMode m) { return m == ControlMode::thesis ? "thesis" : "optimal"; }
 
 Result<CapProfile> cap_profile(const CapSpec& cap) {
   const double a = 0.5 * cap.diameter, zc = -cap.depth;
@@ -208,17 +323,32 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
     r.length = goal->length;
     r.goal = *goal;
     r.reachable = goal->pressures.achievable;
-    if (!r.reachable) sim.approach_messages.push_back(fs.name + ": the goal's pressures are out of range");
+    if (!r.reachable && scene.control.mode == ControlMode::thesis) sim.approach_messages.push_back(fs.name + ": the goal's pressures are out of range");
     r.approach = approach_finger(r.goal, sim.cap, fs.thickness, scene.approach);
     if (r.approach.min_clearance < 0) {
       sim.result.approach_clear = false;
       sim.approach_messages.push_back(fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
     }
-    if (!r.approach.converged) sim.approach_messages.push_back(fs.name + ": the approach did not reach the goal");
-    FingerState st;
-    st.pressures = command(r.goal, fs.segments, 0.0);  // the approach ends on the goal's pressures
-    st.carry.assign(fs.segments.size(), 0.0);
+    if (!r.approach.converged && scene.control.mode == ControlMode::thesis) sim.approach_messages.push_back(fs.name + ": the approach did not reach the goal");
+    r.setpoint = scene.control.force_setpoint;
+    if (scene.control.mode == ControlMode::thesis) hold_thesis(r, fs);
     sim.result.fingers.push_back(std::move(r));
+  }
+  if (scene.control.mode == ControlMode::optimal) {
+    hold_optimal(sim);
+    for (const FingerResult& r : sim.result.fingers)
+      if (!r.optimum->force_met)
+        sim.approach_messages.push_back(r.name + ": no pressures in range hold " + format_rounded(scene.control.force_setpoint, 3) +
+                                        " N at its FSR with the cap in equilibrium (it reaches " + format_rounded(r.optimum->fsr, 3) + " N): the pressure limit");
+  }
+  for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
+    const FingerResult& r = sim.result.fingers[i];
+    FingerState st;
+    st.setpoint = r.setpoint;
+    st.hold = r.hold_pressures;
+    st.direction = r.regulation_direction;
+    st.pressures = command(st, scene.gripper.fingers[i].segments, 0.0);  // the approach hands over to the hold's pressures
+    st.carry.assign(scene.gripper.fingers[i].segments.size(), 0.0);
     sim.state.push_back(std::move(st));
   }
   return sim;
@@ -230,11 +360,14 @@ void step_grasp(GraspSim& sim) {
   const double t = static_cast<double>(sim.result.samples.size()) * ctl.dt;
   const double reg = 1.0 - std::exp(-ctl.dt / ctl.regulator_lag), lag = 1.0 - std::exp(-ctl.dt / ctl.fsr_lag);
   const Vec3 push = push_at(sim, t);
+  const int period = static_cast<int>(std::lround(ctl.shape_period / ctl.dt));
+  if (ctl.mode == ControlMode::optimal && period > 0 && !sim.result.samples.empty() && sim.result.samples.size() % static_cast<std::size_t>(period) == 0)
+    reoptimize(sim);
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
     const std::vector<RodSegment>& segs = sim.scene.gripper.fingers[i].segments;
-    const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-    const std::vector<double> target = quantized(command(sim.result.fingers[i].goal, segs, f.alpha_i + ctl.kp * e), f.carry, ctl.regulator_step, segs);
+    const double e = (f.setpoint - f.fsr) / f.setpoint;
+    const std::vector<double> target = quantized(command(f, segs, pi_output(ctl, f.alpha_i + ctl.kp * e)), f.carry, ctl.regulator_step, segs);
     for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
   }
   GraspSample sample;
@@ -248,10 +381,11 @@ void step_grasp(GraspSim& sim) {
     // the flesh's creep toward force / k_creep, first order, exactly over the step (stable for any dt)
     f.creep += (1.0 - std::exp(-ctl.dt / sim.scene.cap.creep_time)) * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep);
     // anti-windup: no integration further into a saturated range (judged on the command sent next)
-    const double e = (ctl.force_setpoint - f.fsr) / ctl.force_setpoint;
-    const int sat = saturation(sim.result.fingers[i].goal, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.kp * e);
+    const double e = (f.setpoint - f.fsr) / f.setpoint;
+    const int sat = saturation(f, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.kp * e);
     if (sat > 0) f.in_range = false;
     if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
+    f.alpha_i = pi_output(ctl, f.alpha_i);
     f.max_penetration = std::max(f.max_penetration, f.contact.max_penetration);
     sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
   }
@@ -298,8 +432,8 @@ void judge_grasp(GraspSim& sim) {
     r.max_force_deviation_after_push = 0.0;
     for (const GraspSample& s : out.samples)
       if (s.t >= out.settle_from)
-        r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - ctl.force_setpoint) / ctl.force_setpoint);
-    if (r.max_force_deviation_after_push > 0.1) {
+        r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - r.setpoint) / r.setpoint);
+    if (r.max_force_deviation_after_push > ctl.force_band) {
       out.holds = false;
       out.messages.push_back(r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
     }
@@ -308,8 +442,17 @@ void judge_grasp(GraspSim& sim) {
       out.holds = false;
       out.messages.push_back(r.name + ": went " + format_rounded(1e3 * r.max_penetration, 3) + " mm into the cap: through it, not on it");
     }
-    r.achieved_error = achieved_error(r);
-    if (!r.reachable || !r.approach.converged) out.holds = false;
+    r.achieved_error = shape_error(r.goal, r.contact.nodes);
+    if (r.achieved_error > ctl.shape_bound * r.length) {
+      out.holds = false;
+      out.messages.push_back(r.name + ": its shape left the goal by " + format_rounded(1e3 * r.achieved_error, 3) + " mm, " +
+                             format_rounded(100 * r.achieved_error / r.length, 3) + " % of its length (the bound is " + format_rounded(100 * ctl.shape_bound, 3) + " %)");
+    }
+    // the approach is the desired shape's kinematic path (the APF of [5.18]); in optimal mode the pressures,
+    // not the path, close the finger on the cap (the contact's equilibrium is solved from the straight
+    // finger), so an APF stalled on a constraint short of the goal is reported, not a failed grasp
+    if (ctl.mode == ControlMode::thesis && (!r.reachable || !r.approach.converged)) out.holds = false;
+    if (r.optimum && !r.optimum->force_met) out.holds = false;
   }
 }
 

@@ -49,7 +49,17 @@ struct CapSpec {
   double stem_stiffness = 150.0;         // the stem's lateral stiffness (N/m): the cap is still attached
 };
 
+enum class ControlMode {
+  optimal,  // the pressures chosen for the shape under contact, the force regulated along the least shape change
+  thesis,   // 5.5.2 as the thesis does it: the goal's pressures, the proximal one scaled by the PI
+};
+const char* control_mode_name(ControlMode m);
+
 struct ControlSpec {
+  ControlMode mode = ControlMode::optimal;
+  double shape_bound = 0.05;     // a finger's achieved error may be at most this fraction of its length
+  double force_band = 0.10;      // the FSR within this fraction of the set point over the hold's window
+  double shape_period = 0.5;     // s between the shape loop's re-optimisations at the cap's state (optimal mode; 0: never)
   double force_setpoint = 0.5;   // N, each finger's FSR
   double kp = 0.5, ki = 5;     // PI on the pressure scale (dimensionless, per relative force error; 1/s)
   double regulator_lag = 0.03;   // s, first order (the rig model's)
@@ -139,6 +149,7 @@ struct ContactState {
   Eigen::Vector2d on_cap = Eigen::Vector2d::Zero();  // the finger's total force on the cap (u, w), N
   std::vector<double> bend;          // each phalange's mean curvature (1/m): the bend sensor
   double max_penetration = 0.0;      // the deepest node's delta (m): a flesh's give is well under t/2
+  double energy = 0.0;               // the minimised energy at the equilibrium (J): its derivative in the cap's shift is minus the force on the cap
   int iterations = 0;
   bool converged = false;
 };
@@ -147,6 +158,67 @@ struct ContactState {
 // modulus k on the cap's surface offset by t/2: minimises sum 1/2 (dtheta_j - dtheta*_j)^2 / C_j +
 // sum 1/2 k w_i delta_i^2 - F.x_tip by damped Newton, warm-started from `start` when it fits.
 ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, const std::vector<double>& start = {});
+
+// ---- the optimal pressures: the shape under contact (the thesis's future work, section 5.6) ---------
+
+struct ShapeOptimum {
+  std::vector<double> pressures;        // p*, per phalange (Pa)
+  std::vector<double> force_direction;  // d (Pa per N): dFSR/dp . d = 1 with the least shape change
+  std::vector<double> force_gradient;   // g = dFSR/dp at p* (N per Pa)
+  double error = 0.0;                   // the equilibrium's largest distance to the goal at p* (m)
+  double fsr = 0.0;                     // the FSR there (N)
+  bool force_met = false;               // the set point reached within the pressure range (to 0.1 %)
+  std::vector<double> start_pressures;  // the warm start: the goal's pressures moved to the set point
+  double start_error = 0.0;             // its shape error (m)
+  double equivalent_error = 0.0;        // the shape error at the equivalent-curvature pressures [5.15]-[5.16] themselves (m)
+  int iterations = 0, evaluations = 0;  // tangent steps; contact solves
+  ContactState contact;                 // the equilibrium at p*
+};
+
+// The pressures whose equilibrium against the cap (centred, its flesh fresh) is closest to the goal in
+// the mean square of the nodes' distances, subject to FSR = force_setpoint and the pressure range:
+// warm-started from the equivalent-curvature pressures moved to the set point along the force's
+// gradient, then Gauss-Newton steps tangent to the force constraint (Levenberg-damped, bounds held),
+// each restored to the set point. It keeps the warm start where that is better on the largest distance.
+// `at`: the cap's state it is chosen for, and the start (the goal's pressures [5.15]-[5.16] when empty).
+struct OptimumAt {
+  double cap_shift = 0.0;            // the cap's displacement toward the finger, in its plane (m)
+  double creep = 0.0;                // the flesh's give under it (m)
+  std::vector<double> start;         // pressures to start from (Pa); empty: the equivalent-curvature ones
+  std::vector<double> theta;         // a contact's angles to warm-start the solves from
+  int max_iterations = 40;           // tangent steps
+};
+ShapeOptimum optimal_pressures(const FingerGoal& goal, const FingerSpec& finger, const CapProfile& cap, double contact_stiffness,
+                               double force_setpoint, const OptimumAt& at = {});
+
+// The whole grasp's optimum: every finger's pressures and the cap's horizontal shift d, minimising the
+// fingers' shape errors (the same q-norm) subject to each FSR at the set point, the cap's equilibrium
+// sum_f H_f e_f + push - k_stem d = 0 (no push: a steady hold) and the pressure ranges. Equal FSR forces
+// leave the fingers' horizontal loads unbalanced (the thumb against two fingers at +-150 deg), so the cap
+// sits off the goals' axis: the optimum chooses the pressures for where the cap then is.
+struct GraspOptimumAt {
+  Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();  // start (m)
+  std::vector<double> creep;                            // each finger's flesh give (m); empty: none
+  Eigen::Vector2d push = Eigen::Vector2d::Zero();       // a horizontal load on the cap (N)
+  std::vector<std::vector<double>> start;               // pressures to start from; empty: the equivalent-curvature ones
+  std::vector<std::vector<double>> theta;               // contacts to warm-start from
+  int max_iterations = 40;                              // tangent steps (per stage of the continuation)
+  bool continuation = true;                             // the objective's norm raised from 2 (false: tracking, at the last norm only)
+};
+struct GraspOptimum {
+  std::vector<std::vector<double>> pressures;        // per finger (Pa)
+  std::vector<std::vector<double>> force_direction;  // per finger (Pa per N), with the cap held
+  std::vector<std::vector<double>> force_gradient;   // per finger dFSR/dp (N per Pa)
+  Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
+  std::vector<double> error, fsr;                     // per finger (m, N)
+  bool met = false;                                   // every FSR at its set point and the cap in equilibrium
+  int iterations = 0, evaluations = 0;
+  std::vector<ContactState> contacts;
+};
+GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const std::vector<const FingerGoal*>& goals, const GraspOptimumAt& at = {});
+
+// A finger's centreline (u, w) nodes: their largest distance to the goal curve (m).
+double shape_error(const FingerGoal& goal, const std::vector<Eigen::Vector2d>& nodes);
 
 // ---- the grasp ---------------------------------------------------------------------------------------
 
@@ -176,7 +248,11 @@ struct FingerResult {
   bool reachable = false;              // the goal's pressures within the range
   bool in_range = true;                // the regulation never asked beyond the range
   double max_force_deviation_after_push = 0.0;  // |F - F_set| / F_set after the settling window
-  double achieved_error = 0.0;         // the final centreline's largest distance to the goal curve (m)
+  double achieved_error = 0.0;         // the final equilibrium's largest distance to the goal curve (m)
+  std::vector<double> hold_pressures;  // the regulation's centre (Pa): the optimum's, or the goal's (thesis)
+  std::vector<double> regulation_direction;  // Pa per unit of the PI's output: F_set d, or the goal's proximal pressure (thesis)
+  std::optional<ShapeOptimum> optimum; // the optimal pressures (mode optimal)
+  double setpoint = 0.0;               // its FSR's set point (N): control.force_setpoint, or above it to centre the cap (optimal)
   double max_penetration = 0.0;        // the deepest a node went into the flesh over the regulation (m)
   ContactState contact;                // the final equilibrium
 };
@@ -204,6 +280,9 @@ struct FingerState {
   ContactState contact;             // the last equilibrium (its theta: the next one's warm start)
   double max_penetration = 0.0;     // over the regulation so far (m)
   bool in_range = true;
+  double setpoint = 0.0;            // its FSR's set point (N)
+  std::vector<double> hold;         // the regulation's centre now (Pa): p* at the cap's last state, or the goal's (thesis)
+  std::vector<double> direction;    // Pa per unit of the PI's output
 };
 
 struct GraspSim {

@@ -153,8 +153,17 @@ Result<CapSpec> read_cap(const Json& j) {
 }
 
 Result<ControlSpec> read_control(const Json& j) {
-  PH_TRY(check_fields(j, "control", {"force_setpoint", "kp", "ki", "regulator_lag", "regulator_step", "fsr_lag", "dt", "duration"}, {}));
+  PH_TRY(check_fields(j, "control", {"mode", "shape_bound", "force_band", "shape_period", "force_setpoint", "kp", "ki", "regulator_lag", "regulator_step", "fsr_lag", "dt", "duration"}, {}));
   ControlSpec c;
+  if (j.contains("mode")) {
+    const Json& m = j["mode"];
+    if (m == "optimal") c.mode = ControlMode::optimal;
+    else if (m == "thesis") c.mode = ControlMode::thesis;
+    else return Error{"control.mode", show(m), "must be \"optimal\" (the pressures chosen for the shape under contact) or \"thesis\" (5.5.2's regulation)"};
+  }
+  PH_TRY(number(j, "control", "shape_bound", c.shape_bound, 1e-4, 1.0, "(a fraction of the finger's length)"));
+  PH_TRY(number(j, "control", "force_band", c.force_band, 1e-3, 1.0, "(a fraction of the set point)"));
+  PH_TRY(number(j, "control", "shape_period", c.shape_period, 0.0, 120.0, "s"));
   PH_TRY(number(j, "control", "force_setpoint", c.force_setpoint, 1e-3, 20.0, "N"));
   PH_TRY(number(j, "control", "kp", c.kp, 0.0, 10.0, "(per relative force error)"));
   PH_TRY(number(j, "control", "ki", c.ki, 0.0, 100.0, "1/s"));
@@ -257,6 +266,9 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
   j["messages"] = r.messages;
   j["approach_clear"] = r.approach_clear;
   j["force_setpoint"] = scene.control.force_setpoint;
+  j["mode"] = control_mode_name(scene.control.mode);
+  j["shape_bound"] = scene.control.shape_bound;
+  j["force_band"] = scene.control.force_band;
   j["settle_from"] = r.settle_from;
   OrderedJson fingers = OrderedJson::array();
   for (const FingerResult& f : r.fingers) {
@@ -276,6 +288,23 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
     o["in_range"] = f.in_range;
     o["max_force_deviation"] = f.max_force_deviation_after_push;
     o["achieved_error"] = f.achieved_error;
+    o["achieved_error_relative"] = f.length > 0 ? f.achieved_error / f.length : 0.0;
+    o["shape_bound"] = scene.control.shape_bound * f.length;
+    o["hold_pressures"] = f.hold_pressures;
+    o["regulation_direction"] = f.regulation_direction;
+    if (f.optimum) {
+      o["optimum"] = {{"pressures", f.optimum->pressures},
+                      {"error", f.optimum->error},
+                      {"fsr", f.optimum->fsr},
+                      {"force_met", f.optimum->force_met},
+                      {"start_pressures", f.optimum->start_pressures},
+                      {"start_error", f.optimum->start_error},
+                      {"equivalent_error", f.optimum->equivalent_error},
+                      {"iterations", f.optimum->iterations},
+                      {"evaluations", f.optimum->evaluations}};
+    } else {
+      o["optimum"] = nullptr;
+    }
     o["max_penetration"] = f.max_penetration;
     o["approach"] = {{"converged", f.approach.converged},
                      {"time", f.approach.frames.back().t},
@@ -288,6 +317,10 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
     for (const SegmentInverse& s : f.goal.pressures.segments) goal_k.push_back(s.equivalent_curvature(1));
     o["bend"] = bend;
     o["goal_curvature"] = goal_k;
+    OrderedJson tracking = OrderedJson::array();
+    for (std::size_t k = 0; k < f.goal.pressures.segments.size(); ++k)
+      tracking.push_back({{"phalange", k}, {"reference", f.goal.pressures.segments[k].equivalent_curvature(1)}, {"achieved", k < f.contact.bend.size() ? f.contact.bend[k] : 0.0}});
+    o["curvature_tracking"] = tracking;
     fingers.push_back(o);
   }
   j["fingers"] = fingers;

@@ -31,30 +31,47 @@ std::pair<V2, V2> at_length(const std::vector<V2>& p, double s) {
 }
 
 // The distance from q to a polyline, and the polyline's closest point.
+// The squared distance from q to segment [a, b] and its closest point.
+double segment_distance2(const V2& q, const V2& a, const V2& b, V2& closest) {
+  const V2 d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0 ? std::clamp((q - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  closest = a + t * d;
+  return (q - closest).squaredNorm();
+}
+
+// The distance from q to the polyline p, exact: its segments in runs of 8, a run skipped when its
+// bounding box is farther than the best so far (the cap's distances are most of a grasp's time).
 double distance_to_polyline(const V2& q, const std::vector<V2>& p, V2* closest = nullptr) {
-  double best = INFINITY;
-  for (std::size_t i = 1; i < p.size(); ++i) {
-    const V2 d = p[i] - p[i - 1];
-    const double a = d.squaredNorm() > 0 ? std::clamp((q - p[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-    const V2 c = p[i - 1] + a * d;
-    const double dist = (q - c).norm();
-    if (dist < best) {
-      best = dist;
-      if (closest) *closest = c;
+  constexpr std::size_t kRun = 8;
+  double best = INFINITY;  // squared, until the end
+  V2 c;
+  for (std::size_t start = 1; start < p.size(); start += kRun) {
+    const std::size_t end = std::min(start + kRun, p.size());
+    V2 lo = p[start - 1], hi = p[start - 1];
+    for (std::size_t i = start; i < end; ++i) lo = lo.cwiseMin(p[i]), hi = hi.cwiseMax(p[i]);
+    if ((q - q.cwiseMax(lo).cwiseMin(hi)).squaredNorm() >= best) continue;
+    for (std::size_t i = start; i < end; ++i) {
+      const double dist = segment_distance2(q, p[i - 1], p[i], c);
+      if (dist < best) {
+        best = dist;
+        if (closest) *closest = c;
+      }
     }
   }
-  return best;
+  return std::sqrt(best);
 }
 
 // Inside the cap: the region bounded by the meridian, the line from its rim to the axis, and the axis.
 bool inside(const V2& q, const std::vector<V2>& m) {
-  std::vector<V2> poly = m;
-  poly.emplace_back(0.0, m.back().y());
+  const std::size_t n = m.size() + 1;  // the meridian and the point under its rim on the axis, closed
+  const V2 axis(0.0, m.back().y());
+  auto at = [&](std::size_t i) -> const V2& { return i < m.size() ? m[i] : axis; };
   bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    if ((poly[i].y() > q.y()) != (poly[j].y() > q.y()) &&
-        q.x() < (poly[j].x() - poly[i].x()) * (q.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
-      in = !in;
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const V2 &pi = at(i), &pj = at(j);
+    if ((pi.y() > q.y()) != (pj.y() > q.y()) && q.x() < (pj.x() - pi.x()) * (q.y() - pi.y()) / (pj.y() - pi.y()) + pi.x()) in = !in;
+  }
   return in;
 }
 
@@ -128,10 +145,9 @@ double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vect
   // the region's boundary off the axis: the meridian, then the chord from the rim back to the axis (the
   // cap's underside)
   const std::vector<V2>& m = cap.meridian;
-  const std::vector<V2> chord = {m.back(), V2(0.0, m.back().y())};
   V2 c, cc;
   double d = distance_to_polyline(q, m, &c);
-  const double dc = distance_to_polyline(q, chord, &cc);
+  const double dc = std::sqrt(segment_distance2(q, m.back(), V2(0.0, m.back().y()), cc));
   if (dc < d) d = dc, c = cc;
   const bool in = inside(q, m);
   if (normal) {

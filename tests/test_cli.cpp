@@ -466,7 +466,21 @@ TEST(Cli, GraspSummarisesEveryPreset) {
       }
       EXPECT_TRUE(f["approach"]["converged"].get<bool>());
       EXPECT_GE(f["approach"]["min_clearance"].get<double>(), 0.0);
+      // the shape is in the verdict: the bound in metres is the fraction of this finger's length
+      EXPECT_NEAR(f["shape_bound"].get<double>(), j["shape_bound"].get<double>() * L, 1e-15);
+      EXPECT_LE(f["achieved_error"].get<double>(), f["shape_bound"].get<double>()) << preset << " " << names[i];
+      EXPECT_NEAR(f["achieved_error_relative"].get<double>(), f["achieved_error"].get<double>() / L, 1e-15);
+      ASSERT_EQ(f["curvature_tracking"].size(), act["segments"].size());
+      for (std::size_t k = 0; k < f["curvature_tracking"].size(); ++k) {
+        EXPECT_EQ(f["curvature_tracking"][k]["reference"], f["goal_curvature"][k]);
+        EXPECT_EQ(f["curvature_tracking"][k]["achieved"], f["bend"][k]);
+      }
+      EXPECT_TRUE(f["optimum"]["force_met"].get<bool>());
+      EXPECT_LE(f["optimum"]["error"].get<double>(), f["optimum"]["start_error"].get<double>());
     }
+    EXPECT_EQ(j["mode"], "optimal");
+    EXPECT_EQ(j["shape_bound"], 0.05);
+    EXPECT_EQ(j["force_band"], 0.1);
   }
 }
 

@@ -289,9 +289,9 @@ TEST(GraspApproach, TheCurvatureBoundActs) {
 
 // ---- the grasp ----------------------------------------------------------------------------------------
 
-// Every preset: each finger conforms within 3 % of its length, its pressures are reachable and stay in
-// range, the approach never cuts into the cap, and the regulation holds each FSR within +-10 % of the set
-// point from 2 s after the push to the end.
+// Every preset: each finger's goal conforms within 3 % of its length, its pressures stay in range, the
+// approach never cuts into the cap, the regulation holds each FSR within +-10 % of the set point from 2 s
+// after the push to the end, and the final shape is within the 5 % bound of the goal.
 TEST(Grasp, EveryPresetHoldsItsForceSetPointAfterThePush) {
   for (const char* name : kPresets) {
     const GraspScene s = preset(name);
@@ -305,7 +305,10 @@ TEST(Grasp, EveryPresetHoldsItsForceSetPointAfterThePush) {
     for (std::size_t i = 0; i < 3; ++i) {
       const FingerResult& f = r->fingers[i];
       EXPECT_LT(f.goal.conformity_max + f.goal.margin, 0.03 * f.length) << name << " " << f.name;
-      EXPECT_TRUE(f.reachable && f.in_range) << name << " " << f.name;
+      EXPECT_TRUE(f.in_range) << name << " " << f.name;
+      EXPECT_LE(f.achieved_error, s.control.shape_bound * f.length) << name << " " << f.name;
+      EXPECT_LE(f.achieved_error, shape_error(f.goal, f.contact.nodes)) << "achieved_error is the final equilibrium's";
+      EXPECT_GE(f.achieved_error, shape_error(f.goal, f.contact.nodes));
       for (std::size_t k = 0; k < f.pressures.size(); ++k) {
         EXPECT_GE(f.pressures[k], s.gripper.fingers[i].segments[k].pressure_min);
         EXPECT_LE(f.pressures[k], s.gripper.fingers[i].segments[k].pressure_max);
@@ -337,6 +340,7 @@ TEST(Grasp, ThePushDisturbsAndTheRegulationIsWhatHolds) {
   EXPECT_TRUE(r.holds) << (r.messages.empty() ? "" : r.messages[0]);
 
   GraspScene open = preset("cap45_sphere");
+  open.control.mode = ControlMode::thesis;
   open.control.kp = open.control.ki = 0.0;  // the goal's pressures, held
   open.push.reset();
   const GraspResult o = *simulate_grasp(open);
