@@ -9,9 +9,12 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <atomic>
 #include <sstream>
+#include <thread>
 
 #include "core/gl_json.hpp"
+#include "core/grasp_envelope.hpp"
 #include "core/grasp_json.hpp"
 #include "core/ikm_json.hpp"
 #include "core/rod_json.hpp"
@@ -278,6 +281,95 @@ int run_eb_inverse(const std::vector<std::string>& args, std::istream& in, std::
   return mechanics_command(args, in, out, err, eb_inverse_json);
 }
 
+// The gripper or grasp scene grasp-envelope starts from: a gripper file (its caps come from the sweep,
+// the control from the defaults) or a grasp scene (its gripper, flesh, control; its cap and push replaced).
+Result<gripper::GraspScene> envelope_base(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string text, why;
+  if (!f) return Error{"", "", "cannot read input file '" + path + "'"};
+  if (!read_all(f, text, why)) return Error{"", "", "the input in " + path + " " + why};
+  Result<Json> j = parse_json_text(text, "'" + path + "'");
+  if (!j) return j.error();
+  if (gripper::is_grasp_scene(*j)) return ui::load_grasp_text(text, path);
+  const std::string abs = std::filesystem::absolute(path).string();
+  const Json scene = {{"version", 1}, {"kind", "grasp"}, {"name", "envelope"}, {"gripper", abs}, {"cap", {{"shape", "sphere"}, {"diameter", 0.045}, {"depth", 0.032}}}};
+  return ui::load_grasp_text(scene.dump(), abs);
+}
+
+// grasp-envelope GRIPPER.json [--diameters A:B:N --depths A:B:N --rims A:B:N --shapes LIST --push N
+// --push-direction DEG --jobs N]: JSON Lines, one cap a line, then the summary.
+int run_grasp_envelope(const std::vector<std::string>& args, std::istream&, std::ostream& out, std::ostream& err) {
+  gripper::EnvelopeSpec spec;
+  std::vector<std::string> files;
+  unsigned jobs = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  std::vector<std::string> seen;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("--", 0) != 0) {
+      files.push_back(a);
+      continue;
+    }
+    if (std::find(seen.begin(), seen.end(), a) != seen.end()) return invalid(err, a + ": given twice");
+    seen.push_back(a);
+    if (i + 1 >= args.size()) return invalid(err, a + ": needs a value");
+    const std::string& v = args[++i];
+    Result<gripper::Sweep> w = gripper::Sweep{};
+    char* end = nullptr;
+    if (a == "--diameters") {
+      if (!(w = gripper::parse_sweep(v, a, 0.005, 0.2))) return invalid(err, w.error().message() + " (metres)");
+      spec.diameters = *w;
+    } else if (a == "--depths") {
+      if (!(w = gripper::parse_sweep(v, a, 0.001, 0.3))) return invalid(err, w.error().message() + " (metres)");
+      spec.depths = *w;
+    } else if (a == "--rims") {
+      if (!(w = gripper::parse_sweep(v, a, 95.0, 175.0))) return invalid(err, w.error().message() + " (degrees)");
+      spec.rims = *w;
+    } else if (a == "--shapes") {
+      spec.shapes.clear();
+      std::stringstream list(v);
+      for (std::string name; std::getline(list, name, ',');) {
+        if (name == "sphere") spec.shapes.push_back(gripper::CapShape::sphere);
+        else if (name == "ellipsoid") spec.shapes.push_back(gripper::CapShape::ellipsoid);
+        else return invalid(err, "--shapes: '" + name + "' is not sphere or ellipsoid");
+      }
+      if (spec.shapes.empty()) return invalid(err, "--shapes: needs sphere, ellipsoid or both (comma-separated)");
+    } else if (a == "--push") {
+      spec.push = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size() || !(spec.push >= 0 && spec.push <= 20)) return invalid(err, "--push: '" + v + "' must be a force from 0 to 20 N");
+    } else if (a == "--push-direction") {
+      spec.push_direction = std::strtod(v.c_str(), &end);
+      if (v.empty() || end != v.c_str() + v.size() || !std::isfinite(spec.push_direction)) return invalid(err, "--push-direction: '" + v + "' must be an angle in degrees");
+    } else if (a == "--jobs") {
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || end != v.c_str() + v.size() || n < 1 || n > 64) return invalid(err, "--jobs: '" + v + "' must be a whole number from 1 to 64");
+      jobs = static_cast<unsigned>(n);
+    } else {
+      return invalid(err, "unknown option '" + a + "' (phstudio grasp-envelope --help)");
+    }
+  }
+  if (files.size() != 1) return invalid(err, "grasp-envelope takes one gripper (or grasp scene) file, got " + std::to_string(files.size()));
+  Result<gripper::GraspScene> base = envelope_base(files[0]);
+  if (!base) return invalid(err, base.error().message());
+  const std::vector<gripper::EnvelopeCap> caps = gripper::envelope_caps(spec, base->cap);
+  std::vector<gripper::EnvelopeRow> rows(caps.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t k; (k = next++) < caps.size();) rows[k] = gripper::envelope_row(*base, spec, caps[k]);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < std::min<std::size_t>(jobs, caps.size()); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const gripper::EnvelopeRow& r : rows) out << gripper::envelope_row_json(r).dump() << "\n";
+  OrderedJson summary = gripper::envelope_summary_json(spec, rows);
+  summary["summary"]["wall_time"] = wall;
+  summary["summary"]["jobs"] = jobs;
+  out << summary.dump() << "\n";
+  return kOk;
+}
+
 // grasp [SCENE.json] [--samples]: the gripper's summary; --samples adds the regulation every 0.1 s.
 int run_grasp(const std::vector<std::string>& args, std::istream& in, std::ostream& out, std::ostream& err) {
   std::vector<std::string> files;
@@ -373,6 +465,18 @@ const Subcommand kSubcommands[] = {
      "  \"reachable\", \"approach\", ...}], \"cap_shift\"}. --samples adds the regulation every 0.1 s.\n"
      "  Paths in the scene (\"gripper\", \"actuator\") are relative to the file that names them.\n",
      run_grasp},
+    {"grasp-envelope", "the gripper over a grid of caps: which hold, why the others fail, the rated load per direction",
+     "usage: phstudio grasp-envelope GRIPPER.json [--diameters A:B:N] [--depths A:B:N] [--rims A:B:N]\n"
+     "                               [--shapes sphere,ellipsoid] [--push N] [--push-direction DEG] [--jobs N]\n"
+     "  Runs the grasp (docs/gripper.md) on every cap of the grid: diameters and depths (m; defaults\n"
+     "  0.03:0.06:7 and 0.028:0.036:5), rim angles (deg; 120:140:3), spheres and/or ellipsoids (height 0.6 x\n"
+     "  the radius), a push of N newtons (default 1) for 1 s at t = 3 s from DEG about z (default 180: away\n"
+     "  from the thumb). GRIPPER.json is a gripper file or a grasp scene (its control and flesh then apply).\n"
+     "  Writes JSON Lines: one object per cap {cap, index, holds, refused, causes, messages, worst_shape_error,\n"
+     "  worst_force_deviation, rated_load: [{direction_deg, load (N), limit}]}, then {\"summary\": {caps,\n"
+     "  holds, refused, hold_rate, by_cause, rated_load (the least per direction over the caps that hold),\n"
+     "  wall_time, jobs, ...}}. --jobs runs that many caps at once (default: the cores, at most 8).\n",
+     run_grasp_envelope},
     {"eb-inverse", "chamber pressures that give a desired PH shape (inverse Euler-Bernoulli, thesis 4.3.2)",
      "usage: phstudio eb-inverse [FILE]\n"
      "  Reads {\"control_points\": [[x,y,z], ...], \"segments\": [...] or a preset path, loads as for\n"

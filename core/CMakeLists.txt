@@ -31,6 +31,7 @@ add_library(phcore STATIC
   grasp.cpp
   grasp_approach.cpp
   grasp_optimal.cpp
+  grasp_envelope.cpp
   finger_contact.cpp
   grasp_json.cpp
 )

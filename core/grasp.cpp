@@ -164,6 +164,12 @@ CapProfile resampled(const CapProfile& cap, std::size_t n) {
 }
 
 // Thesis mode: the regulation holds each finger at its goal's pressures and scales the proximal one.
+// A reason found while opening the grasp, with its physical cause.
+void note(GraspSim& sim, const char* cause, const std::string& message) {
+  sim.approach_causes.push_back(cause);
+  sim.approach_messages.push_back(message);
+}
+
 void hold_thesis(FingerResult& r, const FingerSpec& fs) {
   r.hold_pressures.clear();
   r.regulation_direction.assign(fs.segments.size(), 0.0);
@@ -189,14 +195,28 @@ std::vector<double> regulation_direction(const std::vector<double>& gradient, co
   return D;
 }
 
-// Optimal mode: each finger's warm start alone (the equivalent-curvature pressures moved to the set
-// point, against the centred cap), then the whole grasp's optimum from there (docs/gripper.md).
+// Optimal mode: each finger's own optimum against the centred cap, then the whole grasp's optimum from
+// there (docs/gripper.md). The search is local: the FSR is not monotone in the pressures, so the set
+// point is met on several branches of pressures, and the optimum is that of the branch the
+// equivalent-curvature pressures [5.15]-[5.16] lead to (moved to the set point along the FSR's
+// gradient). Other branches can fit the shape better but sit past the FSR's peak in the proximal
+// pressure, where the regulation's plant changes sign (docs/gripper.md).
+}  // namespace
+
+// A finger's own optimum on the centred cap, from the equivalent-curvature pressures moved to the set
+// point (the branch of the feasible pressures the regulation starts on).
+ShapeOptimum finger_optimum(const GraspScene& scene, const CapProfile& cap, const FingerGoal& goal, const FingerSpec& fs) {
+  return optimal_pressures(goal, fs, cap, scene.cap.contact_stiffness, scene.control.force_setpoint);
+}
+
+namespace {
+
 void hold_optimal(GraspSim& sim) {
   const GraspScene& scene = sim.scene;
   GraspOptimumAt at;
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
     FingerResult& r = sim.result.fingers[i];
-    OptimumAt alone;
+    OptimumAt alone;  // the start alone: moved to the set point, the joint optimum does the rest
     alone.max_iterations = 0;
     r.optimum = optimal_pressures(r.goal, scene.gripper.fingers[i], sim.cap, scene.cap.contact_stiffness, scene.control.force_setpoint, alone);
     at.start.push_back(r.optimum->start_pressures);
@@ -323,13 +343,16 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
     r.length = goal->length;
     r.goal = *goal;
     r.reachable = goal->pressures.achievable;
-    if (!r.reachable && scene.control.mode == ControlMode::thesis) sim.approach_messages.push_back(fs.name + ": the goal's pressures are out of range");
+    if (!r.reachable && scene.control.mode == ControlMode::thesis) note(sim, "pressure_limit", fs.name + ": the goal's pressures are out of range");
     r.approach = approach_finger(r.goal, sim.cap, fs.thickness, scene.approach);
     if (r.approach.min_clearance < 0) {
       sim.result.approach_clear = false;
-      sim.approach_messages.push_back(fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
+      note(sim, "approach_cut", fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
     }
-    if (!r.approach.converged && scene.control.mode == ControlMode::thesis) sim.approach_messages.push_back(fs.name + ": the approach did not reach the goal");
+    // the approach is the desired shape's kinematic path (the APF of [5.18]); in optimal mode the pressures,
+    // not the path, close the finger on the cap (the contact's equilibrium is solved from the straight
+    // finger), so an APF stalled on a constraint short of the goal is reported, not a failed grasp
+    if (!r.approach.converged && scene.control.mode == ControlMode::thesis) note(sim, "approach_stalled", fs.name + ": the approach did not reach the goal");
     r.setpoint = scene.control.force_setpoint;
     if (scene.control.mode == ControlMode::thesis) hold_thesis(r, fs);
     sim.result.fingers.push_back(std::move(r));
@@ -338,7 +361,7 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
     hold_optimal(sim);
     for (const FingerResult& r : sim.result.fingers)
       if (!r.optimum->force_met)
-        sim.approach_messages.push_back(r.name + ": no pressures in range hold " + format_rounded(scene.control.force_setpoint, 3) +
+        note(sim, "pressure_limit", r.name + ": no pressures in range hold " + format_rounded(scene.control.force_setpoint, 3) +
                                         " N at its FSR with the cap in equilibrium (it reaches " + format_rounded(r.optimum->fsr, 3) + " N): the pressure limit");
   }
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
@@ -407,19 +430,22 @@ void judge_grasp(GraspSim& sim) {
   GraspResult& out = sim.result;
   const ControlSpec& ctl = sim.scene.control;
   out.messages = sim.approach_messages;
+  out.causes = sim.approach_causes;
+  const auto fail = [&out](const char* cause, const std::string& message) {
+    out.holds = false;
+    out.causes.push_back(cause);
+    out.messages.push_back(message);
+  };
   double last_push_end = -1.0;
   for (const PushSpec& p : sim.pushes) last_push_end = std::max(last_push_end, p.start + p.duration);
   out.settle_from = last_push_end >= 0 ? last_push_end + 2.0 : 0.5 * ctl.duration;
-  out.holds = out.approach_clear && !out.samples.empty() && out.samples.back().t >= out.settle_from;
   if (!out.samples.empty() && out.samples.back().t < out.settle_from)
-    out.messages.push_back("the hold is judged from t = " + format_rounded(out.settle_from, 4) + " s, after the run so far");
+    fail("incomplete", "the hold is judged from t = " + format_rounded(out.settle_from, 4) + " s, after the run so far");
   double worst = 0.0, when = 0.0;
   for (const GraspSample& s : out.samples)
     if (s.residual > worst) worst = s.residual, when = s.t;
-  if (worst > 1e-3) {  // the cap left the grasp (or the solver lost it)
-    out.holds = false;
-    out.messages.push_back("the cap's equilibrium was not found at t = " + format_rounded(when, 4) + " s (residual " + format_rounded(worst, 3) + " N): it left the grasp");
-  }
+  if (worst > 1e-3)  // the cap left the grasp
+    fail("left_grasp", "the cap's equilibrium was not found at t = " + format_rounded(when, 4) + " s (residual " + format_rounded(worst, 3) + " N): it left the grasp");
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerResult& r = out.fingers[i];
     const FingerState& f = sim.state[i];
@@ -434,26 +460,71 @@ void judge_grasp(GraspSim& sim) {
       if (s.t >= out.settle_from)
         r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - r.setpoint) / r.setpoint);
     if (r.max_force_deviation_after_push > ctl.force_band) {
-      out.holds = false;
-      out.messages.push_back(r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
+      fail("force_band", r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
     }
     r.max_penetration = f.max_penetration;
     if (r.max_penetration > 0.5 * sim.scene.gripper.fingers[i].thickness) {
-      out.holds = false;
-      out.messages.push_back(r.name + ": went " + format_rounded(1e3 * r.max_penetration, 3) + " mm into the cap: through it, not on it");
+      fail("through_flesh", r.name + ": went " + format_rounded(1e3 * r.max_penetration, 3) + " mm into the cap: through it, not on it");
     }
     r.achieved_error = shape_error(r.goal, r.contact.nodes);
     if (r.achieved_error > ctl.shape_bound * r.length) {
-      out.holds = false;
-      out.messages.push_back(r.name + ": its shape left the goal by " + format_rounded(1e3 * r.achieved_error, 3) + " mm, " +
+      fail("shape_bound", r.name + ": its shape left the goal by " + format_rounded(1e3 * r.achieved_error, 3) + " mm, " +
                              format_rounded(100 * r.achieved_error / r.length, 3) + " % of its length (the bound is " + format_rounded(100 * ctl.shape_bound, 3) + " %)");
     }
-    // the approach is the desired shape's kinematic path (the APF of [5.18]); in optimal mode the pressures,
-    // not the path, close the finger on the cap (the contact's equilibrium is solved from the straight
-    // finger), so an APF stalled on a constraint short of the goal is reported, not a failed grasp
-    if (ctl.mode == ControlMode::thesis && (!r.reachable || !r.approach.converged)) out.holds = false;
-    if (r.optimum && !r.optimum->force_met) out.holds = false;
   }
+  out.holds = out.causes.empty() && !out.samples.empty();  // every reason has its cause: the verdict is exactly their absence
+}
+
+// The rated load: in each of `directions` horizontal directions, the largest push the held grasp takes
+// statically, the pressures and the flesh's give frozen as they are now: the cap's equilibrium found,
+// every finger still on the cap and none deeper than t/2 into its flesh. By continuation from no push
+// (doubling from 0.1 N up to the 20 N limit, each solve started from the last), then bisection to 1 %.
+std::vector<RatedLoad> rated_load(const GraspSim& held, int directions) {
+  std::vector<RatedLoad> out;
+  constexpr double kMax = 20.0;
+  for (int j = 0; j < directions; ++j) {
+    const double angle = 2 * kRodPi * j / directions;
+    const V2 dir(std::cos(angle), std::sin(angle));
+    GraspSim sim = held;
+    sim.history.clear();
+    sim.shift_history.clear();
+    // whether the grasp takes F, and why not; sim follows the continuation when it does
+    const auto takes = [&](double F, std::string& limit) {
+      GraspSim trial = sim;
+      double residual = 0.0;
+      trial.cap_shift = cap_equilibrium(trial, F * dir, trial.cap_shift, residual);
+      if (residual > 1e-3) return limit = "equilibrium", false;
+      for (std::size_t i = 0; i < trial.state.size(); ++i) {
+        const ContactState& c = trial.state[i].contact;
+        if (c.on_cap.norm() <= 0) return limit = trial.result.fingers[i].name + " lost the cap", false;
+        if (c.max_penetration > 0.5 * trial.scene.gripper.fingers[i].thickness) return limit = trial.result.fingers[i].name + " went through the flesh", false;
+      }
+      sim = std::move(trial);
+      return true;
+    };
+    RatedLoad r{angle, 0.0, ""};
+    double lo = 0.0, hi = kMax;
+    std::string why;
+    for (double F = 0.1; ; F = std::min(2 * F, kMax)) {
+      if (!takes(F, why)) {
+        hi = F, r.limit = why;
+        break;
+      }
+      lo = F;
+      if (F >= kMax) {
+        r.limit = "the push limit";
+        break;
+      }
+    }
+    while (hi - lo > 0.01 * std::max(hi, 0.1) && r.limit != "the push limit") {
+      const double mid = 0.5 * (lo + hi);
+      if (takes(mid, why)) lo = mid;
+      else hi = mid, r.limit = why;
+    }
+    r.load = lo;
+    out.push_back(r);
+  }
+  return out;
 }
 
 Result<GraspResult> simulate_grasp(const GraspScene& scene) {
@@ -461,6 +532,7 @@ Result<GraspResult> simulate_grasp(const GraspScene& scene) {
   if (!sim) return sim.error();
   for (int n = 0; n <= sim->steps(); ++n) step_grasp(sim.value());
   judge_grasp(sim.value());
+  if (scene.load_directions > 0) sim.value().result.rated_load = rated_load(sim.value(), scene.load_directions);
   return std::move(sim.value().result);
 }
 

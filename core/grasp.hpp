@@ -90,6 +90,7 @@ struct GraspScene {
   ControlSpec control;
   ApproachSpec approach;
   std::optional<PushSpec> push;
+  int load_directions = 8;  // the rated load's directions (0: none)
 };
 
 // The cap's meridian (rho, z) in the gripper's frame.
@@ -217,6 +218,9 @@ struct GraspOptimum {
 };
 GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const std::vector<const FingerGoal*>& goals, const GraspOptimumAt& at = {});
 
+// A finger's own optimum on the centred cap, the grasp's start for it (grasp.cpp).
+ShapeOptimum finger_optimum(const GraspScene& scene, const CapProfile& cap, const FingerGoal& goal, const FingerSpec& finger);
+
 // A finger's centreline (u, w) nodes: their largest distance to the goal curve (m).
 double shape_error(const FingerGoal& goal, const std::vector<Eigen::Vector2d>& nodes);
 
@@ -257,6 +261,13 @@ struct FingerResult {
   ContactState contact;                // the final equilibrium
 };
 
+// The largest horizontal push the held grasp takes statically in one direction, and what bounds it.
+struct RatedLoad {
+  double angle = 0.0;   // rad about z from +x: the push's direction
+  double load = 0.0;    // N
+  std::string limit;    // "<finger> lost the cap", "<finger> went through the flesh", "equilibrium", "the push limit"
+};
+
 struct GraspResult {
   std::vector<FingerResult> fingers;
   std::vector<GraspSample> samples;    // every regulation step
@@ -264,6 +275,9 @@ struct GraspResult {
   bool approach_clear = true;          // no finger ever penetrated the cap during the approach
   bool holds = false;
   std::vector<std::string> messages;   // why not, when it does not
+  std::vector<std::string> causes;     // each message's physical cause: pressure_limit, approach_cut, approach_stalled,
+                                       // force_band, shape_bound, through_flesh, left_grasp, incomplete
+  std::vector<RatedLoad> rated_load;   // per direction, at the end of the run (simulate_grasp)
 };
 
 // Every finger's goal and approach, then the regulation with the push. Refuses a cap the fingers
@@ -289,7 +303,7 @@ struct GraspSim {
   GraspScene scene;
   CapProfile cap;
   GraspResult result;                        // the fingers' goals and approaches, the samples so far
-  std::vector<std::string> approach_messages;
+  std::vector<std::string> approach_messages, approach_causes;
   std::vector<PushSpec> pushes;              // the scene's and any added live
   std::vector<FingerState> state;            // after the last sample
   Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
@@ -306,5 +320,7 @@ void rewind_grasp(GraspSim& sim, std::size_t n);
 // The result's verdict from the samples so far: holds, messages, each finger's final numbers. The hold
 // is judged from 2 s after the last push (over the last half of the run without one).
 void judge_grasp(GraspSim& sim);
+// The rated load of the grasp as it stands (its pressures and the flesh's give frozen): see grasp.cpp.
+std::vector<RatedLoad> rated_load(const GraspSim& held, int directions);
 
 }  // namespace ph::gripper

@@ -264,6 +264,7 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
   j["name"] = scene.name;
   j["holds"] = r.holds;
   j["messages"] = r.messages;
+  j["causes"] = r.causes;
   j["approach_clear"] = r.approach_clear;
   j["force_setpoint"] = scene.control.force_setpoint;
   j["mode"] = control_mode_name(scene.control.mode);
@@ -326,6 +327,10 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
   j["fingers"] = fingers;
   const GraspSample& last = r.samples.back();
   j["cap_shift"] = {last.cap_shift.x(), last.cap_shift.y()};
+  OrderedJson rated = OrderedJson::array();
+  for (const RatedLoad& l : r.rated_load)
+    rated.push_back({{"direction_deg", l.angle * 180.0 / kRodPi}, {"load", l.load}, {"limit", l.limit}});
+  j["rated_load"] = rated;
   return j;
 }
 

@@ -21,6 +21,7 @@ add_executable(phstudio_tests
   test_fuzz_regressions.cpp
   test_gripper.cpp
   test_grasp.cpp
+  test_grasp_generated.cpp
 )
 target_link_libraries(phstudio_tests PRIVATE phcore GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

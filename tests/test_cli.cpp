@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -482,6 +484,78 @@ TEST(Cli, GraspSummarisesEveryPreset) {
     EXPECT_EQ(j["shape_bound"], 0.05);
     EXPECT_EQ(j["force_band"], 0.1);
   }
+}
+
+// grasp-envelope: one JSON line per cap (shape slowest, rim fastest), then the summary, whose counts are
+// the lines'; the same rows whatever the number of jobs; refusals name the option.
+TEST(Cli, GraspEnvelopeWritesOneLinePerCapAndASummary) {
+  const std::string gripper = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grippers/three_finger.json";
+  const std::string args = "grasp-envelope " + gripper + " --diameters 0.035:0.05:2 --depths 0.032 --rims 125:135:2 --push 1 --push-direction 90";
+  const Outcome a = phstudio(args + " --jobs 2", ""), b = phstudio(args + " --jobs 1", "");
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  std::vector<nlohmann::json> lines, other;
+  std::istringstream sa(a.out), sb(b.out);
+  for (std::string l; std::getline(sa, l);) lines.push_back(nlohmann::json::parse(l));
+  for (std::string l; std::getline(sb, l);) other.push_back(nlohmann::json::parse(l));
+  ASSERT_EQ(lines.size(), 5u);
+  ASSERT_EQ(other.size(), 5u);
+  int holds = 0;
+  std::map<std::string, int> causes;
+  for (int k = 0; k < 4; ++k) {
+    const nlohmann::json& r = lines[k];
+    EXPECT_EQ(r, other[k]) << "the rows do not depend on the jobs";
+    EXPECT_NEAR(r["cap"]["diameter"].get<double>(), k < 2 ? 0.035 : 0.05, 1e-15);
+    EXPECT_NEAR(r["cap"]["rim_angle_deg"].get<double>(), k % 2 ? 135.0 : 125.0, 1e-12);
+    EXPECT_EQ(r["index"], nlohmann::json::array({0, k / 2, 0, k % 2}));
+    EXPECT_EQ(r["holds"].get<bool>(), r["causes"].empty());
+    EXPECT_EQ(r["messages"].size(), r["causes"].size());
+    EXPECT_EQ(r["rated_load"].size(), 8u);
+    holds += r["holds"].get<bool>();
+    std::set<std::string> seen;
+    for (const auto& c : r["causes"]) seen.insert(c.get<std::string>());
+    for (const std::string& c : seen) ++causes[c];
+  }
+  const nlohmann::json& sum = lines[4]["summary"];
+  EXPECT_EQ(sum["caps"], 4);
+  EXPECT_EQ(sum["holds"], holds);
+  EXPECT_NEAR(sum["hold_rate"].get<double>(), holds / 4.0, 1e-15);
+  for (const auto& [c, n] : causes) EXPECT_EQ(sum["by_cause"][c], n) << c;
+  EXPECT_EQ(sum["push_direction_deg"], 90.0);
+  EXPECT_EQ(sum["jobs"], 2);
+  if (holds > 0) {
+    ASSERT_EQ(sum["rated_load"].size(), 8u);
+    for (std::size_t d = 0; d < 8; ++d) {
+      double least = INFINITY;
+      for (int k = 0; k < 4; ++k)
+        if (lines[k]["holds"].get<bool>()) least = std::min(least, lines[k]["rated_load"][d]["load"].get<double>());
+      EXPECT_EQ(sum["rated_load"][d]["load"].get<double>(), least);
+    }
+  }
+  expect_refused(phstudio("grasp-envelope " + gripper + " --diameters 0.03:0.02:3", ""), "--diameters: needs to > from when the count is above 1, got 0.03:0.02:3 (metres)");
+  expect_refused(phstudio("grasp-envelope " + gripper + " --shapes cube", ""), "--shapes: 'cube' is not sphere or ellipsoid");
+  expect_refused(phstudio("grasp-envelope " + gripper + " --push -1", ""), "--push: '-1' must be a force from 0 to 20 N");
+  expect_refused(phstudio("grasp-envelope " + gripper + " --jobs 0", ""), "--jobs: '0' must be a whole number from 1 to 64");
+  expect_refused(phstudio("grasp-envelope " + gripper + " --rims", ""), "--rims: needs a value");
+  expect_refused(phstudio("grasp-envelope", ""), "grasp-envelope takes one gripper (or grasp scene) file, got 0");
+  expect_refused(phstudio("grasp-envelope /nonexistent.json", ""), "cannot read input file '/nonexistent.json'");
+}
+
+// control.mode: "thesis" runs 5.5.2's regulation (no optimum in the summary), anything else is refused by name.
+TEST(Cli, GraspControlModes) {
+  const std::string gripper = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grippers/three_finger.json";
+  const std::string scene = R"({"version": 1, "kind": "grasp", "gripper": ")" + gripper + R"(", "cap": {"shape": "sphere", "diameter": 0.045, "depth": 0.032}, "control": {"mode": "thesis", "duration": 4}})";
+  const Outcome r = phstudio("grasp", scene);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mode"], "thesis");
+  EXPECT_TRUE(j["fingers"][0]["optimum"].is_null());
+  std::string bad = scene;
+  bad.replace(bad.find("\"thesis\""), 8, "\"best\"");
+  expect_refused(phstudio("grasp", bad), "control.mode: must be \"optimal\" (the pressures chosen for the shape under contact) or \"thesis\" (5.5.2's regulation), got \"best\"");
+  bad = scene;
+  bad.replace(bad.find("\"duration\": 4"), 13, "\"shape_bound\": 0");
+  expect_refused(phstudio("grasp", bad), "control.shape_bound: must be from 0.0001 to 1 (a fraction of the finger's length), got 0");
 }
 
 TEST(Cli, GraspSamplesAndRefusals) {

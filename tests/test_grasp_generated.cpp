@@ -1,0 +1,374 @@
+// The gripper beyond its presets (issue 19): the optimal pressures against an independent scan, both
+// sides of every threshold of the hold verdict, and seeded random caps with random pushes, each verdict
+// checked against the numbers beside it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "core/grasp.hpp"
+#include "core/grasp_envelope.hpp"
+#include "core/grasp_json.hpp"
+#include "core/json_io.hpp"
+
+using namespace ph;
+using namespace ph::gripper;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+const std::string kAssets = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/";
+
+GraspScene preset(const std::string& name) {
+  const std::string dir = kAssets + "grasps/";
+  Result<GraspScene> s = grasp_scene_from_json(*parse_json_text(slurp(dir + name + ".json"), name),
+                                               [&](const std::string& p) { return parse_json_text(slurp(dir + p), p); });
+  EXPECT_TRUE(s) << s.error().message();
+  return *s;
+}
+
+const char* const kPresets[] = {"cap30_sphere", "cap45_sphere", "cap60_sphere", "cap45_flat", "cap50_contour"};
+
+// Every cause a failed hold may give (docs/gripper.md).
+const std::set<std::string> kCauses = {"pressure_limit", "approach_cut", "approach_stalled", "force_band", "shape_bound", "through_flesh", "left_grasp", "incomplete"};
+
+GraspSim run(const GraspScene& s) {
+  GraspSim sim = *start_grasp(s);
+  for (int n = 0; n <= sim.steps(); ++n) step_grasp(sim);
+  judge_grasp(sim);
+  return sim;
+}
+
+ContactState contact_at(const FingerSpec& f, const FingerGoal& g, const CapProfile& cap, double k, double p0, double p1) {
+  ContactInput in;
+  in.segments = f.segments;
+  in.segments[0].chambers[0].pressure = p0;
+  in.segments[1].chambers[0].pressure = p1;
+  in.base_u = g.base_u;
+  in.thickness = f.thickness;
+  in.cap = &cap;
+  in.contact_stiffness = k;
+  return solve_contact(in, f);
+}
+
+// The verdict and every number beside it agree: holds exactly when no cause is given, and each cause
+// is what its numbers say.
+void expect_verdict_agrees(const GraspScene& s, const GraspResult& r, const std::string& what) {
+  EXPECT_EQ(r.holds, r.causes.empty()) << what;
+  EXPECT_EQ(r.messages.size(), r.causes.size()) << what;
+  for (const std::string& c : r.causes) EXPECT_TRUE(kCauses.count(c)) << what << ": " << c;
+  const auto has = [&](const char* c) { return std::find(r.causes.begin(), r.causes.end(), c) != r.causes.end(); };
+  bool force_out = false, shape_out = false, through = false;
+  for (std::size_t i = 0; i < r.fingers.size(); ++i) {
+    const FingerResult& f = r.fingers[i];
+    EXPECT_TRUE(std::isfinite(f.achieved_error) && std::isfinite(f.max_force_deviation_after_push) && std::isfinite(f.max_penetration)) << what;
+    force_out = force_out || f.max_force_deviation_after_push > s.control.force_band;
+    shape_out = shape_out || f.achieved_error > s.control.shape_bound * f.length;
+    through = through || f.max_penetration > 0.5 * s.gripper.fingers[i].thickness;
+  }
+  EXPECT_EQ(has("force_band"), force_out) << what;
+  EXPECT_EQ(has("shape_bound"), shape_out) << what;
+  EXPECT_EQ(has("through_flesh"), through) << what;
+  double residual = 0.0;
+  for (const GraspSample& smp : r.samples) residual = std::max(residual, smp.residual);
+  EXPECT_EQ(has("left_grasp"), residual > 1e-3) << what;
+}
+
+}  // namespace
+
+// ---- the optimal pressures ------------------------------------------------------------------------
+
+// A finger of two phalanges alone on the centred cap: the set point is one equation in two pressures, so
+// the feasible pressures are a curve, in branches (the FSR is not monotone). An independent scan along
+// the optimum's branch (the distal pressure on a grid of 41, the proximal one the crossing of the set
+// point nearest the last, bisected) finds the branch's least shape error; the optimiser's is no worse,
+// within what the grid's spacing can hide (the change between the scan's best and its neighbours). And it is never worse than the equivalent-curvature pressures [5.15]-[5.16], as they are
+// or moved to the set point.
+TEST(GraspOptimal, TheOptimumBeatsAScanAlongTheForceConstraint) {
+  for (const char* name : {"cap45_sphere", "cap45_flat"}) {
+    GraspScene s = preset(name);
+    s.control.mode = ControlMode::thesis;  // the goals alone; finger_optimum is the optimal mode's per-finger search
+    const GraspSim sim = *start_grasp(s);
+    for (std::size_t i = 0; i < s.gripper.fingers.size(); ++i) {
+      const FingerSpec& f = s.gripper.fingers[i];
+      const FingerGoal& g = sim.result.fingers[i].goal;
+      const ShapeOptimum o = finger_optimum(s, sim.cap, g, f);
+      ASSERT_TRUE(o.force_met) << name << " " << f.name;
+      EXPECT_NEAR(o.fsr, s.control.force_setpoint, 1e-3 * s.control.force_setpoint);
+      EXPECT_LE(o.error, o.start_error) << name << " " << f.name;
+      EXPECT_LE(o.error, o.equivalent_error) << name << " " << f.name;
+      // the scan follows the optimum's branch: from its distal pressure outward in both directions, each
+      // grid value's proximal pressure the crossing of the set point nearest the last one's
+      std::vector<double> scan(41, INFINITY);
+      const double lo1 = f.segments[0].pressure_min, hi1 = f.segments[0].pressure_max;
+      const double lo2 = f.segments[1].pressure_min, hi2 = f.segments[1].pressure_max;
+      const auto gap = [&](double p1, double p2) { return contact_at(f, g, sim.cap, s.cap.contact_stiffness, p1, p2).fsr - s.control.force_setpoint; };
+      const auto crossing = [&](double p2, double near) {  // the root of gap(., p2) nearest `near`, or NaN
+        double best = NAN;
+        double a = lo1, fa = gap(a, p2);
+        for (int j = 1; j <= 40; ++j) {
+          const double b = lo1 + (hi1 - lo1) * j / 40.0, fb = gap(b, p2);
+          if ((fa > 0) != (fb > 0)) {
+            double x = a, y = b, fx = fa;
+            for (int it = 0; it < 40; ++it) {
+              const double m = 0.5 * (x + y), fm = gap(m, p2);
+              if ((fm > 0) == (fx > 0)) x = m, fx = fm;
+              else y = m;
+            }
+            const double root = 0.5 * (x + y);
+            if (std::isnan(best) || std::abs(root - near) < std::abs(best - near)) best = root;
+          }
+          a = b, fa = fb;
+        }
+        return best;
+      };
+      const int k0 = static_cast<int>(std::lround((o.pressures[1] - lo2) / (hi2 - lo2) * 40.0));
+      for (int dir : {-1, 1}) {
+        double p1 = o.pressures[0];
+        for (int k = dir < 0 ? k0 : k0 + 1; k >= 0 && k <= 40; k += dir) {
+          const double p2 = lo2 + (hi2 - lo2) * k / 40.0, root = crossing(p2, p1);
+          if (std::isnan(root) || std::abs(root - p1) > 0.1 * (hi1 - lo1)) break;  // the branch ends (or jumps to another)
+          p1 = root;
+          scan[static_cast<std::size_t>(k)] = shape_error(g, contact_at(f, g, sim.cap, s.cap.contact_stiffness, p1, p2).nodes);
+        }
+      }
+      const std::size_t best = static_cast<std::size_t>(std::min_element(scan.begin(), scan.end()) - scan.begin());
+      ASSERT_TRUE(std::isfinite(scan[best])) << name << " " << f.name;
+      double slack = 0.0;
+      for (std::size_t n : {best - 1, best + 1})
+        if (n < scan.size() && std::isfinite(scan[n])) slack = std::max(slack, std::abs(scan[n] - scan[best]));
+      EXPECT_LE(o.error, scan[best] + slack) << name << " " << f.name << ": the scan's best " << scan[best] << " at p2 = " << lo2 + (hi2 - lo2) * best / 40.0;
+    }
+  }
+}
+
+// End to end, on every preset: the whole grasp's optimum (the cap centred where it balances, the flesh
+// fresh) puts each finger no farther from its goal than the equivalent-curvature pressures [5.15]-[5.16]
+// do, as they are or moved to the set point; and after the run, push and creep included, the worst
+// finger is closer to its goal than under the thesis's regulation (the goal's pressures, the proximal
+// one scaled), and so is the fingers' mean.
+TEST(GraspOptimal, EveryPresetsShapeBeatsTheEquivalentCurvaturePressures) {
+  for (const char* name : kPresets) {
+    GraspScene s = preset(name);
+    s.load_directions = 0;
+    const GraspResult optimal = *simulate_grasp(s);
+    s.control.mode = ControlMode::thesis;
+    const GraspResult thesis = *simulate_grasp(s);
+    double worst_optimal = 0.0, worst_thesis = 0.0, mean_optimal = 0.0, mean_thesis = 0.0;
+    for (std::size_t i = 0; i < optimal.fingers.size(); ++i) {
+      const FingerResult& f = optimal.fingers[i];
+      ASSERT_TRUE(f.optimum) << name;
+      EXPECT_LE(f.optimum->error, f.optimum->equivalent_error) << name << " " << f.name;
+      EXPECT_LE(f.optimum->error, f.optimum->start_error) << name << " " << f.name;
+      worst_optimal = std::max(worst_optimal, f.achieved_error / f.length);
+      worst_thesis = std::max(worst_thesis, thesis.fingers[i].achieved_error / f.length);
+      mean_optimal += f.achieved_error / f.length / 3;
+      mean_thesis += thesis.fingers[i].achieved_error / f.length / 3;
+    }
+    EXPECT_LT(worst_optimal, worst_thesis) << name;
+    EXPECT_LT(mean_optimal, mean_thesis) << name;
+    EXPECT_TRUE(optimal.holds) << name << ": " << (optimal.messages.empty() ? "" : optimal.messages[0]);
+  }
+}
+
+// ---- both sides of every threshold of the verdict ----------------------------------------------------
+
+// The shape bound and the force band, each just above and just below what a run reached: the verdict
+// turns on exactly that finger's number (the run judged again, its samples the same).
+TEST(GraspVerdict, TheShapeBoundAndTheForceBandOnBothSides) {
+  const GraspScene s = preset("cap45_sphere");
+  GraspSim sim = run(s);
+  ASSERT_TRUE(sim.result.holds);
+  double shape = 0.0, force = 0.0;
+  for (const FingerResult& f : sim.result.fingers) shape = std::max(shape, f.achieved_error / f.length), force = std::max(force, f.max_force_deviation_after_push);
+  ASSERT_GT(shape, 0.0);
+  ASSERT_GT(force, 0.0);
+  const auto judged = [&](double bound, double band) {
+    sim.scene.control.shape_bound = bound;
+    sim.scene.control.force_band = band;
+    judge_grasp(sim);
+    return sim.result;
+  };
+  EXPECT_TRUE(judged(shape * (1 + 1e-9), force * (1 + 1e-9)).holds);
+  GraspResult r = judged(shape * (1 - 1e-9), force * (1 + 1e-9));
+  EXPECT_FALSE(r.holds);
+  EXPECT_EQ(r.causes, std::vector<std::string>{"shape_bound"});
+  r = judged(shape * (1 + 1e-9), force * (1 - 1e-9));
+  EXPECT_FALSE(r.holds);
+  EXPECT_EQ(r.causes, std::vector<std::string>{"force_band"});
+  expect_verdict_agrees(sim.scene, r, "cap45_sphere rejudged");
+}
+
+// A finger that settles between 10 % and 20 % off its set point fails the default band (10 %) and passes
+// a 20 % one: the goal's pressures held open-loop (thesis mode, no PI), whose FSRs do not depend on the
+// set point, with each finger's set point placed so that it settles 15 % off it.
+TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
+  GraspScene s = preset("cap45_sphere");
+  s.push.reset();
+  s.control.mode = ControlMode::thesis;
+  s.control.kp = s.control.ki = 0.0;
+  s.load_directions = 0;
+  GraspSim sim = run(s);
+  // each finger's set point placed so that its own worst deviation is 15 %: above the centre of its
+  // range of readings, worst_f(F) = 1 - min_f / F rises with F
+  for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
+    double lo = INFINITY, hi = 0.0;
+    for (const GraspSample& smp : sim.result.samples)
+      if (smp.t >= sim.result.settle_from) lo = std::min(lo, smp.fingers[i].fsr), hi = std::max(hi, smp.fingers[i].fsr);
+    const auto worst = [&](double F) { return std::max(hi - F, F - lo) / F; };
+    double a = 0.5 * (lo + hi), b = 10 * hi;
+    ASSERT_LT(worst(a), 0.15) << i;
+    for (int it = 0; it < 100; ++it) {
+      const double m = 0.5 * (a + b);
+      (worst(m) < 0.15 ? a : b) = m;
+    }
+    sim.result.fingers[i].setpoint = a;
+    ASSERT_NEAR(worst(a), 0.15, 1e-9);
+  }
+  judge_grasp(sim);
+  EXPECT_TRUE(std::count(sim.result.causes.begin(), sim.result.causes.end(), "force_band") > 0);
+  sim.scene.control.force_band = 0.20;
+  judge_grasp(sim);
+  EXPECT_EQ(std::count(sim.result.causes.begin(), sim.result.causes.end(), "force_band"), 0);
+}
+
+// ---- seeded random caps, random pushes -----------------------------------------------------------------
+
+// 60 caps inside the issue's envelope: diameter 30-60 mm, depth 28-36 mm, rim 120-140 deg, spheres and
+// ellipsoids (vertical semi-axis 0.6-1 of the radius) in turn, a 1 N push for 1 s from a random
+// horizontal direction. Every verdict agrees with its numbers and every failure names a physical cause;
+// the optimal pressures hold at least as many caps as the thesis's regulation. The hold rate is reported
+// (test property hold_rate; docs/gripper.md quotes it).
+TEST(GraspGenerated, SixtySeededCapsWithRandomPushes) {
+  const GraspScene base = preset("cap45_sphere");
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<GraspScene> scenes;
+  for (int n = 0; n < 60; ++n) {
+    GraspScene s = base;
+    s.load_directions = 0;
+    s.cap.diameter = 0.030 + 0.030 * u(rng);
+    s.cap.depth = 0.028 + 0.008 * u(rng);
+    s.cap.rim_angle = (120.0 + 20.0 * u(rng)) * kRodPi / 180.0;
+    const double ratio = 0.6 + 0.4 * u(rng), angle = 2 * kRodPi * u(rng);
+    s.cap.shape = n % 2 ? CapShape::ellipsoid : CapShape::sphere;
+    s.cap.height = n % 2 ? ratio * 0.5 * s.cap.diameter : 0.0;
+    s.push->force = Vec3(std::cos(angle), std::sin(angle), 0.0);
+    s.name = "cap " + std::to_string(n);
+    scenes.push_back(s);
+  }
+  std::vector<Result<GraspResult>> optimal(scenes.size(), Error{"", "", "not run"}), thesis(scenes.size(), Error{"", "", "not run"});
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t k; (k = next++) < scenes.size();) {
+      optimal[k] = simulate_grasp(scenes[k]);
+      GraspScene t = scenes[k];
+      t.control.mode = ControlMode::thesis;
+      thesis[k] = simulate_grasp(t);
+    }
+  };
+  std::thread other(work);
+  work();
+  other.join();
+  int holds = 0, thesis_holds = 0;
+  std::map<std::string, int> causes;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    ASSERT_TRUE(optimal[k]) << scenes[k].name << ": " << optimal[k].error().message();  // inside the slides, never refused
+    expect_verdict_agrees(scenes[k], *optimal[k], scenes[k].name);
+    holds += optimal[k]->holds;
+    for (const std::string& c : optimal[k]->causes) ++causes[c];
+    if (thesis[k]) thesis_holds += thesis[k]->holds;
+  }
+  std::ostringstream why;
+  for (const auto& [c, n] : causes) why << c << " " << n << "  ";
+  std::printf("optimal: %d / 60 hold; thesis: %d / 60; causes: %s\n", holds, thesis_holds, why.str().c_str());
+  ::testing::Test::RecordProperty("hold_rate", std::to_string(holds / 60.0));
+  EXPECT_GE(holds, thesis_holds);
+}
+
+// ---- the envelope -----------------------------------------------------------------------------------------
+
+// The grid's caps are the sweep's, shape slowest and rim fastest; a row is the grasp's verdict on its cap.
+TEST(GraspEnvelope, TheGridAndItsRows) {
+  EnvelopeSpec spec;
+  spec.diameters = {0.03, 0.06, 3};
+  spec.depths = {0.032, 0.032, 1};
+  spec.rims = {125, 135, 2};
+  spec.shapes = {CapShape::sphere, CapShape::ellipsoid};
+  const GraspScene base = preset("cap45_sphere");
+  const std::vector<EnvelopeCap> caps = envelope_caps(spec, base.cap);
+  ASSERT_EQ(caps.size(), 12u);
+  EXPECT_EQ(caps[1].rim, 1);
+  EXPECT_NEAR(caps[1].cap.rim_angle, 135 * kRodPi / 180, 1e-15);
+  EXPECT_NEAR(caps[2].cap.diameter, 0.045, 1e-15);
+  EXPECT_EQ(caps[6].cap.shape, CapShape::ellipsoid);
+  EXPECT_NEAR(caps[6].cap.height, 0.6 * 0.015, 1e-15);
+  EXPECT_EQ(caps[0].cap.contact_stiffness, base.cap.contact_stiffness);
+  // a row is the grasp of that cap with the envelope's push
+  GraspScene short_run = base;
+  short_run.control.duration = 6.5;
+  const EnvelopeRow row = envelope_row(short_run, spec, caps[2]);
+  GraspScene same = short_run;
+  same.cap = caps[2].cap;
+  const double a = spec.push_direction * kRodPi / 180.0;
+  same.push->force = Vec3(std::cos(a), std::sin(a), 0.0);
+  const GraspResult r = *simulate_grasp(same);
+  EXPECT_EQ(row.holds, r.holds);
+  EXPECT_EQ(row.causes, r.causes);
+  ASSERT_EQ(row.rated_load.size(), r.rated_load.size());
+  for (std::size_t k = 0; k < r.rated_load.size(); ++k) EXPECT_EQ(row.rated_load[k].load, r.rated_load[k].load);
+  // a cap the slides cannot open to is refused with its physical cause
+  EnvelopeCap wide = caps[0];
+  wide.cap.shape = CapShape::ellipsoid;  // flat, so its top stays below the palm: only its opening is too wide
+  wide.cap.diameter = 0.09;
+  wide.cap.height = 0.01;
+  const EnvelopeRow refused = envelope_row(short_run, spec, wide);
+  EXPECT_TRUE(refused.refused);
+  EXPECT_EQ(refused.causes, std::vector<std::string>{"slide_stop"});
+}
+
+TEST(GraspEnvelope, SweepsAreParsedAndRefusedByName) {
+  const Result<Sweep> w = parse_sweep("0.03:0.06:7", "--diameters", 0.005, 0.2);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->values().size(), 7u);
+  EXPECT_NEAR(w->values()[3], 0.045, 1e-15);
+  EXPECT_EQ(parse_sweep("0.04", "--diameters", 0.005, 0.2)->values(), std::vector<double>{0.04});
+  for (const char* bad : {"", "a:b:c", "0.03:0.06", "0.03:0.06:0", "0.03:0.06:2.5", "0.06:0.03:3", "0.03:0.9:3", "nan", "0.03:0.06:51"}) {
+    const Result<Sweep> r = parse_sweep(bad, "--diameters", 0.005, 0.2);
+    EXPECT_FALSE(r) << bad;
+    if (!r) {
+      EXPECT_NE(r.error().message().find("--diameters"), std::string::npos) << r.error().message();
+    }
+  }
+}
+
+// The rated load: each direction's push is what the held grasp takes, bounded by a named limit.
+TEST(GraspRatedLoad, EveryDirectionHasALoadAndItsLimit) {
+  GraspScene s = preset("cap45_sphere");
+  s.load_directions = 8;
+  const GraspResult r = *simulate_grasp(s);
+  ASSERT_EQ(r.rated_load.size(), 8u);
+  for (std::size_t k = 0; k < 8; ++k) {
+    EXPECT_NEAR(r.rated_load[k].angle, 2 * kRodPi * k / 8, 1e-12);
+    EXPECT_GT(r.rated_load[k].load, 0.0);
+    EXPECT_LE(r.rated_load[k].load, 20.0);
+    const std::string& l = r.rated_load[k].limit;
+    EXPECT_TRUE(l.find("lost the cap") != std::string::npos || l.find("through the flesh") != std::string::npos || l == "equilibrium" ||
+                l == "the push limit")
+        << l;
+  }
+  // the preset's own 1 N push (away from the thumb, 180 deg) is below the rated load there
+  EXPECT_GT(r.rated_load[4].load, 1.0);
+}
