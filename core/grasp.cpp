@@ -296,9 +296,20 @@ void reoptimize(GraspSim& sim) {
 
 }  // namespace
 
+namespace {
+Result<CapProfile> meridian_of(const CapSpec& cap);
+}  // namespace
+
 const char* control_mode_name(ControlMode m) { return m == ControlMode::thesis ? "thesis" : "optimal"; }
 
 Result<CapProfile> cap_profile(const CapSpec& cap) {
+  Result<CapProfile> c = meridian_of(cap);
+  if (c) index_cap(c.value());
+  return c;
+}
+
+namespace {
+Result<CapProfile> meridian_of(const CapSpec& cap) {
   const double a = 0.5 * cap.diameter, zc = -cap.depth;
   switch (cap.shape) {
     case CapShape::sphere:
@@ -315,6 +326,7 @@ Result<CapProfile> cap_profile(const CapSpec& cap) {
   }
   return Error{"cap.shape", "", "is unknown"};
 }
+}  // namespace
 
 int GraspSim::steps() const { return static_cast<int>(std::lround(scene.control.duration / scene.control.dt)); }
 

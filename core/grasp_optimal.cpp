@@ -31,14 +31,23 @@ std::vector<V2> goal_polyline(const FingerGoal& goal) {
   return out;
 }
 
-// q minus its closest point on the polyline.
+// q minus its closest point on the polyline: its segments in runs of 8, a run skipped when its bounding
+// box is farther than the best so far (the same answer as every segment's).
 V2 offset_to(const std::vector<V2>& line, const V2& q) {
+  constexpr std::size_t kRun = 8;
   V2 best = q - line[0];
-  for (std::size_t i = 1; i < line.size(); ++i) {
-    const V2 a = line[i - 1], ab = line[i] - a;
-    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-30), 0.0, 1.0);
-    const V2 d = q - (a + t * ab);
-    if (d.squaredNorm() < best.squaredNorm()) best = d;
+  double best2 = best.squaredNorm();
+  for (std::size_t start = 1; start < line.size(); start += kRun) {
+    const std::size_t end = std::min(start + kRun, line.size());
+    V2 lo = line[start - 1], hi = lo;
+    for (std::size_t i = start; i < end; ++i) lo = lo.cwiseMin(line[i]), hi = hi.cwiseMax(line[i]);
+    if ((q - q.cwiseMax(lo).cwiseMin(hi)).squaredNorm() >= best2) continue;
+    for (std::size_t i = start; i < end; ++i) {
+      const V2 a = line[i - 1], ab = line[i] - a;
+      const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-30), 0.0, 1.0);
+      const V2 d = q - (a + t * ab);
+      if (d.squaredNorm() < best2) best = d, best2 = d.squaredNorm();
+    }
   }
   return best;
 }

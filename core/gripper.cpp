@@ -141,15 +141,96 @@ Result<CapProfile> contour_cap(const std::vector<Eigen::Vector2d>& points) {
   return cap;
 }
 
+namespace {
+
+// The boundary's segments: k = 1 .. n-1 is [m[k-1], m[k]], k = n the chord from the rim to the axis, and
+// k = n + 1 the axis back up to the top (the inside test's only).
+std::pair<V2, V2> segment(const std::vector<V2>& m, int k) {
+  const int n = static_cast<int>(m.size());
+  if (k < n) return {m[static_cast<std::size_t>(k - 1)], m[static_cast<std::size_t>(k)]};
+  if (k == n) return {m.back(), V2(0.0, m.back().y())};
+  return {V2(0.0, m.back().y()), m.front()};
+}
+
+bool crosses(const V2& q, const V2& pi, const V2& pj) {
+  return (pi.y() > q.y()) != (pj.y() > q.y()) && q.x() < (pj.x() - pi.x()) * (q.y() - pi.y()) / (pj.y() - pi.y()) + pi.x();
+}
+
+}  // namespace
+
+void index_cap(CapProfile& cap) {
+  const std::vector<V2>& m = cap.meridian;
+  auto ix = std::make_shared<CapIndex>();
+  if (m.size() < 2) return;
+  const int n = static_cast<int>(m.size());
+  V2 lo = V2(0.0, m.back().y()), hi = lo;
+  for (const V2& p : m) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  constexpr double kAround = 0.02;
+  ix->origin = lo - V2::Constant(kAround);
+  ix->nx = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * kAround) / ix->h));
+  ix->ny = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * kAround) / ix->h));
+  const double r = 0.5 * std::sqrt(2.0) * ix->h;  // a cell's half diagonal
+  std::vector<double> d(static_cast<std::size_t>(n));
+  ix->cell_start.push_back(0);
+  for (int j = 0; j < ix->ny; ++j)
+    for (int i = 0; i < ix->nx; ++i) {
+      const V2 c = ix->origin + ix->h * V2(i + 0.5, j + 0.5);
+      double best = INFINITY;
+      V2 closest;
+      for (int k = 1; k <= n; ++k) {
+        const auto [a, b] = segment(m, k);
+        d[static_cast<std::size_t>(k - 1)] = std::sqrt(segment_distance2(c, a, b, closest));
+        best = std::min(best, d[static_cast<std::size_t>(k - 1)]);
+      }
+      // a segment can be nearest to some point of the cell only if d(c, s) - r <= best + r
+      for (int k = 1; k <= n; ++k)
+        if (d[static_cast<std::size_t>(k - 1)] <= best + 2 * r + 1e-12) ix->cell_segments.push_back(k);
+      ix->cell_start.push_back(static_cast<int>(ix->cell_segments.size()));
+    }
+  ix->band_start.push_back(0);
+  for (int j = 0; j < ix->ny; ++j) {
+    const double y0 = ix->origin.y() + j * ix->h, y1 = y0 + ix->h;
+    for (int k = 1; k <= n + 1; ++k) {
+      const auto [a, b] = segment(m, k);
+      if (std::max(a.y(), b.y()) >= y0 && std::min(a.y(), b.y()) <= y1) ix->band_segments.push_back(k);
+    }
+    ix->band_start.push_back(static_cast<int>(ix->band_segments.size()));
+  }
+  cap.index = std::move(ix);
+}
+
 double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vector2d* normal) {
   // the region's boundary off the axis: the meridian, then the chord from the rim back to the axis (the
   // cap's underside)
   const std::vector<V2>& m = cap.meridian;
+  const CapIndex* ix = cap.index.get();
   V2 c, cc;
-  double d = distance_to_polyline(q, m, &c);
-  const double dc = std::sqrt(segment_distance2(q, m.back(), V2(0.0, m.back().y()), cc));
+  double d = INFINITY, dc = INFINITY;
+  bool in = false;
+  const int i = ix ? static_cast<int>(std::floor((q.x() - ix->origin.x()) / ix->h)) : -1;
+  const int j = ix ? static_cast<int>(std::floor((q.y() - ix->origin.y()) / ix->h)) : -1;
+  if (ix && i >= 0 && j >= 0 && i < ix->nx && j < ix->ny) {  // the index: the same answers, from a few segments
+    const int n = static_cast<int>(m.size()), cell = j * ix->nx + i;
+    double best = INFINITY;
+    for (int s = ix->cell_start[static_cast<std::size_t>(cell)]; s < ix->cell_start[static_cast<std::size_t>(cell) + 1]; ++s) {
+      const int k = ix->cell_segments[static_cast<std::size_t>(s)];
+      const auto [a, b] = segment(m, k);
+      V2 p;
+      const double dist = segment_distance2(q, a, b, p);
+      if (k == n) dc = std::sqrt(dist), cc = p;
+      else if (dist < best) best = dist, c = p;
+    }
+    d = std::sqrt(best);
+    for (int s = ix->band_start[static_cast<std::size_t>(j)]; s < ix->band_start[static_cast<std::size_t>(j) + 1]; ++s) {
+      const auto [a, b] = segment(m, ix->band_segments[static_cast<std::size_t>(s)]);
+      if (crosses(q, a, b)) in = !in;
+    }
+  } else {
+    d = distance_to_polyline(q, m, &c);
+    dc = std::sqrt(segment_distance2(q, m.back(), V2(0.0, m.back().y()), cc));
+    in = inside(q, m);
+  }
   if (dc < d) d = dc, c = cc;
-  const bool in = inside(q, m);
   if (normal) {
     if (d > 1e-12) {
       *normal = (in ? c - q : q - c) / d;

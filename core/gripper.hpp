@@ -23,6 +23,7 @@
 //   4. The pressures: the inverse Euler-Bernoulli model per phalange (core/eb_inverse).
 #include <array>
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -32,9 +33,23 @@
 
 namespace ph::gripper {
 
+// An index of a cap's boundary for cap_distance (index_cap): a grid of 1 mm cells over the cap and 20 mm
+// around it, each with the boundary segments that can be nearest to a point in it, and horizontal bands
+// with the segments a ray from a point in it can cross. The answers are the brute force's, exactly.
+struct CapIndex {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  double h = 1e-3;
+  int nx = 0, ny = 0;
+  std::vector<int> cell_start, cell_segments;  // cell k's candidates: cell_segments[cell_start[k] .. cell_start[k + 1])
+  std::vector<int> band_start, band_segments;  // band j's (rows of cells) segments for the inside test
+};
+
 struct CapProfile {
   std::vector<Eigen::Vector2d> meridian;  // (rho, z) from the top (rho = 0) to the rim, m
+  std::shared_ptr<const CapIndex> index;  // built by index_cap for the meridian as it is (none: brute force)
 };
+// Builds cap.index for its meridian (a few ms; a grasp does it once).
+void index_cap(CapProfile& cap);
 // A spherical cap: radius R, centre height zc, from the top to the polar angle theta_rim (> pi/2: the
 // rim curls under the widest point).
 CapProfile spherical_cap(double R, double zc, double theta_rim, int samples = 96);

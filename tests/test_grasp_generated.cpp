@@ -88,6 +88,30 @@ void expect_verdict_agrees(const GraspScene& s, const GraspResult& r, const std:
 
 }  // namespace
 
+// ---- the cap's index ------------------------------------------------------------------------------
+
+// cap_distance through the index gives the brute force's answers (distance, side, normal) at random
+// points over and around every preset's cap, the flat and the curled-under ones.
+TEST(GraspCapIndex, TheIndexGivesTheBruteForcesAnswers) {
+  std::mt19937 rng(7);
+  for (const char* name : kPresets) {
+    const CapProfile indexed = *cap_profile(preset(name).cap);
+    ASSERT_TRUE(indexed.index) << name;
+    CapProfile brute = indexed;
+    brute.index.reset();
+    Eigen::Vector2d lo = indexed.meridian[0], hi = lo;
+    for (const Eigen::Vector2d& p : indexed.meridian) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    std::uniform_real_distribution<double> x(0.0, hi.x() + 0.03), y(lo.y() - 0.03, hi.y() + 0.03);
+    for (int n = 0; n < 20000; ++n) {
+      const Eigen::Vector2d q(x(rng), y(rng));
+      Eigen::Vector2d na, nb;
+      const double a = cap_distance(indexed, q, &na), b = cap_distance(brute, q, &nb);
+      ASSERT_EQ(a, b) << name << " at " << q.transpose();
+      ASSERT_EQ(na, nb) << name << " at " << q.transpose();
+    }
+  }
+}
+
 // ---- the optimal pressures ------------------------------------------------------------------------
 
 // A finger of two phalanges alone on the centred cap: the set point is one equation in two pressures, so
