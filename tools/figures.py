@@ -310,36 +310,50 @@ def grasp_presets():
 
 
 # "Without the regulation": the control fields the open-loop run overrides (the block says which).
-OPEN_LOOP_CONTROL = {"kp": 0, "ki": 0}
+OPEN_LOOP_CONTROL = {"mode": "thesis", "kp": 0, "ki": 0}
 OPEN_LOOP_FROM = 0.5  # s: the force's decay is measured from here (the contact has settled) to the end
 
 
-def open_loop_scene(path):
-    """The scene with OPEN_LOOP_CONTROL and without its push, the gripper's path made absolute (the
-    temporary file is elsewhere): the pressures held while the flesh creeps."""
+def scene_with(path, control, push=True):
+    """The scene with `control` merged in (and without its push unless `push`), the gripper's path made
+    absolute (the temporary file is elsewhere)."""
     with open(path) as f:
         s = json.load(f)
     if isinstance(s.get("gripper"), str):
         s["gripper"] = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(path)), s["gripper"]))
-    s.setdefault("control", {}).update(OPEN_LOOP_CONTROL)
-    s.pop("push", None)
+    s.setdefault("control", {}).update(control)
+    if not push:
+        s.pop("push", None)
     return s
 
 
+def open_loop_scene(path):
+    """The scene with OPEN_LOOP_CONTROL and without its push: the goal's pressures held while the flesh creeps."""
+    return scene_with(path, OPEN_LOOP_CONTROL, push=False)
+
+
 def grasp_runs(ph):
-    """Every preset, and the 45 mm sphere without regulation (--samples), in parallel."""
+    """Every preset, each again under the thesis's regulation, and the 45 mm sphere without regulation
+    (--samples), in parallel."""
     presets = grasp_presets()
     if not presets:
         raise Failure("no grasp presets in assets/grasps")
     open_loop = os.path.join(ROOT, "assets", "grasps", "cap45_sphere.json")
+    names = [os.path.splitext(os.path.basename(p))[0] for p in presets]
     with tempfile.TemporaryDirectory() as tmp:
         scene = os.path.join(tmp, "cap45_sphere_open_loop.json")
         with open(scene, "w") as f:
             json.dump(open_loop_scene(open_loop), f)
-        jobs = [(["grasp", p], None) for p in presets] + [(["grasp", scene, "--samples"], None)]
+        thesis = []
+        for name, p in zip(names, presets):
+            thesis.append(os.path.join(tmp, name + "_thesis.json"))
+            with open(thesis[-1], "w") as f:
+                json.dump(scene_with(p, {"mode": "thesis"}), f)
+        jobs = [(["grasp", p], None) for p in presets] + [(["grasp", t], None) for t in thesis] + [(["grasp", scene, "--samples"], None)]
         with concurrent.futures.ThreadPoolExecutor(max(1, min(len(jobs), os.cpu_count() or 2))) as pool:
             out = list(pool.map(lambda job: ph.run(*job), jobs))
-    return dict(zip((os.path.splitext(os.path.basename(p))[0] for p in presets), out[:-1])), out[-1]
+    n = len(presets)
+    return dict(zip(names, out[:n])), dict(zip(names, out[n:2 * n])), out[-1]
 
 
 def field(finger, *path):
@@ -352,7 +366,7 @@ def field(finger, *path):
 
 
 def block_gripper_measured(ph):
-    runs, open_loop = grasp_runs(ph)
+    runs, thesis, open_loop = grasp_runs(ph)
     fingers = [(preset, f) for preset, r in runs.items() for f in r["fingers"]]
     failing = [f"`{p}` does not ({'; '.join(r['messages']) or 'no message'})" for p, r in runs.items() if not r["holds"]]
     holds = (f"every preset holds ({', '.join(f'`{p}`' for p in runs)})" if not failing else
@@ -367,6 +381,14 @@ def block_gripper_measured(ph):
     achieved = [field(f, "achieved_error") for _, f in fingers]
     achieved_rel = [100 * field(f, "achieved_error") / field(f, "length") for _, f in fingers]
     worst_shape = max(fingers, key=lambda pf: pf[1]["achieved_error"] / pf[1]["length"])
+    thesis_rel = [100 * field(f, "achieved_error") / field(f, "length") for r in thesis.values() for f in r["fingers"]]
+    thesis_holding = sum(1 for r in thesis.values() if r["holds"])
+    optimum_rel = [100 * field(f, "optimum", "error") / field(f, "length") for _, f in fingers]
+    equivalent_rel = [100 * field(f, "optimum", "equivalent_error") / field(f, "length") for _, f in fingers]
+    loads = [(p, l) for p, r in runs.items() for l in r.get("rated_load", [])]
+    if not loads:
+        raise Failure("grasp output: no rated_load")
+    weakest = min(loads, key=lambda pl: pl[1]["load"])
     setpoint = open_loop.get("force_setpoint", 0.5)
     final = [field(f, "contact_force") for f in open_loop["fingers"]]
     samples = open_loop.get("samples")
@@ -389,6 +411,14 @@ def block_gripper_measured(ph):
         f"- **The achieved shape** (`achieved_error`): {span(achieved, lambda x: fixed(1e3 * x, 1))} mm, "
         f"{span(achieved_rel, lambda x: fixed(x, 1))} % of the finger's length, worst on `{worst_shape[0]}`'s "
         f"{worst_shape[1]['name']}.",
+        f"- **The optimal pressures** (the whole grasp's optimum, the flesh fresh) put the fingers "
+        f"{span(optimum_rel, lambda x: fixed(x, 1))} % of their length from their goals; the equivalent-curvature pressures "
+        f"[5.15]-[5.16] themselves, {span(equivalent_rel, lambda x: fixed(x, 1))} %.",
+        f"- **Under the thesis's regulation** (`control.mode` thesis) the achieved shape is {span(thesis_rel, lambda x: fixed(x, 1))} % "
+        f"of the finger's length; {thesis_holding} of {len(thesis)} presets hold with the {fixed(100 * runs[next(iter(runs))]['shape_bound'], 0)} % shape bound.",
+        f"- **The rated load** (the largest push the held grasp takes statically, per direction): "
+        f"{span([l['load'] for _, l in loads], lambda x: fixed(x, 1))} N over the presets and 8 directions; the least, "
+        f"{fixed(weakest[1]['load'], 2)} N, on `{weakest[0]}` pushed toward {fixed(weakest[1]['direction_deg'], 0)}° ({weakest[1]['limit']}).",
         f"- **Without the regulation** (`cap45_sphere` with {control}, no push): the FSRs end at "
         f"{span(final, lambda x: fixed(x, 2))} N (their peaks {span(peaks, lambda x: fixed(x, 2))} N) where {fixed(setpoint, 2)} N is "
         f"asked. From {fixed(start['t'], 1)} s to the end ({fixed(samples[-1]['t'] - start['t'], 1)} s) the forces decay by "
