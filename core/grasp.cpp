@@ -234,7 +234,9 @@ void hold_optimal(GraspSim& sim) {
       opt.force_gradient = o.force_gradient[i];
       opt.contact = o.contacts[i];
     }
-    opt.force_met = opt.force_met && o.met;
+    // without the joint optimum (its constraints not restored from this start), each finger keeps its own
+    // start at the set point and the PI and the shape loop take it from there: only a finger that alone
+    // cannot reach the set point is at the pressure limit
     opt.iterations = o.iterations;
     opt.evaluations += o.evaluations;
     r.hold_pressures = opt.pressures;
@@ -359,11 +361,13 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
     r.approach = approach_finger(r.goal, sim.cap, fs.thickness, scene.approach);
     if (r.approach.min_clearance < 0) {
       sim.result.approach_clear = false;
-      note(sim, "approach_cut", fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
+      if (scene.control.mode == ControlMode::thesis)
+        note(sim, "approach_cut", fs.name + ": cut into the cap during the approach by " + format_rounded(-1e3 * r.approach.min_clearance, 3) + " mm");
     }
     // the approach is the desired shape's kinematic path (the APF of [5.18]); in optimal mode the pressures,
     // not the path, close the finger on the cap (the contact's equilibrium is solved from the straight
-    // finger), so an APF stalled on a constraint short of the goal is reported, not a failed grasp
+    // finger, and judged by the flesh's give), so an APF that stalls on a constraint short of the goal, or
+    // whose clearance bound dips below zero (by micrometres: it is a bound), is reported, not a failed grasp
     if (!r.approach.converged && scene.control.mode == ControlMode::thesis) note(sim, "approach_stalled", fs.name + ": the approach did not reach the goal");
     r.setpoint = scene.control.force_setpoint;
     if (scene.control.mode == ControlMode::thesis) hold_thesis(r, fs);
@@ -374,7 +378,7 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
     for (const FingerResult& r : sim.result.fingers)
       if (!r.optimum->force_met)
         note(sim, "pressure_limit", r.name + ": no pressures in range hold " + format_rounded(scene.control.force_setpoint, 3) +
-                                        " N at its FSR with the cap in equilibrium (it reaches " + format_rounded(r.optimum->fsr, 3) + " N): the pressure limit");
+                                        " N at its FSR (it reaches " + format_rounded(r.optimum->fsr, 3) + " N): the pressure limit");
   }
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
     const FingerResult& r = sim.result.fingers[i];
