@@ -242,15 +242,21 @@ TEST(EbInverse, OneChamberCannotBendOutOfItsPlane) {
   EXPECT_NE(inv.messages[0].find("perpendicular to the chamber's bending axis"), std::string::npos) << inv.messages[0];
 }
 
+// The trunk under its own weight (3.09 kg/m) and a 200 g tip mass, gravity along -x (it stands on a table).
+RodLoads trunk_weight_and_200g() {
+  RodLoads loads;
+  loads.line_density = 3.0909;
+  loads.gravity = Vec3(-9.81, 0, 0);
+  loads.tip_force = Vec3(-0.2 * 9.81, 0, 0);
+  return loads;
+}
+
 // Load compensation on a trunk under its own weight and a 200 g tip mass (gravity along -x: the arm
 // stands on a table): with compensation the forward rod under the loads reproduces the equivalent
 // curvatures (Newton on the rod's load moment: to its 1e-10 tolerance), ignoring the load does not.
 TEST(EbInverse, LoadCompensationReachesTheCurvatureUnderLoad) {
   const IkmSolution s = shape(Vec3(0.3, 0.09, 0.07), Vec3(0.6, 0.6, 0.5), 0.33);
-  RodLoads loads;
-  loads.line_density = 3.0909;
-  loads.gravity = Vec3(-9.81, 0, 0);
-  loads.tip_force = Vec3(-0.2 * 9.81, 0, 0);
+  const RodLoads loads = trunk_weight_and_200g();
   InverseOptions o;
   o.compensate_load = true;
   const InverseSolution comp = inverse_pressures(s.control_points, trunk(), loads, o).value();
@@ -316,10 +322,7 @@ TEST(EbInverse, AnUnloadedCompensationIsTriviallyConverged) {
 // converged, with the same pressures as the default cap.
 TEST(EbInverse, TheIterationCapJudgesTheCompensationOnBothSides) {
   const IkmSolution s = shape(Vec3(0.3, 0.09, 0.07), Vec3(0.6, 0.6, 0.5), 0.33);
-  RodLoads loads;
-  loads.line_density = 3.0909;
-  loads.gravity = Vec3(-9.81, 0, 0);
-  loads.tip_force = Vec3(-0.2 * 9.81, 0, 0);
+  const RodLoads loads = trunk_weight_and_200g();
   InverseOptions o;
   o.compensate_load = true;
   const InverseSolution full = inverse_pressures(s.control_points, trunk(), loads, o).value();

@@ -10,36 +10,17 @@
 #include "core/grasp_json.hpp"
 #include "core/json_io.hpp"
 #include "core/rod_json.hpp"
+#include "tests/grasp_presets.hpp"
 
 using namespace ph;
 using namespace ph::gripper;
+using namespace ph::test;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-const std::string kAssets = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/";
 
 std::vector<RodSegment> finger_segments(const std::string& name) {
   return *segments_from_json((*parse_json_text(slurp(kAssets + "actuators/" + name + ".json"), name))["segments"]);
 }
-
-Result<Json> load_relative(const std::string& dir, const std::string& p) { return parse_json_text(slurp(dir + p), p); }
-
-GraspScene preset(const std::string& name) {
-  const std::string dir = kAssets + "grasps/";
-  Result<GraspScene> s = grasp_scene_from_json(*parse_json_text(slurp(dir + name + ".json"), name),
-                                               [&](const std::string& p) { return load_relative(dir, p); });
-  EXPECT_TRUE(s) << s.error().message();
-  return *s;
-}
-
-const char* const kPresets[] = {"cap30_sphere", "cap45_sphere", "cap60_sphere", "cap45_flat", "cap50_contour"};
 
 FingerSpec spec_of(const std::vector<RodSegment>& segs) {
   FingerSpec f;

@@ -16,30 +16,13 @@
 #include "core/grasp_envelope.hpp"
 #include "core/grasp_json.hpp"
 #include "core/json_io.hpp"
+#include "tests/grasp_presets.hpp"
 
 using namespace ph;
 using namespace ph::gripper;
+using namespace ph::test;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-const std::string kAssets = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/";
-
-GraspScene preset(const std::string& name) {
-  const std::string dir = kAssets + "grasps/";
-  Result<GraspScene> s = grasp_scene_from_json(*parse_json_text(slurp(dir + name + ".json"), name),
-                                               [&](const std::string& p) { return parse_json_text(slurp(dir + p), p); });
-  EXPECT_TRUE(s) << s.error().message();
-  return *s;
-}
-
-const char* const kPresets[] = {"cap30_sphere", "cap45_sphere", "cap60_sphere", "cap45_flat", "cap50_contour"};
 
 // Every cause a failed hold may give (docs/gripper.md).
 const std::set<std::string> kCauses = {"pressure_limit", "approach_cut", "approach_stalled", "force_band", "shape_bound", "through_flesh", "left_grasp", "incomplete"};
