@@ -2,10 +2,13 @@
 // branch switching, scripts, the dumped state, scene round trips, CSV export.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <sstream>
 
+#include "core/grasp_envelope.hpp"
 #include "core/scene_json.hpp"
 #include "ui/camera.hpp"
 #include "ui/renderer.hpp"
@@ -316,6 +319,212 @@ TEST(StudioUi, PlotCsvHasAHeaderAndOneRowPerSample) {
   EXPECT_EQ(std::count(cp.begin(), cp.end(), '\n'), 5);
   const std::string pr = plot_csv(s, "pressures");
   EXPECT_EQ(pr.substr(0, pr.find('\n')), "t_s,p1_Pa,p2_Pa,p3_Pa,p4_Pa,p5_Pa,p6_Pa");
+}
+
+// ---- the Gripper window's envelope (the model; no window) -----------------------------------------
+
+// The 45 mm preset with a short regulation and no push (each cap's grasp ~0.5 s), the sweep two
+// diameters at its depth and rim.
+GraspModel short_grasp() {
+  GraspModel m;
+  EXPECT_EQ(grasp_open(m, std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_sphere.json"), "");
+  m.opened.control.duration = 4.0;
+  m.opened.push.reset();
+  m.opened.load_directions = 2;
+  m.envelope.spec.diameters = {0.038, 0.050, 2};
+  m.envelope.spec.depths = {0.032, 0.032, 1};
+  m.envelope.spec.rims = {130.0, 130.0, 1};
+  m.envelope.spec.shapes = {gripper::CapShape::sphere};
+  m.envelope.spec.push = 0.0;
+  return m;
+}
+
+// No NaN, no infinity and no null anywhere under j.
+bool clean(const OrderedJson& j) {
+  if (j.is_null()) return false;
+  if (j.is_number()) return std::isfinite(j.get<double>());
+  for (const OrderedJson& x : j) if ((x.is_structured() || x.is_number() || x.is_null()) && !clean(x)) return false;
+  return true;
+}
+
+// The sweep around a scene's cap: 5 diameters by 3 depths at its rim angle and shape, its push.
+TEST(GripperEnvelope, TheDefaultSweepIsASmallGridAroundTheCap) {
+  GraspModel m;
+  ASSERT_EQ(grasp_open(m, std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_sphere.json"), "");
+  const gripper::EnvelopeSpec& e = m.envelope.spec;
+  EXPECT_EQ(e.diameters.count, 5);
+  EXPECT_NEAR(e.diameters.from, 0.035, 1e-12);
+  EXPECT_NEAR(e.diameters.to, 0.055, 1e-12);
+  EXPECT_EQ(e.depths.count, 3);
+  EXPECT_NEAR(e.depths.from, 0.030, 1e-12);
+  EXPECT_EQ(e.rims.count, 1);
+  EXPECT_NEAR(e.rims.from, 130.0, 1e-9);
+  EXPECT_EQ(e.shapes, std::vector<gripper::CapShape>{gripper::CapShape::sphere});
+  EXPECT_NEAR(e.push, 1.0, 1e-12);  // the scene's push: 1 N along -x, from 180 deg
+  EXPECT_NEAR(e.push_direction, 180.0, 1e-9);
+  EXPECT_EQ(envelope_check(e), "");
+  EXPECT_EQ(envelope_marker(e, m.sim.scene.cap), std::optional<std::size_t>(7));  // the middle cell (45 mm, 32 mm)
+  EXPECT_TRUE(m.envelope.caps.empty());
+  EXPECT_EQ(envelope_state_json(m)["state"], "none");
+}
+
+// Every cell of a computed sweep holds the row envelope_row gives for its cap (whatever the threads'
+// timing), the state carries it without a NaN, and clicking a cell opens exactly its cap: the restarted
+// grasp reaches that cell's verdict, and the map is kept.
+TEST(GripperEnvelope, ComputedCellsAreTheirRowsAndAClickOpensTheCap) {
+  GraspModel m = short_grasp();
+  ASSERT_EQ(envelope_start(m, 2), "");
+  EXPECT_TRUE(m.envelope.running());
+  EXPECT_EQ(m.envelope.caps.size(), 2u);
+  envelope_wait(m);
+  EXPECT_FALSE(m.envelope.running());
+  EXPECT_FALSE(m.envelope.job);
+  ASSERT_EQ(m.envelope.done_count(), 2u);
+  const std::vector<gripper::EnvelopeCap> caps = gripper::envelope_caps(m.envelope.computed, m.opened.cap);
+  ASSERT_EQ(caps.size(), 2u);
+  for (std::size_t k = 0; k < caps.size(); ++k) {
+    const gripper::EnvelopeRow direct = gripper::envelope_row(m.opened, m.envelope.computed, caps[k]);
+    const gripper::EnvelopeRow& got = m.envelope.rows[k];
+    EXPECT_EQ(got.cap.cap.diameter, caps[k].cap.diameter) << k;
+    EXPECT_EQ(got.holds, direct.holds) << k;
+    EXPECT_EQ(got.refused, direct.refused) << k;
+    EXPECT_EQ(got.causes, direct.causes) << k;
+    EXPECT_EQ(got.messages, direct.messages) << k;
+    EXPECT_EQ(got.worst_shape, direct.worst_shape) << k;
+    EXPECT_EQ(got.worst_force, direct.worst_force) << k;
+    ASSERT_EQ(got.rated_load.size(), direct.rated_load.size()) << k;
+    for (std::size_t d = 0; d < got.rated_load.size(); ++d) EXPECT_EQ(got.rated_load[d].load, direct.rated_load[d].load) << k;
+    EXPECT_EQ(envelope_verdict(m.envelope, k), direct.holds ? "holds" : direct.causes.at(0)) << k;
+  }
+  OrderedJson st = grasp_state_json(m);
+  const OrderedJson& e = st["envelope"];
+  EXPECT_EQ(e["state"], "done");
+  EXPECT_EQ(e["done"], 2);
+  ASSERT_EQ(e["cells"].size(), 2u);
+  EXPECT_EQ(e["cells"][1]["index"], OrderedJson::array({0, 1, 0, 0}));
+  EXPECT_EQ(e["cells"][1]["verdict"], envelope_verdict(m.envelope, 1));
+  EXPECT_EQ(e["current"], 1);  // 45 mm: nearer 50 than 38
+  EXPECT_TRUE(clean(e)) << e.dump();
+  // the click
+  ASSERT_EQ(envelope_open_cell(m, 0), "");
+  EXPECT_EQ(m.sim.scene.cap.diameter, caps[0].cap.diameter);
+  EXPECT_EQ(m.sim.scene.cap.depth, caps[0].cap.depth);
+  EXPECT_EQ(m.sim.scene.cap.rim_angle, caps[0].cap.rim_angle);
+  EXPECT_EQ(m.sim.scene.cap.shape, caps[0].cap.shape);
+  EXPECT_EQ(m.opened.cap.diameter, caps[0].cap.diameter);
+  EXPECT_EQ(m.time, 0.0);
+  EXPECT_TRUE(m.playing);
+  EXPECT_EQ(m.envelope.done_count(), 2u);  // the map stays
+  EXPECT_EQ(grasp_state_json(m)["envelope"]["current"], 0);
+  EXPECT_EQ(grasp_state_json(m)["cap"]["diameter"], 0.038);
+  grasp_seek(m, 1e9);  // the whole run: the cell's verdict
+  EXPECT_EQ(m.sim.result.holds, m.envelope.rows[0].holds);
+  EXPECT_EQ(m.sim.result.causes, m.envelope.rows[0].causes);
+  EXPECT_NE(envelope_open_cell(m, 2), "");
+}
+
+// Cancel: the cell in flight lands, the others stay pending, the workers stop; nothing NaN in the
+// state. The worker is held after its first row until the cancel is in, so the count is exact.
+TEST(GripperEnvelope, CancelStopsTheWorkersAndLeavesTheRestPending) {
+  GraspModel m = short_grasp();
+  m.envelope.spec.diameters = {0.040, 0.050, 3};
+  std::promise<void> landed, cancelled;
+  std::shared_future<void> go = cancelled.get_future().share();
+  std::atomic<int> rows{0};
+  ASSERT_EQ(envelope_start(m, 1, [&](std::size_t) {
+              if (rows++ == 0) landed.set_value(), go.wait();
+            }),
+            "");
+  landed.get_future().wait();
+  envelope_cancel(m);
+  EXPECT_FALSE(m.envelope.running());
+  cancelled.set_value();
+  envelope_wait(m);
+  EXPECT_EQ(rows.load(), 1);
+  EXPECT_EQ(m.envelope.done_count(), 1u);
+  EXPECT_TRUE(m.envelope.cancelled);
+  EXPECT_FALSE(m.envelope.job);
+  EXPECT_NE(envelope_verdict(m.envelope, 0), "pending");
+  EXPECT_EQ(envelope_verdict(m.envelope, 1), "pending");
+  EXPECT_EQ(envelope_verdict(m.envelope, 2), "pending");
+  const OrderedJson e = envelope_state_json(m);
+  EXPECT_EQ(e["state"], "cancelled");
+  EXPECT_EQ(e["cells"][2]["verdict"], "pending");
+  EXPECT_TRUE(clean(e)) << e.dump();
+  // opening another scene drops the envelope
+  ASSERT_EQ(grasp_open(m, std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap60_sphere.json"), "");
+  EXPECT_TRUE(m.envelope.caps.empty());
+  EXPECT_NEAR(m.envelope.spec.diameters.from, 0.050, 1e-12);
+}
+
+// The marker: the cell nearest the cap, within half a step of the grid; its shape among the sweep's.
+TEST(GripperEnvelope, TheMarkerPicksTheNearestCell) {
+  gripper::EnvelopeSpec e;
+  e.diameters = {0.035, 0.055, 5};  // 5 mm steps
+  e.depths = {0.030, 0.034, 3};     // 2 mm
+  e.rims = {120.0, 140.0, 3};       // 10 deg
+  e.shapes = {gripper::CapShape::sphere, gripper::CapShape::ellipsoid};
+  const auto cap = [](gripper::CapShape s, double d, double z, double rim) {
+    gripper::CapSpec c;
+    c.shape = s, c.diameter = d, c.depth = z, c.rim_angle = rim * kRodPi / 180.0;
+    return c;
+  };
+  const std::vector<gripper::EnvelopeCap> caps = gripper::envelope_caps(e, gripper::CapSpec{});
+  const auto at = [&](std::optional<std::size_t> k) { return k ? caps[*k] : gripper::EnvelopeCap{}; };
+  const gripper::EnvelopeCap a = at(envelope_marker(e, cap(gripper::CapShape::sphere, 0.0464, 0.0329, 131)));
+  EXPECT_EQ(a.cap.diameter, 0.045);
+  EXPECT_NEAR(a.cap.depth, 0.032, 1e-15);
+  EXPECT_NEAR(a.cap.rim_angle * 180 / kRodPi, 130.0, 1e-9);
+  EXPECT_EQ(a.cap.shape, gripper::CapShape::sphere);
+  EXPECT_EQ(envelope_marker(e, cap(gripper::CapShape::sphere, 0.0464, 0.0329, 131)), std::optional<std::size_t>(((0 * 5 + 2) * 3 + 1) * 3 + 1));
+  const gripper::EnvelopeCap b = at(envelope_marker(e, cap(gripper::CapShape::ellipsoid, 0.0574, 0.0291, 144)));  // just inside every edge
+  EXPECT_EQ(b.cap.shape, gripper::CapShape::ellipsoid);
+  EXPECT_EQ(b.cap.diameter, 0.055);
+  EXPECT_EQ(b.cap.depth, 0.030);
+  EXPECT_EQ(b.rim, 2);
+  EXPECT_FALSE(envelope_marker(e, cap(gripper::CapShape::sphere, 0.0576, 0.032, 130)));  // past half a step
+  EXPECT_FALSE(envelope_marker(e, cap(gripper::CapShape::sphere, 0.045, 0.0288, 130 + 16)));
+  EXPECT_FALSE(envelope_marker(e, cap(gripper::CapShape::contour, 0.045, 0.032, 130)));
+  e.shapes = {gripper::CapShape::sphere};
+  EXPECT_FALSE(envelope_marker(e, cap(gripper::CapShape::ellipsoid, 0.045, 0.032, 130)));
+  e.rims = {130.0, 130.0, 1};  // a one-value axis: within 2.5 deg (1 mm for lengths)
+  EXPECT_TRUE(envelope_marker(e, cap(gripper::CapShape::sphere, 0.045, 0.032, 132)));
+  EXPECT_FALSE(envelope_marker(e, cap(gripper::CapShape::sphere, 0.045, 0.032, 133)));
+  // the cell of a map, and back
+  for (int map = 0; map < envelope_map_count(e); ++map)
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(envelope_map_of(e, envelope_cell(e, map, i, j)), map);
+}
+
+// The script's envelope request: its sweep (mm, deg) read over the window's, refusals naming the field.
+TEST(GripperEnvelope, ScriptRequestsParseAndRefuse) {
+  const auto parse = [](const std::string& text) { return parse_script(Json::parse(text)); };
+  const auto ok = parse(R"([{"action": "grasp", "request": "envelope", "sweep": {"diameters": [40, 50, 2], "depths": 32, "rims": 130,
+    "shapes": ["sphere", "ellipsoid"], "push": 0.5, "push_direction": 90}, "wait": true},
+    {"action": "grasp", "request": "open_cell", "cell": [1, 1, 0, 0]}, {"action": "grasp", "request": "cancel_envelope"}])");
+  ASSERT_TRUE(ok) << ok.error().message();
+  EXPECT_TRUE((*ok)[0].wait);
+  EXPECT_EQ((*ok)[1].cell, (std::vector<int>{1, 1, 0, 0}));
+  const gripper::EnvelopeSpec e = envelope_spec_from_json((*ok)[0].sweep, gripper::EnvelopeSpec{}, "sweep").value();
+  EXPECT_EQ(e.diameters.from, 0.040);
+  EXPECT_EQ(e.diameters.count, 2);
+  EXPECT_EQ(e.depths.count, 1);
+  EXPECT_EQ(e.depths.from, 0.032);
+  EXPECT_EQ(e.shapes.size(), 2u);
+  EXPECT_EQ(e.push, 0.5);
+  for (const auto& [text, want] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"diameters": [50, 40, 2]})", "script[0].sweep: "},
+           {R"({"diameters": [40, 50, 2.5]})", "script[0].sweep.diameters"},
+           {R"({"rims": [60, 130, 2]})", "rim angles must lie within"},
+           {R"({"shapes": ["cube"]})", "script[0].sweep.shapes"},
+           {R"({"width": 3})", "script[0].sweep.width"}}) {
+    const auto r = parse(R"([{"action": "grasp", "request": "envelope", "sweep": )" + text + "}]");
+    ASSERT_FALSE(r) << text;
+    EXPECT_NE(r.error().message().find(want), std::string::npos) << r.error().message();
+  }
+  const auto cell = parse(R"([{"action": "grasp", "request": "open_cell", "cell": [0, 1]}])");
+  ASSERT_FALSE(cell);
+  EXPECT_NE(cell.error().message().find("script[0].cell"), std::string::npos) << cell.error().message();
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "core/validation.hpp"
+#include "ui/grasp_model.hpp"
 
 namespace ph::ui {
 namespace {
@@ -134,12 +135,30 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
       TRY(string_field(j, path, "codec", a.codec));
       if (a.codec != "json" && a.codec != "f64") return Error{path + ".codec", show(j["codec"]), "must be \"json\" or \"f64\""};
     }
-  } else if (a.action == "grasp") {  // the Gripper window: open a grasp scene, push the cap, seek, play, pause, close
-    TRY(fields({"request", "file", "force", "time"}, {"request"}));
+  } else if (a.action == "grasp") {  // the Gripper window: open a grasp scene, push the cap, seek, play, pause, close; the envelope
+    TRY(fields({"request", "file", "force", "time", "sweep", "wait", "cell"}, {"request"}));
     TRY(string_field(j, path, "request", a.name));
-    static const char* const requests[] = {"open", "push", "seek", "play", "pause", "close"};
+    static const char* const requests[] = {"open", "push", "seek", "play", "pause", "close", "envelope", "cancel_envelope", "open_cell"};
     if (std::find(std::begin(requests), std::end(requests), a.name) == std::end(requests))
-      return Error{path + ".request", show(j["request"]), "is not a grasp request (open, push, seek, play, pause, close)"};
+      return Error{path + ".request", show(j["request"]), "is not a grasp request (open, push, seek, play, pause, close, envelope, cancel_envelope, open_cell)"};
+    if (a.name == "envelope") {
+      if (j.contains("sweep")) {
+        Result<gripper::EnvelopeSpec> e = envelope_spec_from_json(j["sweep"], gripper::EnvelopeSpec{}, path + ".sweep");
+        if (!e) return e.error();
+        a.sweep = j["sweep"];
+      }
+      if (j.contains("wait")) {
+        if (!j["wait"].is_boolean()) return Error{path + ".wait", show(j["wait"]), "must be true or false"};
+        a.wait = j["wait"].get<bool>();
+      }
+    }
+    if (a.name == "open_cell") {
+      if (!j.contains("cell")) return Error{path + ".cell", "missing", "is required: [shape, diameter, depth, rim] indices into the sweep"};
+      const Json& c = j["cell"];
+      if (!c.is_array() || c.size() != 4 || !std::all_of(c.begin(), c.end(), [](const Json& x) { return x.is_number_integer() && x.get<int>() >= 0 && x.get<int>() < 50; }))
+        return Error{path + ".cell", show(c), "must be [shape, diameter, depth, rim]: four indices from 0 to 49"};
+      for (const Json& x : c) a.cell.push_back(x.get<int>());
+    }
     if (a.name == "open") TRY(string_field(j, path, "file", a.file));
     if (a.name == "push") {
       if (!j.contains("force")) return Error{path + ".force", "missing", "is required: [fx, fy, 0] in N"};

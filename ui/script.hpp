@@ -18,7 +18,12 @@
 //    {"action": "bridge", "request": "replay", "file": "x.log"},
 //    {"action": "grasp", "request": "open", "file": "assets/grasps/cap45_sphere.json"},
 //    {"action": "grasp", "request": "push", "force": [fx, fy, 0]}, {"action": "grasp", "request": "seek", "time": t},
-//    {"action": "grasp", "request": "play"|"pause"|"close"}]
+//    {"action": "grasp", "request": "play"|"pause"|"close"},
+//    {"action": "grasp", "request": "envelope", "sweep": {"diameters": [35, 55, 5], "depths": [30, 34, 3],
+//     "rims": 130, "shapes": ["sphere"], "push": 1, "push_direction": 180}, "wait": true}  (mm, deg; each
+//     field missing: the window's sweep; wait: the action returns once every cap is computed),
+//    {"action": "grasp", "request": "cancel_envelope"},
+//    {"action": "grasp", "request": "open_cell", "cell": [shape, diameter, depth, rim]}  (the map's click)]
 #include <string>
 #include <variant>
 #include <vector>
@@ -44,6 +49,9 @@ struct ScriptAction {
   std::string rig, codec, log;  // bridge
   double watchdog = 0.0;        // bridge connect: the link's watchdog period (s); 0: the default
   bool on = true;
+  bool wait = false;            // the envelope: return once every cap is computed
+  Json sweep;                   // the envelope's sweep (null: the window's)
+  std::vector<int> cell;        // open_cell: [shape, diameter, depth, rim]
 };
 
 // Parses and validates the whole script first: nothing runs if any action is malformed. Errors name

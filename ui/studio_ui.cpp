@@ -715,6 +715,33 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     } else if (a.name == "seek") {
       m.playing = false;
       grasp_seek(m, a.radius);
+    } else if (a.name == "envelope") {
+      GraspEnvelope& e = m.envelope;
+      if (!a.sweep.is_null()) {
+        Result<gripper::EnvelopeSpec> spec = envelope_spec_from_json(a.sweep, e.spec, "sweep");
+        if (!spec) {
+          message = spec.error().message();
+          return true;
+        }
+        e.spec = *spec;
+      }
+      message = envelope_start(m);
+      if (message.empty() && a.wait) envelope_wait(m);
+      app.grasp.open = app.grasp.show_envelope = true;
+    } else if (a.name == "cancel_envelope") {
+      envelope_cancel(m);
+    } else if (a.name == "open_cell") {
+      const gripper::EnvelopeSpec& c = m.envelope.computed;
+      const int n[4] = {static_cast<int>(c.shapes.size()), c.diameters.count, c.depths.count, c.rims.count};
+      if (m.envelope.caps.empty()) {
+        message = "open_cell: no envelope has been computed";
+      } else if (a.cell[0] >= n[0] || a.cell[1] >= n[1] || a.cell[2] >= n[2] || a.cell[3] >= n[3]) {
+        message = "open_cell: the sweep has " + std::to_string(n[0]) + " x " + std::to_string(n[1]) + " x " + std::to_string(n[2]) + " x " + std::to_string(n[3]) + " cells";
+      } else {
+        const std::size_t k = ((static_cast<std::size_t>(a.cell[0]) * n[1] + a.cell[1]) * n[2] + a.cell[2]) * n[3] + a.cell[3];
+        message = envelope_open_cell(m, k);
+        m.envelope.map = envelope_map_of(c, k);
+      }
     } else {
       m.playing = a.name == "play";
     }

@@ -37,13 +37,15 @@ struct Host {
   int key_estop = -1;                // F9: the e-stop, whatever has focus
 };
 
-// The Gripper window (ui/grasp_ui.cpp): the grasp, its 3D view's camera and the push's settings.
+// The Gripper window (ui/grasp_ui.cpp): the grasp and its envelope, its 3D view's camera and the push's settings.
 struct GraspUi {
   GraspModel model;
   bool open = false;
   float yaw = 0.7f, pitch = 0.35f, zoom = 1.0f;
   int finger = 0;                             // whose curvatures the plot shows
   float push_force = 1.0f, push_azimuth = 180.0f;  // N, degrees (180: away from the thumb)
+  bool show_envelope = false;                 // select the Envelope tab on the next frame (scripts)
+  int open_cell = -1;                         // the envelope's cell clicked, opened at the next frame's start
 };
 
 struct StudioApp {
