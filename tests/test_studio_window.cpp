@@ -118,4 +118,55 @@ TEST(StudioHeadless, BadScriptsAndOptionsExitTwoWithOneLine) {
   EXPECT_EQ(line, "phstudio: --script: script[0] (move_obstacle): move_obstacle: no obstacle 50 (the scene has 3)");
 }
 
+// The Gripper window's envelope, scripted: a two-cap sweep computed to the end (the script waits), the
+// map drawn in the Envelope tab (each cell its verdict's colour), then a cell opened as a click would:
+// the dumped state has every cell's verdict, the cap now the cell's, and the marker on it.
+TEST(StudioHeadless, TheGripperEnvelopeMapsASweepAndOpensACell) {
+  const std::string src = PHSTUDIO_SOURCE_DIR;
+  const std::string scene = temp_dir() + "/short_grasp.json", png = temp_dir() + "/envelope.png", before = temp_dir() + "/fingers.png";
+  json g = read_json(src + "/assets/grasps/cap45_sphere.json");
+  g["gripper"] = src + "/assets/grippers/three_finger.json";
+  g["control"]["duration"] = 4.0;  // a short regulation, no push: each cap's grasp well under 2 s
+  g.erase("push");
+  std::ofstream(scene) << g.dump();
+  const json script = json::array({
+      {{"action", "grasp"}, {"request", "open"}, {"file", scene}},
+      {{"action", "frames"}, {"count", 2}},
+      {{"action", "screenshot"}, {"file", before}},
+      {{"action", "grasp"}, {"request", "envelope"}, {"sweep", {{"diameters", {38, 50, 2}}, {"depths", 32}, {"rims", 130}, {"push", 0}}}, {"wait", true}},
+      {{"action", "grasp"}, {"request", "open_cell"}, {"cell", {0, 0, 0, 0}}},
+      {{"action", "frames"}, {"count", 2}},
+      {{"action", "screenshot"}, {"file", png}}});
+  const std::string state = temp_dir() + "/envelope.json";
+  ASSERT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", "--headless --size 1200x800", script, state), 0);
+  const json s = read_json(state);
+  const json& e = s["gripper"]["envelope"];
+  EXPECT_EQ(e["state"], "done");
+  ASSERT_EQ(e["cells"].size(), 2u);
+  int holds = 0;
+  for (const json& c : e["cells"]) {
+    EXPECT_NE(c["verdict"], "pending");
+    EXPECT_EQ(c["verdict"] == "holds", c["holds"].get<bool>());
+    holds += c["holds"].get<bool>();
+  }
+  EXPECT_EQ(e["holds"], holds);
+  EXPECT_EQ(e["current"], 0);  // the opened cell
+  EXPECT_EQ(s["gripper"]["cap"]["diameter"], 0.038);
+  EXPECT_EQ(s["gripper"]["cap"]["depth"], 0.032);
+  EXPECT_LT(s["gripper"]["time"].get<double>(), 0.5) << "opening a cell restarts the grasp (the clock a few frames in)";
+  // the map's cells in their verdicts' colours: holds green, a failure its cause's; more of them than
+  // on the Fingers tab before
+  const auto count = [](const std::string& path, int r, int gr, int b) {
+    int w = 0, h = 0, n = 0, k = 0;
+    unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 3);
+    if (!px) return -1;
+    for (int i = 0; i < w * h; ++i)
+      if (std::abs(px[3 * i] - r) + std::abs(px[3 * i + 1] - gr) + std::abs(px[3 * i + 2] - b) <= 30) ++k;
+    stbi_image_free(px);
+    return k;
+  };
+  ASSERT_GE(holds, 1) << e.dump();  // the 38 and 50 mm caps at 32 mm without a push: the gripper's range
+  EXPECT_GT(count(png, 70, 185, 95), count(before, 70, 185, 95) + 1500 * holds);
+}
+
 }  // namespace

@@ -1,10 +1,12 @@
 // The Gripper window (thesis chapter 5): the three-finger gripper and the cap in 3D, drawn with ImGui's
 // draw lists; the desired (dashed) and achieved (solid) fingers, the FSR pads coloured by their force;
-// the curvature tracking (Fig. 5.14a, 5.15b) and force (Fig. 5.14b, 5.16b) plots; the push button.
+// the curvature tracking (Fig. 5.14a, 5.15b) and force (Fig. 5.14b, 5.16b) plots; the push button;
+// the envelope: a sweep of caps computed in the background, drawn as a map (holds / fails by cause).
 #include <imgui.h>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "ui/plot.hpp"
 #include "ui/studio_ui.hpp"
@@ -204,6 +206,258 @@ void toolbar(StudioApp& app) {
   tip("Push the cap for 1 s with this force, in this direction (degrees about z from the thumb; 180: away from it), from the clock's time in the regulation.");
 }
 
+// ---- the envelope: the sweep, its progress, the map ------------------------------------------------
+
+// A fixed colour per verdict: holds green, pending grey, each cause its own.
+ImU32 verdict_colour(const std::string& v) {
+  static const std::map<std::string, ImU32> colours = {
+      {"holds", IM_COL32(70, 185, 95, 255)},          {"pending", IM_COL32(78, 80, 88, 255)},
+      {"shape_bound", IM_COL32(230, 185, 60, 255)},   {"force_band", IM_COL32(240, 120, 45, 255)},
+      {"pressure_limit", IM_COL32(215, 55, 55, 255)}, {"through_flesh", IM_COL32(205, 70, 175, 255)},
+      {"left_grasp", IM_COL32(135, 95, 230, 255)},    {"finger_too_short", IM_COL32(55, 115, 225, 255)},
+      {"slide_stop", IM_COL32(40, 175, 195, 255)},    {"cap_above_palm", IM_COL32(140, 190, 245, 255)},
+      {"approach_cut", IM_COL32(150, 100, 60, 255)},  {"approach_stalled", IM_COL32(160, 160, 60, 255)},
+      {"incomplete", IM_COL32(115, 115, 150, 255)},   {"refused", IM_COL32(135, 40, 45, 255)}};
+  const auto it = colours.find(v);
+  return it == colours.end() ? IM_COL32(200, 200, 200, 255) : it->second;
+}
+
+// from / to / count of one axis, edited in `unit`s of the spec's.
+bool sweep_inputs(const char* label, gripper::Sweep& w, double unit, const char* format) {
+  ImGui::PushID(label);
+  double from = w.from * unit, to = w.to * unit;
+  bool changed = false;
+  ImGui::SetNextItemWidth(70);
+  if (ImGui::InputDouble("##from", &from, 0, 0, format)) w.from = from / unit, changed = true;
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  if (ImGui::InputDouble("##to", &to, 0, 0, format)) w.to = to / unit, changed = true;
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(80);
+  if (ImGui::InputInt("##count", &w.count)) w.count = std::clamp(w.count, 1, 50), changed = true;
+  ImGui::SameLine();
+  ImGui::TextUnformatted(label);
+  ImGui::PopID();
+  return changed;
+}
+
+std::string cap_words(const gripper::CapSpec& c) {
+  std::string s = std::string(gripper::cap_shape_name(c.shape)) + ", diameter " + fmt(1e3 * c.diameter, "%.1f") + " mm";
+  if (c.shape == gripper::CapShape::ellipsoid) s += " (height " + fmt(1e3 * c.height, "%.1f") + " mm)";
+  return s + ", depth " + fmt(1e3 * c.depth, "%.1f") + " mm, rim " + fmt(c.rim_angle * 180 / kPi, "%.0f") + " deg";
+}
+
+std::string map_name(const gripper::EnvelopeSpec& spec, int map) {
+  const std::vector<double> rims = spec.rims.values();
+  return std::string(gripper::cap_shape_name(spec.shapes[static_cast<std::size_t>(map / spec.rims.count)])) + ", rim " +
+         fmt(rims[static_cast<std::size_t>(map % spec.rims.count)], "%.0f") + " deg";
+}
+
+void cell_tooltip(const GraspModel& m, std::size_t k) {
+  const GraspEnvelope& e = m.envelope;
+  const std::string v = envelope_verdict(e, k);
+  ImGui::BeginTooltip();
+  ImGui::TextUnformatted(cap_words(e.caps[k].cap).c_str());
+  ImGui::PushTextWrapPos(ImGui::GetFontSize() * 44);
+  if (v == "pending") {
+    ImGui::TextDisabled(e.cancelled ? "pending: cancelled before it ran" : "pending: not computed yet");
+  } else {
+    const gripper::EnvelopeRow& r = e.rows[k];
+    const ImVec4 c = ImGui::ColorConvertU32ToFloat4(verdict_colour(v));
+    if (r.holds) {
+      ImGui::TextColored(c, "holds");
+    } else {
+      std::vector<std::pair<std::string, int>> seen;  // each cause once, in order, with how many fingers gave it
+      for (const std::string& x : r.causes) {
+        const auto it = std::find_if(seen.begin(), seen.end(), [&](const auto& p) { return p.first == x; });
+        if (it == seen.end()) seen.push_back({x, 1});
+        else ++it->second;
+      }
+      std::string causes;
+      for (const auto& [x, n] : seen) causes += (causes.empty() ? "" : ", ") + std::string(envelope_cause_words(x)) + (n > 1 ? " (x" + std::to_string(n) + ")" : "");
+      ImGui::TextColored(c, "%s: %s", r.refused ? "refused" : "fails", causes.empty() ? "no cause given" : causes.c_str());
+    }
+    for (const std::string& msg : r.messages) {
+      ImGui::Bullet();
+      ImGui::TextWrapped("%s", msg.c_str());
+    }
+    if (!r.refused) {
+      ImGui::Text("worst shape error %.1f %% of L (bound %.0f %%)", 100 * r.worst_shape, 100 * m.opened.control.shape_bound);
+      ImGui::Text("worst force deviation %.1f %% (band %.0f %%)", 100 * r.worst_force, 100 * m.opened.control.force_band);
+      const auto least = std::min_element(r.rated_load.begin(), r.rated_load.end(), [](const gripper::RatedLoad& a, const gripper::RatedLoad& b) { return a.load < b.load; });
+      if (least != r.rated_load.end())
+        ImGui::Text("least rated load %.2f N at %.0f deg (%s)", least->load, least->angle * 180 / kPi, least->limit.c_str());
+    }
+  }
+  ImGui::PopTextWrapPos();
+  ImGui::TextDisabled("click: open this cap in the window");
+  ImGui::EndTooltip();
+}
+
+// The map of e.map: x the diameter, y the depth (deeper lower), each cell its verdict's colour; the
+// current cap outlined; hover for the cell's numbers, click to open it.
+void envelope_map(StudioApp& app) {
+  GraspModel& m = app.grasp.model;
+  GraspEnvelope& e = m.envelope;
+  const gripper::EnvelopeSpec& c = e.computed;
+  const int nd = c.diameters.count, nz = c.depths.count;
+  const std::vector<double> d = c.diameters.values(), z = c.depths.values();
+  const float line = ImGui::GetTextLineHeight(), left = ImGui::CalcTextSize("000.0").x + 12;
+  const float cw = std::clamp((ImGui::GetContentRegionAvail().x - left - 8) / nd, 16.0f, 90.0f), ch = std::clamp(cw * 0.55f, 16.0f, 34.0f);
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  const ImVec2 g0(p0.x + left, p0.y + 1.3f * line);  // the grid's top-left, below the depth axis's title
+  const ImVec2 size(left + nd * cw, 1.3f * line + nz * ch + 2.4f * line);
+  ImGui::InvisibleButton("envelope_map", size);
+  const bool hovered = ImGui::IsItemHovered(), clicked = ImGui::IsItemClicked(ImGuiMouseButton_Left);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  const std::optional<std::size_t> here = envelope_marker(c, m.sim.scene.cap);
+  std::optional<std::size_t> under;
+  const ImVec2 mouse = ImGui::GetIO().MousePos;
+  for (int i = 0; i < nd; ++i)
+    for (int j = 0; j < nz; ++j) {
+      const std::size_t k = envelope_cell(c, e.map, i, j);
+      const ImVec2 a(g0.x + i * cw, g0.y + j * ch), b(a.x + cw, a.y + ch);
+      dl->AddRectFilled(ImVec2(a.x + 1, a.y + 1), ImVec2(b.x - 1, b.y - 1), verdict_colour(envelope_verdict(e, k)), 2.0f);
+      if (hovered && mouse.x >= a.x && mouse.x < b.x && mouse.y >= a.y && mouse.y < b.y) {
+        under = k;
+        dl->AddRect(a, b, IM_COL32(230, 230, 235, 200), 2.0f, 0, 1.5f);
+      }
+    }
+  if (here && envelope_map_of(c, *here) == e.map) {  // the current cap: its nearest cell, outlined
+    const std::size_t per_d = static_cast<std::size_t>(nz) * c.rims.count, per_s = per_d * nd;
+    const int i = static_cast<int>((*here % per_s) / per_d), j = static_cast<int>((*here % per_d) / c.rims.count);
+    const ImVec2 a(g0.x + i * cw, g0.y + j * ch);
+    dl->AddRect(ImVec2(a.x - 1, a.y - 1), ImVec2(a.x + cw + 1, a.y + ch + 1), IM_COL32(0, 0, 0, 255), 3.0f, 0, 5.0f);
+    dl->AddRect(ImVec2(a.x - 1, a.y - 1), ImVec2(a.x + cw + 1, a.y + ch + 1), IM_COL32(255, 255, 255, 255), 3.0f, 0, 2.5f);
+  }
+  const ImU32 text = IM_COL32(200, 202, 210, 255);
+  for (int j = 0; j < nz; ++j) {  // the depths, right-aligned left of their rows
+    const std::string s = fmt(1e3 * z[j], "%.1f");
+    dl->AddText(ImVec2(g0.x - 6 - ImGui::CalcTextSize(s.c_str()).x, g0.y + j * ch + 0.5f * (ch - line)), text, s.c_str());
+  }
+  const int every = std::max(1, static_cast<int>(std::ceil((ImGui::CalcTextSize("000.0").x + 6) / cw)));
+  for (int i = 0; i < nd; i += every) {  // the diameters, under their columns
+    const std::string s = fmt(1e3 * d[i], "%.1f");
+    dl->AddText(ImVec2(g0.x + (i + 0.5f) * cw - 0.5f * ImGui::CalcTextSize(s.c_str()).x, g0.y + nz * ch + 3), text, s.c_str());
+  }
+  dl->AddText(ImVec2(g0.x + 0.5f * nd * cw - 0.5f * ImGui::CalcTextSize("diameter (mm)").x, g0.y + nz * ch + 3 + 1.2f * line), text, "diameter (mm)");
+  dl->AddText(p0, text, "depth below the palm (mm)");
+  if (under) {
+    cell_tooltip(m, *under);
+    if (clicked) app.grasp.open_cell = static_cast<int>(*under);  // opened at the next frame's start, not under this frame's drawing
+  }
+  if (here && envelope_map_of(c, *here) != e.map) ImGui::TextDisabled("the current cap is on the map %s", map_name(c, envelope_map_of(c, *here)).c_str());
+  else if (!here) ImGui::TextDisabled("the current cap (%s) is off this grid", cap_words(m.sim.scene.cap).c_str());
+}
+
+// Each verdict on the grid, its colour and its count (over every map).
+void envelope_legend(const GraspEnvelope& e) {
+  std::map<std::string, int> count;
+  for (std::size_t k = 0; k < e.caps.size(); ++k) ++count[envelope_verdict(e, k)];
+  std::vector<std::string> order = {"holds"};
+  for (const std::string& c : envelope_causes()) order.push_back(c);
+  for (const auto& [v, n] : count)
+    if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+  order.push_back("pending");
+  const float box = ImGui::GetTextLineHeight() * 0.8f, right = ImGui::GetCursorScreenPos().x + ImGui::GetContentRegionAvail().x;
+  bool first = true;
+  for (const std::string& v : order) {
+    if (!count.count(v) && v != "holds") continue;
+    const std::string label = std::string(envelope_cause_words(v)) + " (" + std::to_string(count[v]) + ")";
+    const float w = box + 6 + ImGui::CalcTextSize(label.c_str()).x;
+    if (!first) {
+      ImGui::SameLine(0, 14);
+      if (ImGui::GetCursorScreenPos().x + w > right) ImGui::NewLine();
+    }
+    first = false;
+    const ImVec2 p = ImGui::GetCursorScreenPos();
+    const float y = p.y + 0.5f * (ImGui::GetTextLineHeight() - box);
+    ImGui::GetWindowDrawList()->AddRectFilled(ImVec2(p.x, y), ImVec2(p.x + box, y + box), verdict_colour(v), 2.0f);
+    ImGui::Dummy(ImVec2(box + 2, ImGui::GetTextLineHeight()));
+    ImGui::SameLine(0, 4);
+    ImGui::TextUnformatted(label.c_str());
+  }
+}
+
+void envelope_panel(StudioApp& app) {
+  GraspModel& m = app.grasp.model;
+  GraspEnvelope& e = m.envelope;
+  ImGui::TextDisabled("from, to, count");
+  sweep_inputs("diameter (mm)", e.spec.diameters, 1e3, "%.1f");
+  tip("The caps' diameters at their widest point (mm): from, to, and how many (1 to 50).");
+  sweep_inputs("depth (mm)", e.spec.depths, 1e3, "%.1f");
+  tip("The widest point's depth below the palm (mm): where the arm holds the gripper over the cap.");
+  sweep_inputs("rim (deg)", e.spec.rims, 1.0, "%.0f");
+  tip("The rim angle from the top (deg): past 90 the rim curls under the widest point. Each rim angle gets its own map.");
+  bool sphere = std::count(e.spec.shapes.begin(), e.spec.shapes.end(), gripper::CapShape::sphere) > 0;
+  bool ellipsoid = std::count(e.spec.shapes.begin(), e.spec.shapes.end(), gripper::CapShape::ellipsoid) > 0;
+  const bool a = ImGui::Checkbox("sphere", &sphere);
+  ImGui::SameLine();
+  const bool b = ImGui::Checkbox("ellipsoid", &ellipsoid);
+  tip("An ellipsoid's height is the ratio below times its radius (the flat preset's 0.6 by default). Each shape gets its own map.");
+  if (a || b) {
+    e.spec.shapes.clear();
+    if (sphere) e.spec.shapes.push_back(gripper::CapShape::sphere);
+    if (ellipsoid) e.spec.shapes.push_back(gripper::CapShape::ellipsoid);
+  }
+  if (ellipsoid) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(70);
+    ImGui::InputDouble("height ratio", &e.spec.ellipsoid_ratio, 0, 0, "%.2f");
+  }
+  ImGui::SetNextItemWidth(70);
+  ImGui::InputDouble("push (N)", &e.spec.push, 0, 0, "%.2f");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  ImGui::InputDouble("from (deg)", &e.spec.push_direction, 0, 0, "%.0f");
+  tip("Each cap's push: this force for 1 s from t = 3 s of the regulation, from this direction (deg about z from +x; 180: away from the thumb); 0: none. The rated load is measured in 8 directions either way.");
+  const std::string why = envelope_check(e.spec);
+  const std::size_t n = e.spec.shapes.size() * static_cast<std::size_t>(std::max(0, e.spec.diameters.count) * std::max(0, e.spec.depths.count) * std::max(0, e.spec.rims.count));
+  ImGui::BeginDisabled(!why.empty() || e.running());
+  const std::string compute = "Compute " + std::to_string(n) + " caps";
+  if (ImGui::Button(compute.c_str())) {
+    const std::string w = envelope_start(m);
+    app.host.message = w.empty() ? "computing the envelope: " + std::to_string(n) + " caps" : "envelope: " + w;
+  }
+  ImGui::EndDisabled();
+#ifdef __EMSCRIPTEN__
+  tip("Runs the grasp on every cap of the grid, a copy of this scene's gripper, control and flesh. In the page there are no threads: it computes a cap a frame, which pauses the page a second or so each.");
+#else
+  tip("Runs the grasp on every cap of the grid, on a copy of this scene's gripper, control and flesh, in background threads (one a core): the window stays live; the map fills in as caps finish.");
+#endif
+  ImGui::SameLine();
+  if (ImGui::Button("Around this cap")) e.spec = envelope_default(m.sim.scene);
+  tip("The sweep back to 5 diameters (+-10 mm) by 3 depths (+-2 mm) at the current cap's rim angle and shape.");
+  if (e.job) {
+    ImGui::SameLine();
+    ImGui::BeginDisabled(e.job && !e.running());
+    if (ImGui::Button("Cancel")) envelope_cancel(m), app.host.message = "envelope: cancelled (the caps in flight finish)";
+    ImGui::EndDisabled();
+  }
+  if (!why.empty()) ImGui::TextColored(ImVec4(1, 0.6f, 0.4f, 1), "%s", why.c_str());
+  if (e.caps.empty()) {
+    ImGui::TextWrapped("Compute maps which caps of the grid the gripper holds, and why the others fail (phstudio grasp-envelope is the same from the command line).");
+    return;
+  }
+  const std::size_t done = e.done_count();
+  const std::string progress = std::to_string(done) + " / " + std::to_string(e.caps.size()) + " caps" +
+                               (e.running() ? "" : e.job ? ", cancelling" : e.cancelled ? ", cancelled" : "");
+  ImGui::ProgressBar(e.caps.empty() ? 0.0f : static_cast<float>(done) / static_cast<float>(e.caps.size()), ImVec2(-1, 0), progress.c_str());
+  const int maps = envelope_map_count(e.computed);
+  if (maps > 1) {
+    ImGui::SetNextItemWidth(200);
+    if (ImGui::BeginCombo("map", map_name(e.computed, e.map).c_str())) {
+      for (int k = 0; k < maps; ++k)
+        if (ImGui::Selectable(map_name(e.computed, k).c_str(), k == e.map)) e.map = k;
+      ImGui::EndCombo();
+    }
+  } else {
+    ImGui::TextDisabled("%s", map_name(e.computed, 0).c_str());
+  }
+  envelope_map(app);
+  envelope_legend(e);
+}
+
 }  // namespace
 
 std::string open_grasp(StudioApp& app, const std::string& path) {
@@ -216,6 +470,13 @@ std::string open_grasp(StudioApp& app, const std::string& path) {
 void gripper_window(StudioApp& app) {
   GraspUi& ui = app.grasp;
   grasp_tick(ui.model, ImGui::GetIO().DeltaTime);
+  envelope_poll(ui.model);  // the envelope's rows that have landed, whether or not the window is open
+  if (ui.open_cell >= 0) {     // a cell of the map clicked in the last frame
+    const std::size_t k = static_cast<std::size_t>(ui.open_cell);
+    ui.open_cell = -1;
+    const std::string why = envelope_open_cell(ui.model, k);
+    app.host.message = why.empty() ? "opened the envelope's cap: " + cap_words(ui.model.sim.scene.cap) : "that cap: " + why;
+  }
   if (!ui.open) return;
   const ImGuiIO& io = ImGui::GetIO();
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x * 0.08f, io.DisplaySize.y * 0.06f), ImGuiCond_FirstUseEver);
@@ -248,21 +509,37 @@ void gripper_window(StudioApp& app) {
   ImGui::SameLine();
   ImGui::TextDisabled("| %s, t = %.2f s%s", fr.approaching ? "approach (APF [5.18])" : "regulation (5.5.2)", fr.approaching ? ui.model.time : fr.t_regulation,
                       ui.model.pushed ? ", pushed" : "");
+  ImGui::SameLine();
+  ImGui::TextDisabled("| %s", cap_words(ui.model.sim.scene.cap).c_str());
+  tip("The cap: a preset's, or the envelope's cell last opened.");
   for (const std::string& msg : r.messages) ImGui::TextColored(ImVec4(1, 0.7f, 0.4f, 1), "%s", msg.c_str());
   const float w = ImGui::GetContentRegionAvail().x, h = ImGui::GetContentRegionAvail().y;
   const float side = std::max(200.0f, std::min(w * 0.55f, h - 180.0f));
   gripper_view(ui, fr, ImVec2(side, side));
   ImGui::SameLine();
-  ImGui::BeginGroup();
-  finger_table(ui.model, fr);
-  ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.sim.scene.control.force_setpoint);
-  ImGui::SetNextItemWidth(160);
-  if (ImGui::BeginCombo("curvature plot", r.fingers[std::min<std::size_t>(ui.finger, r.fingers.size() - 1)].name.c_str())) {
-    for (std::size_t i = 0; i < r.fingers.size(); ++i)
-      if (ImGui::Selectable(r.fingers[i].name.c_str(), static_cast<int>(i) == ui.finger)) ui.finger = static_cast<int>(i);
-    ImGui::EndCombo();
+  ImGui::BeginChild("side", ImVec2(0, side));
+  if (ImGui::BeginTabBar("gripper_tabs")) {
+    if (ImGui::BeginTabItem("Fingers")) {
+      finger_table(ui.model, fr);
+      ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.sim.scene.control.force_setpoint);
+      ImGui::SetNextItemWidth(160);
+      if (ImGui::BeginCombo("curvature plot", r.fingers[std::min<std::size_t>(ui.finger, r.fingers.size() - 1)].name.c_str())) {
+        for (std::size_t i = 0; i < r.fingers.size(); ++i)
+          if (ImGui::Selectable(r.fingers[i].name.c_str(), static_cast<int>(i) == ui.finger)) ui.finger = static_cast<int>(i);
+        ImGui::EndCombo();
+      }
+      ImGui::EndTabItem();
+    }
+    const bool envelope = ImGui::BeginTabItem("Envelope", nullptr, ui.show_envelope ? ImGuiTabItemFlags_SetSelected : 0);
+    tip("The grasp over a grid of caps: which the gripper holds, and why the others fail.");
+    if (envelope) {
+      envelope_panel(app);
+      ImGui::EndTabItem();
+    }
+    ui.show_envelope = false;
+    ImGui::EndTabBar();
   }
-  ImGui::EndGroup();
+  ImGui::EndChild();
   plots(ui, fr, w);
   ImGui::End();
 }
