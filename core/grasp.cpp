@@ -233,6 +233,7 @@ void hold_optimal(GraspSim& sim) {
       opt.force_direction = o.force_direction[i];
       opt.force_gradient = o.force_gradient[i];
       opt.contact = o.contacts[i];
+      opt.force_met = true;  // the joint optimum meets every set point, whatever the finger's start alone did
     }
     // without the joint optimum (its constraints not restored from this start), each finger keeps its own
     // start at the set point and the PI and the shape loop take it from there: only a finger that alone
@@ -251,10 +252,10 @@ constexpr int kTrackingSteps = 4;
 // The shape loop: the whole grasp's optimum again at the flesh's present give and the load the cap
 // feels besides the fingers and the stem (observed as the last equilibrium's k_stem d - sum_f H_f e_f;
 // in the lab, from the cap's measured shift), tracked from the present centres: each centre moves toward
-// it by at most kShapeStep a phalange, so the loop is slow beside the PI and never kicks the grasp. Not
-// while a finger's force is outside its band (a push, a slip: no steady hold to optimise). Each PI's
-// integral is set so that its command's force is kept to first order, g . (p* + u D) = g . p: the centre
-// moves along the force constraint (the shape), not in force.
+// it by at most kShapeStep a phalange, so the loop is slow beside the PI and never kicks the grasp. Each
+// PI's integral is set so that its command's force is kept to first order, g . (p* + u D) = g . p: the
+// centre moves along the force constraint (the shape), not in force; a move that would need the PI
+// beyond its reach to keep the force is not made.
 constexpr double kShapeStep = 3e4;  // Pa a period
 
 // Optimal mode: the PI's output u (a unit is F_set of force to first order) is held within +-kReach of
@@ -288,11 +289,11 @@ void reoptimize(GraspSim& sim) {
     const std::vector<double> D = regulation_direction(o.force_gradient[i], hold, f.setpoint);
     double gap = 0.0, gD = 0.0;  // g . (p - p*), g . D
     for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (f.pressures[k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
-    if (!(gD > 0)) continue;
-    const double e = (f.setpoint - f.fsr) / f.setpoint;
+    const double e = (f.setpoint - f.fsr) / f.setpoint, alpha = gap / gD - ctl.kp * e;
+    if (!(gD > 0) || std::abs(alpha) > kReach) continue;
     f.hold = hold;
     f.direction = D;
-    f.alpha_i = gap / gD - ctl.kp * e;
+    f.alpha_i = alpha;
   }
 }
 
@@ -421,7 +422,7 @@ void step_grasp(GraspSim& sim) {
     f.creep += (1.0 - std::exp(-ctl.dt / sim.scene.cap.creep_time)) * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep);
     // anti-windup: no integration further into a saturated range (judged on the command sent next)
     const double e = (f.setpoint - f.fsr) / f.setpoint;
-    const int sat = saturation(f, sim.scene.gripper.fingers[i].segments, f.alpha_i + ctl.kp * e);
+    const int sat = saturation(f, sim.scene.gripper.fingers[i].segments, pi_output(ctl, f.alpha_i + ctl.kp * e));
     if (sat > 0) f.in_range = false;
     if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
     f.alpha_i = pi_output(ctl, f.alpha_i);
@@ -488,6 +489,16 @@ void judge_grasp(GraspSim& sim) {
                              format_rounded(100 * r.achieved_error / r.length, 3) + " % of its length (the bound is " + format_rounded(100 * ctl.shape_bound, 3) + " %)");
     }
   }
+  // a number that is not finite is never a hold (none has been seen: a contact or equilibrium solve gone wrong)
+  bool finite = true;
+  for (const GraspSample& smp : out.samples) {
+    finite = finite && std::isfinite(smp.residual) && smp.cap_shift.allFinite();
+    for (const FingerSample& f : smp.fingers) {
+      finite = finite && std::isfinite(f.fsr);
+      for (const V2& q : f.nodes) finite = finite && q.allFinite();
+    }
+  }
+  if (!finite) fail("unsolved", "a contact or the cap's equilibrium gave a number that is not finite: no verdict");
   out.holds = out.causes.empty() && !out.samples.empty();  // every reason has its cause: the verdict is exactly their absence
 }
 

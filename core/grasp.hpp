@@ -276,7 +276,8 @@ struct GraspResult {
   bool holds = false;
   std::vector<std::string> messages;   // why not, when it does not
   std::vector<std::string> causes;     // each message's physical cause: pressure_limit, approach_cut, approach_stalled,
-                                       // force_band, shape_bound, through_flesh, left_grasp, incomplete
+                                       // force_band, shape_bound, through_flesh, left_grasp, incomplete (and
+                                       // unsolved: a number not finite, never seen)
   std::vector<RatedLoad> rated_load;   // per direction, at the end of the run (simulate_grasp)
 };
 

@@ -207,9 +207,11 @@ double cap_distance(const CapProfile& cap, const Eigen::Vector2d& q, Eigen::Vect
   V2 c, cc;
   double d = INFINITY, dc = INFINITY;
   bool in = false;
-  const int i = ix ? static_cast<int>(std::floor((q.x() - ix->origin.x()) / ix->h)) : -1;
-  const int j = ix ? static_cast<int>(std::floor((q.y() - ix->origin.y()) / ix->h)) : -1;
-  if (ix && i >= 0 && j >= 0 && i < ix->nx && j < ix->ny) {  // the index: the same answers, from a few segments
+  // the cell, range-checked in double before the cast (a point far off, or not finite, takes the brute force)
+  const double fx = ix ? std::floor((q.x() - ix->origin.x()) / ix->h) : -1.0, fy = ix ? std::floor((q.y() - ix->origin.y()) / ix->h) : -1.0;
+  const bool on_grid = ix && fx >= 0 && fy >= 0 && fx < ix->nx && fy < ix->ny;
+  const int i = on_grid ? static_cast<int>(fx) : -1, j = on_grid ? static_cast<int>(fy) : -1;
+  if (on_grid) {  // the index: the same answers, from a few segments
     const int n = static_cast<int>(m.size()), cell = j * ix->nx + i;
     double best = INFINITY;
     for (int s = ix->cell_start[static_cast<std::size_t>(cell)]; s < ix->cell_start[static_cast<std::size_t>(cell) + 1]; ++s) {
