@@ -230,7 +230,6 @@ void hold_optimal(GraspSim& sim) {
       opt.pressures = o.pressures[i];
       opt.error = o.error[i];
       opt.fsr = o.fsr[i];
-      opt.force_direction = o.force_direction[i];
       opt.force_gradient = o.force_gradient[i];
       opt.contact = o.contacts[i];
       opt.force_met = true;  // the joint optimum meets every set point, whatever the finger's start alone did
@@ -502,10 +501,23 @@ void judge_grasp(GraspSim& sim) {
   out.holds = out.causes.empty() && !out.samples.empty();  // every reason has its cause: the verdict is exactly their absence
 }
 
+bool takes_push(GraspSim& sim, const V2& push, std::string& limit) {
+  GraspSim trial = sim;
+  double residual = 0.0;
+  trial.cap_shift = cap_equilibrium(trial, push, trial.cap_shift, residual);
+  if (residual > 1e-3) return limit = "equilibrium", false;
+  for (std::size_t i = 0; i < trial.state.size(); ++i) {
+    const ContactState& c = trial.state[i].contact;
+    if (c.on_cap.norm() <= 0) return limit = trial.result.fingers[i].name + " lost the cap", false;
+    if (c.max_penetration > 0.5 * trial.scene.gripper.fingers[i].thickness) return limit = trial.result.fingers[i].name + " went through the flesh", false;
+  }
+  sim = std::move(trial);
+  return true;
+}
+
 // The rated load: in each of `directions` horizontal directions, the largest push the held grasp takes
-// statically, the pressures and the flesh's give frozen as they are now: the cap's equilibrium found,
-// every finger still on the cap and none deeper than t/2 into its flesh. By continuation from no push
-// (doubling from 0.1 N up to the 20 N limit, each solve started from the last), then bisection to 1 %.
+// statically (takes_push). By continuation from no push (doubling from 0.1 N up to the 20 N limit, each
+// solve started from the last), then bisection to 1 %.
 std::vector<RatedLoad> rated_load(const GraspSim& held, int directions) {
   std::vector<RatedLoad> out;
   constexpr double kMax = 20.0;
@@ -515,20 +527,7 @@ std::vector<RatedLoad> rated_load(const GraspSim& held, int directions) {
     GraspSim sim = held;
     sim.history.clear();
     sim.shift_history.clear();
-    // whether the grasp takes F, and why not; sim follows the continuation when it does
-    const auto takes = [&](double F, std::string& limit) {
-      GraspSim trial = sim;
-      double residual = 0.0;
-      trial.cap_shift = cap_equilibrium(trial, F * dir, trial.cap_shift, residual);
-      if (residual > 1e-3) return limit = "equilibrium", false;
-      for (std::size_t i = 0; i < trial.state.size(); ++i) {
-        const ContactState& c = trial.state[i].contact;
-        if (c.on_cap.norm() <= 0) return limit = trial.result.fingers[i].name + " lost the cap", false;
-        if (c.max_penetration > 0.5 * trial.scene.gripper.fingers[i].thickness) return limit = trial.result.fingers[i].name + " went through the flesh", false;
-      }
-      sim = std::move(trial);
-      return true;
-    };
+    const auto takes = [&](double F, std::string& limit) { return takes_push(sim, F * dir, limit); };
     RatedLoad r{angle, 0.0, ""};
     double lo = 0.0, hi = kMax;
     std::string why;

@@ -164,7 +164,6 @@ ContactState solve_contact(const ContactInput& in, const FingerSpec& finger, con
 
 struct ShapeOptimum {
   std::vector<double> pressures;        // p*, per phalange (Pa)
-  std::vector<double> force_direction;  // d (Pa per N): dFSR/dp . d = 1 with the least shape change
   std::vector<double> force_gradient;   // g = dFSR/dp at p* (N per Pa)
   double error = 0.0;                   // the equilibrium's largest distance to the goal at p* (m)
   double fsr = 0.0;                     // the FSR there (N)
@@ -177,10 +176,11 @@ struct ShapeOptimum {
 };
 
 // The pressures whose equilibrium against the cap (centred, its flesh fresh) is closest to the goal in
-// the mean square of the nodes' distances, subject to FSR = force_setpoint and the pressure range:
-// warm-started from the equivalent-curvature pressures moved to the set point along the force's
-// gradient, then Gauss-Newton steps tangent to the force constraint (Levenberg-damped, bounds held),
-// each restored to the set point. It keeps the warm start where that is better on the largest distance.
+// a q-norm of the nodes' distances (q raised 2 -> 6 -> 16 by continuation, approaching the largest
+// distance), subject to FSR = force_setpoint and the pressure range: warm-started from the
+// equivalent-curvature pressures moved to the set point along the force's gradient, then Gauss-Newton
+// steps tangent to the force constraint (Levenberg-damped, bounds held), each restored to the set point.
+// It keeps the warm start where that is better on the largest distance.
 // `at`: the cap's state it is chosen for, and the start (the goal's pressures [5.15]-[5.16] when empty).
 struct OptimumAt {
   double cap_shift = 0.0;            // the cap's displacement toward the finger, in its plane (m)
@@ -208,7 +208,6 @@ struct GraspOptimumAt {
 };
 struct GraspOptimum {
   std::vector<std::vector<double>> pressures;        // per finger (Pa)
-  std::vector<std::vector<double>> force_direction;  // per finger (Pa per N), with the cap held
   std::vector<std::vector<double>> force_gradient;   // per finger dFSR/dp (N per Pa)
   Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
   std::vector<double> error, fsr;                     // per finger (m, N)
@@ -256,7 +255,7 @@ struct FingerResult {
   std::vector<double> hold_pressures;  // the regulation's centre (Pa): the optimum's, or the goal's (thesis)
   std::vector<double> regulation_direction;  // Pa per unit of the PI's output: F_set d, or the goal's proximal pressure (thesis)
   std::optional<ShapeOptimum> optimum; // the optimal pressures (mode optimal)
-  double setpoint = 0.0;               // its FSR's set point (N): control.force_setpoint, or above it to centre the cap (optimal)
+  double setpoint = 0.0;               // its FSR's set point (N): control.force_setpoint
   double max_penetration = 0.0;        // the deepest a node went into the flesh over the regulation (m)
   ContactState contact;                // the final equilibrium
 };
@@ -321,7 +320,12 @@ void rewind_grasp(GraspSim& sim, std::size_t n);
 // The result's verdict from the samples so far: holds, messages, each finger's final numbers. The hold
 // is judged from 2 s after the last push (over the last half of the run without one).
 void judge_grasp(GraspSim& sim);
-// The rated load of the grasp as it stands (its pressures and the flesh's give frozen): see grasp.cpp.
+// Whether the grasp as it stands (its pressures and the flesh's give frozen) takes a static horizontal
+// push on the cap (N): the cap's equilibrium found from sim's shift, every finger still on the cap and
+// none deeper than t/2 into its flesh. On success sim moves to that equilibrium (a continuation's step);
+// otherwise sim is unchanged and `limit` names what gave way.
+bool takes_push(GraspSim& sim, const Eigen::Vector2d& push, std::string& limit);
+// The rated load of the grasp as it stands, per direction: see grasp.cpp.
 std::vector<RatedLoad> rated_load(const GraspSim& held, int directions);
 
 }  // namespace ph::gripper

@@ -347,7 +347,8 @@ Solved solve_continued(Grasp& g, VectorXd x, std::vector<std::vector<double>> th
     Solved s = solve(g, x, theta, max_iterations);
     total.iterations += s.iterations;
     total.evaluations += s.evaluations;
-    if (!s.met) {
+    if (!s.met) {  // a later stage that cannot restore its constraints: the last stage that did, if any
+      if (total.met) return total;
       s.iterations = total.iterations, s.evaluations = total.evaluations;
       return s;
     }
@@ -359,26 +360,18 @@ Solved solve_continued(Grasp& g, VectorXd x, std::vector<std::vector<double>> th
   return total;
 }
 
-// The regulation's direction for each finger at the optimum: the least shape change per newton at its
-// FSR, d = M^-1 g^T / (g M^-1 g^T) with M = Jr_f^T Jr_f (slightly damped), the cap held where it is.
-void directions(const Grasp& g, const Solved& s, std::vector<std::vector<double>>& direction, std::vector<std::vector<double>>& gradient, int& evaluations) {
+// Each finger's force gradient at the optimum, g = dFSR/dp (the cap held where it is): what the
+// regulation's proximal-pressure scaling is made from (grasp.cpp, regulation_direction).
+std::vector<std::vector<double>> gradients(const Grasp& g, const Solved& s, int& evaluations) {
   MatrixXd Jr, C;
   g.jacobians(s.x, s.e, Jr, C, evaluations);
-  Index row = 0;
+  std::vector<std::vector<double>> out;
   for (std::size_t f = 0; f < g.fingers.size(); ++f) {
-    const Index k = static_cast<Index>(g.fingers[f].segments.size()), rows = static_cast<Index>(2 * s.e.contacts[f].nodes.size());
-    const MatrixXd J = Jr.block(row, g.first[f], rows, k) / kPressureUnit;  // per Pa
-    const Eigen::RowVectorXd grad = C.block(static_cast<Index>(f), g.first[f], 1, k) / kPressureUnit;
-    row += rows;
-    MatrixXd M = J.transpose() * J;
-    M += 1e-3 * std::max(M.diagonal().maxCoeff(), 1e-300) * MatrixXd::Identity(k, k);
-    const VectorXd Mg = M.ldlt().solve(grad.transpose());
-    const double gMg = grad.dot(Mg);
-    direction.emplace_back(static_cast<std::size_t>(k), 0.0);
-    gradient.emplace_back(grad.data(), grad.data() + k);
-    if (gMg > 0)
-      for (Index j = 0; j < k; ++j) direction.back()[static_cast<std::size_t>(j)] = Mg(j) / gMg;
+    const Index k = static_cast<Index>(g.fingers[f].segments.size());
+    const Eigen::RowVectorXd grad = C.block(static_cast<Index>(f), g.first[f], 1, k) / kPressureUnit;  // N per Pa
+    out.emplace_back(grad.data(), grad.data() + k);
   }
+  return out;
 }
 
 std::vector<double> equivalent_pressures(const FingerGoal& goal, const FingerSpec& finger) {
@@ -424,10 +417,7 @@ ShapeOptimum optimal_pressures(const FingerGoal& goal, const FingerSpec& finger,
   for (Index k = 0; k < g.n; ++k) out.pressures.push_back(s.x(k) * kPressureUnit);
   out.error = max_distance(g.lines[0], s.e.contacts[0]);
   out.fsr = s.e.contacts[0].fsr;
-  std::vector<std::vector<double>> d, grad;
-  directions(g, s, d, grad, out.evaluations);
-  out.force_direction = d[0];
-  out.force_gradient = grad[0];
+  out.force_gradient = gradients(g, s, out.evaluations)[0];
   out.contact = std::move(s.e.contacts[0]);
   return out;
 }
@@ -458,7 +448,7 @@ GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const
     out.error.push_back(max_distance(g.lines[f], s.e.contacts[f]));
     out.fsr.push_back(s.e.contacts[f].fsr);
   }
-  directions(g, s, out.force_direction, out.force_gradient, out.evaluations);
+  out.force_gradient = gradients(g, s, out.evaluations);
   out.contacts = s.e.contacts;
   return out;
 }

@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <random>
 #include <set>
@@ -378,4 +377,29 @@ TEST(GraspRatedLoad, EveryDirectionHasALoadAndItsLimit) {
   }
   // the preset's own 1 N push (away from the thumb, 180 deg) is below the rated load there
   EXPECT_GT(r.rated_load[4].load, 1.0);
+}
+
+// The rated load on both sides of its bound: walked up from the held grasp in ten equal steps, 99 % of
+// it is taken; from there, 103 % is not (the bisection leaves the first load refused within 1 % above the
+// rated one, hi - lo <= 0.01 hi), and the refusal names the same kind of limit.
+TEST(GraspRatedLoad, HeldBelowItsBoundAndLostAbove) {
+  GraspScene s = preset("cap45_sphere");
+  s.load_directions = 0;
+  GraspSim held = *start_grasp(s);
+  for (int n = 0; n <= held.steps(); ++n) step_grasp(held);
+  judge_grasp(held);
+  ASSERT_TRUE(held.result.holds);
+  const std::vector<RatedLoad> rated = rated_load(held, 4);
+  int bounded = 0;
+  for (const RatedLoad& r : rated) {
+    if (r.limit == "the push limit") continue;
+    ++bounded;
+    const Eigen::Vector2d dir(std::cos(r.angle), std::sin(r.angle));
+    GraspSim sim = held;
+    std::string limit;
+    for (int k = 1; k <= 10; ++k) ASSERT_TRUE(takes_push(sim, 0.099 * k * r.load * dir, limit)) << r.angle << " at " << k << "/10: " << limit;
+    EXPECT_FALSE(takes_push(sim, 1.03 * r.load * dir, limit)) << r.angle << " rated " << r.load << " N";
+    EXPECT_EQ(limit.substr(limit.find(' ') + 1), r.limit.substr(r.limit.find(' ') + 1)) << r.angle;
+  }
+  EXPECT_GT(bounded, 0) << "every direction at the 20 N limit: the bound is never crossed";
 }
