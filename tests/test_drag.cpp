@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+
+#include <Eigen/Geometry>
 
 #include "core/drag.hpp"
 #include "core/gauss_lobatto.hpp"
@@ -150,6 +153,166 @@ TEST(Drag, RefusesBadRequests) {
   req.index = 2;
   req.target = Vec3(0, std::nan(""), 0);
   EXPECT_EQ(drag_gl_point(req).error().message(), "target: must be finite, got [0, nan, 0]");
+}
+
+}  // namespace
+}  // namespace ph
+
+// ---- drag_shape (issue 20): the shape follows the handle ----
+namespace ph {
+namespace {
+
+PhCurve straight_septic(double L, const Vec3& d) {  // A_j = sqrt(L) S, S i S* = d: speed L, straight along d
+  const Quat S = star_sqrt(d.normalized());
+  PhCurve c;
+  for (int j = 0; j < 4; ++j) c.preimage.push_back(std::sqrt(L) * S);
+  return c;
+}
+
+double max_cp_distance(const PhCurve& a, const PhCurve& b) {
+  const std::vector<Vec3> p = control_points(a), q = control_points(b);
+  double m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) m = std::max(m, (p[i] - q[i]).norm());
+  return m;
+}
+
+// Every interior point of a straight arm moves sideways: the handle reaches the cursor exactly, the
+// length stays L and the base clamped, and the arm is bent (its interior points leave the axis).
+TEST(DragShape, AStraightArmBendsUnderEveryGlPoint) {
+  const double L = 0.33;
+  const PhCurve c = straight_septic(L, Vec3::UnitX());
+  for (int k = 2; k <= 5; ++k) {
+    for (const Vec3& side : {Vec3(0, 1, 0), Vec3(0, 0, -1), Vec3(0, 0.6, 0.8)}) {
+      ShapeDragRequest r;
+      r.curve = c, r.index = k, r.length = L;
+      // 3.3 mm sideways and 0.66 mm back (the tip of a straight arm is as far as it reaches)
+      r.target = gauss_lobatto_polygon(c, 5)[k] + 0.01 * L * side - 0.002 * L * Vec3::UnitX();
+      const ShapeDragResult d = drag_shape(r).value();
+      EXPECT_TRUE(d.reached) << k << ": " << d.reason;
+      EXPECT_LT((d.polygon[k] - r.target).norm(), 1e-9 * L) << k;
+      EXPECT_NEAR(arc_length(d.curve), L, 1e-12 * L) << k;
+      EXPECT_EQ(d.polygon[0], c.origin);
+      EXPECT_LT((hodograph(d.curve, 0.0).normalized() - Vec3::UnitX()).norm(), 1e-12) << k;
+      // bent: the dragged point is 3.3 mm off the axis (not on the segment between its neighbours)
+      EXPECT_GT(std::hypot(d.polygon[k].y(), d.polygon[k].z()), 0.009 * L) << k;
+    }
+  }
+}
+
+// GL point 1 lies on the clamped base ray (r_1 = r_0 + (w_0/2) p'(0)): it slides along it to the
+// target's projection, and says so when the target was off the ray.
+TEST(DragShape, PointOneSlidesAlongTheBaseRay) {
+  const double L = 0.33;
+  const PhCurve c = straight_septic(L, Vec3::UnitX());
+  ShapeDragRequest r;
+  r.curve = c, r.index = 1, r.length = L;
+  const Vec3 r1 = gauss_lobatto_polygon(c, 5)[1];
+  r.target = r1 + Vec3(0.004, 0.0, 0.0);  // along the ray: reached
+  ShapeDragResult d = drag_shape(r).value();
+  EXPECT_TRUE(d.reached) << d.reason;
+  EXPECT_LT((d.polygon[1] - r.target).norm(), 1e-9 * L);
+  r.target = r1 + Vec3(0.004, 0.003, 0.0);  // 3 mm off it: on the ray at the projection, with the reason
+  d = drag_shape(r).value();
+  EXPECT_FALSE(d.reached);
+  EXPECT_FALSE(d.stopped);
+  EXPECT_LT((d.polygon[1] - (r1 + Vec3(0.004, 0, 0))).norm(), 1e-9 * L);
+  EXPECT_NE(d.reason.find("base ray"), std::string::npos) << d.reason;
+  EXPECT_NEAR(d.miss, 0.003, 1e-9 * L);
+}
+
+// Continuity: a move made in one call and in 20 calls ends on shapes whose GL point k is the same
+// target; a jump to another shape would differ by a finite amount, the same branch by little. And the
+// step-by-step shape changes in proportion to the move (no step carries a jump): over 300 seeded drags
+// of random spatial septics, the largest control-point change of one 1/20 step is below 4 times the mean
+// step (a Lipschitz path: the mean is what a uniform path would take; a jump of a finite fraction of L
+// would be one step carrying it all).
+TEST(DragShape, ShapesVaryContinuouslyAlongADrag) {
+  std::mt19937_64 rng(2001);
+  int reached = 0, jumps = 0;
+  for (int t = 0; t < 300; ++t) {
+    PhCurve c = test::random_curve(rng, 3);
+    const double L = arc_length(c);
+    const Vec3 d = hodograph(c, 0.0).normalized();
+    const int k = 2 + t % 4;  // point 1 slides on the base ray (above)
+    const Vec3 from = gauss_lobatto_polygon(c, 5)[k], to = from + 0.03 * L * test::random_unit(rng);
+    std::vector<double> step;
+    PhCurve cur = c;
+    bool all = true;
+    for (int i = 1; i <= 20; ++i) {
+      ShapeDragRequest r;
+      r.curve = cur, r.base_direction = d, r.index = k, r.length = L, r.target = from + (i / 20.0) * (to - from);
+      const ShapeDragResult x = drag_shape(r).value();
+      all = all && x.reached;
+      step.push_back(max_cp_distance(x.curve, cur));
+      cur = x.curve;
+    }
+    if (!all) continue;
+    ++reached;
+    double mean = 0.0, mx = 0.0;
+    for (double v : step) mean += v / step.size(), mx = std::max(mx, v);
+    if (mx > 4.0 * mean) ++jumps;
+  }
+  EXPECT_EQ(jumps, 0);
+  EXPECT_GE(reached, 290);  // 3 % L moves are reachable almost always
+  std::cout << "[ continuity ] " << reached << " of 300 drags reached their target in 20 steps, " << jumps << " jumps\n";
+}
+
+// A planar fit is planar: zero out-of-plane coordinates and torsion (round-off), and it reproduces the
+// GL polygon of a planar septic it was made from.
+TEST(DragShape, PlanarFitIsThePlanarBranch) {
+  std::mt19937_64 rng(2002);
+  for (int t = 0; t < 50; ++t) {
+    PhCurve c;  // a random planar septic in the xy-plane: preimage in span(1, k)
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int j = 0; j < 4; ++j) c.preimage.push_back(Quat{1.0 + 0.3 * u(rng), 0, 0, 0.3 * u(rng)});
+    const double L = arc_length(c);
+    const Vec3 d = hodograph(c, 0.0).normalized();
+    const std::vector<Vec3> poly = gauss_lobatto_polygon(c, 5);
+    const PhCurve f = planar_septic_fit(poly, d, Vec3::UnitZ(), L).value();
+    const std::vector<Vec3> q = gauss_lobatto_polygon(f, 5);
+    for (int k = 0; k <= 5; ++k) EXPECT_LT((q[k] - poly[k]).norm(), 1e-9 * L) << t << " " << k;
+    for (const Vec3& p : control_points(f)) EXPECT_LT(std::abs(p.z()), 1e-14 * L) << t;
+    for (int i = 0; i <= 64; ++i) EXPECT_LT(std::abs(torsion(f, i / 64.0)), 1e-6 / L) << t;
+    // the planar drag stays planar and follows an in-plane target
+    ShapeDragRequest r;
+    r.curve = f, r.base_direction = d, r.index = 3, r.length = L, r.plane_normal = Vec3::UnitZ();
+    r.target = q[3] + Vec3(0.0, 0.02 * L, 0.05 * L);  // its out-of-plane part is dropped
+    const ShapeDragResult x = drag_shape(r).value();
+    EXPECT_TRUE(x.reached) << x.reason;
+    EXPECT_LT((x.polygon[3] - (q[3] + Vec3(0.0, 0.02 * L, 0.0))).norm(), 1e-9 * L);
+    for (const Vec3& p : control_points(x.curve)) EXPECT_LT(std::abs(p.z()), 1e-14 * L) << t;
+  }
+}
+
+// Out of reach: the tip 1.2 L from the base stops with a reason naming the distance; turning the tip's
+// direction keeps the tip point.
+TEST(DragShape, StopsWithAReasonAndTurnsTheTip) {
+  const double L = 0.1;
+  const PhCurve c = straight_septic(L, Vec3::UnitX());
+  ShapeDragRequest r;
+  r.curve = c, r.index = 5, r.length = L, r.target = Vec3(1.2 * L, 0.0, 0.0);
+  const ShapeDragResult far = drag_shape(r).value();
+  EXPECT_FALSE(far.reached);
+  EXPECT_TRUE(far.stopped);
+  EXPECT_NE(far.reason.find("out of reach"), std::string::npos) << far.reason;
+  // bent first, then the tip turned by 0.3 rad about z with the tip held
+  r.target = Vec3(0.9 * L, 0.3 * L, 0.0);
+  const ShapeDragResult bent = drag_shape(r).value();
+  ASSERT_TRUE(bent.reached) << bent.reason;
+  const Vec3 t0 = hodograph(bent.curve, 1.0).normalized();
+  const Vec3 D = Eigen::AngleAxisd(0.3, Vec3::UnitZ()) * t0;
+  ShapeDragRequest turn;
+  turn.curve = bent.curve, turn.index = 5, turn.length = L, turn.target = bent.polygon[5], turn.tip_direction = D;
+  const ShapeDragResult x = drag_shape(turn).value();
+  EXPECT_TRUE(x.reached) << x.reason;
+  EXPECT_LT((hodograph(x.curve, 1.0).normalized() - D).norm(), 1e-8);
+  EXPECT_LT((x.polygon[5] - bent.polygon[5]).norm(), 1e-9 * L);
+  // refusals name the field
+  ShapeDragRequest bad = r;
+  bad.index = 0;
+  EXPECT_EQ(drag_shape(bad).error().message().substr(0, 5), "index");
+  bad = r, bad.target = Vec3(std::nan(""), 0, 0);
+  EXPECT_EQ(drag_shape(bad).error().message().substr(0, 6), "target");
 }
 
 }  // namespace
