@@ -3,7 +3,9 @@
 #include "core/grasp.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include "core/validation.hpp"
 
@@ -518,47 +520,57 @@ bool takes_push(GraspSim& sim, const V2& push, std::string& limit) {
 // The rated load: in each of `directions` horizontal directions, the largest push the held grasp takes
 // statically (takes_push). By continuation from no push (doubling from 0.1 N up to the 20 N limit, each
 // solve started from the last), then bisection to 1 %.
-std::vector<RatedLoad> rated_load(const GraspSim& held, int directions) {
-  std::vector<RatedLoad> out;
+// One direction's rated load (radians from the thumb's side).
+RatedLoad rated_load_at(const GraspSim& held, double angle) {
   constexpr double kMax = 20.0;
-  for (int j = 0; j < directions; ++j) {
-    const double angle = 2 * kRodPi * j / directions;
-    const V2 dir(std::cos(angle), std::sin(angle));
-    GraspSim sim = held;
-    sim.history.clear();
-    sim.shift_history.clear();
-    const auto takes = [&](double F, std::string& limit) { return takes_push(sim, F * dir, limit); };
-    RatedLoad r{angle, 0.0, ""};
-    double lo = 0.0, hi = kMax;
-    std::string why;
-    for (double F = 0.1; ; F = std::min(2 * F, kMax)) {
-      if (!takes(F, why)) {
-        hi = F, r.limit = why;
-        break;
-      }
-      lo = F;
-      if (F >= kMax) {
-        r.limit = "the push limit";
-        break;
-      }
+  const V2 dir(std::cos(angle), std::sin(angle));
+  GraspSim sim = held;
+  sim.history.clear();
+  sim.shift_history.clear();
+  sim.result.samples.clear();  // not read by the static checks: not copied by every trial
+  const auto takes = [&](double F, std::string& limit) { return takes_push(sim, F * dir, limit); };
+  RatedLoad r{angle, 0.0, ""};
+  double lo = 0.0, hi = kMax;
+  std::string why;
+  for (double F = 0.1; ; F = std::min(2 * F, kMax)) {
+    if (!takes(F, why)) {
+      hi = F, r.limit = why;
+      break;
     }
-    while (hi - lo > 0.01 * std::max(hi, 0.1) && r.limit != "the push limit") {
-      const double mid = 0.5 * (lo + hi);
-      if (takes(mid, why)) lo = mid;
-      else hi = mid, r.limit = why;
+    lo = F;
+    if (F >= kMax) {
+      r.limit = "the push limit";
+      break;
     }
-    r.load = lo;
-    out.push_back(r);
   }
+  while (hi - lo > 0.01 * std::max(hi, 0.1) && r.limit != "the push limit") {
+    const double mid = 0.5 * (lo + hi);
+    if (takes(mid, why)) lo = mid;
+    else hi = mid, r.limit = why;
+  }
+  r.load = lo;
+  return r;
+}
+
+std::vector<RatedLoad> rated_load(const GraspSim& held, int directions, int threads) {
+  std::vector<RatedLoad> out(static_cast<std::size_t>(std::max(directions, 0)));
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int j; (j = next++) < directions;) out[static_cast<std::size_t>(j)] = rated_load_at(held, 2 * kRodPi * j / directions);
+  };
+  std::vector<std::thread> others;
+  for (int k = 1; k < std::min(threads, directions); ++k) others.emplace_back(work);
+  work();
+  for (std::thread& t : others) t.join();
   return out;
 }
 
-Result<GraspResult> simulate_grasp(const GraspScene& scene) {
+Result<GraspResult> simulate_grasp(const GraspScene& scene, int threads) {
   Result<GraspSim> sim = start_grasp(scene);
   if (!sim) return sim.error();
   for (int n = 0; n <= sim->steps(); ++n) step_grasp(sim.value());
   judge_grasp(sim.value());
-  if (scene.load_directions > 0) sim.value().result.rated_load = rated_load(sim.value(), scene.load_directions);
+  if (scene.load_directions > 0) sim.value().result.rated_load = rated_load(sim.value(), scene.load_directions, threads);
   return std::move(sim.value().result);
 }
 

@@ -282,7 +282,9 @@ struct GraspResult {
 
 // Every finger's goal and approach, then the regulation with the push. Refuses a cap the fingers
 // cannot reach or whose opening is outside the slides.
-Result<GraspResult> simulate_grasp(const GraspScene& scene);
+// `threads`: the rated load's directions computed on that many threads (each direction on its own, so
+// the result does not depend on it).
+Result<GraspResult> simulate_grasp(const GraspScene& scene, int threads = 1);
 
 // The same, a step at a time (the studio runs the regulation with its clock and pushes live).
 struct FingerState {
@@ -326,6 +328,6 @@ void judge_grasp(GraspSim& sim);
 // otherwise sim is unchanged and `limit` names what gave way.
 bool takes_push(GraspSim& sim, const Eigen::Vector2d& push, std::string& limit);
 // The rated load of the grasp as it stands, per direction: see grasp.cpp.
-std::vector<RatedLoad> rated_load(const GraspSim& held, int directions);
+std::vector<RatedLoad> rated_load(const GraspSim& held, int directions, int threads = 1);
 
 }  // namespace ph::gripper

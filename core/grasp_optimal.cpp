@@ -32,29 +32,36 @@ std::vector<V2> goal_polyline(const FingerGoal& goal) {
 }
 
 // q minus its closest point on the polyline: its segments in runs of 8, a run skipped when its bounding
-// box is farther than the best so far (the same answer as every segment's).
-V2 offset_to(const std::vector<V2>& line, const V2& q) {
+// box is farther than the best so far (the same answer as every segment's). `hint`, a segment index
+// where the closest point is likely (a node's share of the length: node and goal have the same length
+// L), is tried first, so that the runs far from it are skipped from the start.
+V2 offset_to(const std::vector<V2>& line, const V2& q, std::size_t hint = 0) {
   constexpr std::size_t kRun = 8;
   V2 best = q - line[0];
   double best2 = best.squaredNorm();
+  const auto segment = [&](std::size_t i) {
+    const V2 a = line[i - 1], ab = line[i] - a;
+    const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-30), 0.0, 1.0);
+    const V2 d = q - (a + t * ab);
+    if (d.squaredNorm() < best2) best = d, best2 = d.squaredNorm();
+  };
+  if (hint >= 1 && hint < line.size()) segment(hint);
   for (std::size_t start = 1; start < line.size(); start += kRun) {
     const std::size_t end = std::min(start + kRun, line.size());
     V2 lo = line[start - 1], hi = lo;
     for (std::size_t i = start; i < end; ++i) lo = lo.cwiseMin(line[i]), hi = hi.cwiseMax(line[i]);
     if ((q - q.cwiseMax(lo).cwiseMin(hi)).squaredNorm() >= best2) continue;
-    for (std::size_t i = start; i < end; ++i) {
-      const V2 a = line[i - 1], ab = line[i] - a;
-      const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-30), 0.0, 1.0);
-      const V2 d = q - (a + t * ab);
-      if (d.squaredNorm() < best2) best = d, best2 = d.squaredNorm();
-    }
+    for (std::size_t i = start; i < end; ++i) segment(i);
   }
   return best;
 }
 
+// The hint for node i of n on a polyline of m points: the segment at the node's share of the length.
+std::size_t node_hint(std::size_t i, std::size_t n, std::size_t m) { return n < 2 || m < 2 ? 0 : 1 + (i * (m - 2) + (n - 1) / 2) / (n - 1); }
+
 double max_distance(const std::vector<V2>& line, const ContactState& c) {
   double worst = 0.0;
-  for (const V2& q : c.nodes) worst = std::max(worst, offset_to(line, q).norm());
+  for (std::size_t i = 0; i < c.nodes.size(); ++i) worst = std::max(worst, offset_to(line, c.nodes[i], node_hint(i, c.nodes.size(), line.size())).norm());
   return worst;
 }
 
@@ -69,7 +76,7 @@ void shape_residual(const std::vector<V2>& line, const ContactState& c, double q
   const std::size_t n = c.nodes.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double share = i == 0 || i + 1 == n ? 0.5 : 1.0;
-    const V2 d = offset_to(line, c.nodes[i]);
+    const V2 d = offset_to(line, c.nodes[i], node_hint(i, n, line.size()));
     r.segment<2>(at + static_cast<Index>(2 * i)) = std::sqrt(share / static_cast<double>(n - 1)) * d * std::pow(d.norm() / kScale, 0.5 * (q - 2));
   }
 }
@@ -388,7 +395,7 @@ std::vector<double> equivalent_pressures(const FingerGoal& goal, const FingerSpe
 double shape_error(const FingerGoal& goal, const std::vector<Eigen::Vector2d>& nodes) {
   const std::vector<V2> line = goal_polyline(goal);
   double worst = 0.0;
-  for (const V2& q : nodes) worst = std::max(worst, offset_to(line, q).norm());
+  for (std::size_t i = 0; i < nodes.size(); ++i) worst = std::max(worst, offset_to(line, nodes[i], node_hint(i, nodes.size(), line.size())).norm());
   return worst;
 }
 

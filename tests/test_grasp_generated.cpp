@@ -3,6 +3,7 @@
 // checked against the numbers beside it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <map>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/eb_inverse.hpp"
 #include "core/grasp.hpp"
 #include "core/grasp_envelope.hpp"
 #include "core/grasp_json.hpp"
@@ -90,6 +92,45 @@ TEST(GraspCapIndex, TheIndexGivesTheBruteForcesAnswers) {
       const double a = cap_distance(indexed, q, &na), b = cap_distance(brute, q, &nb);
       ASSERT_EQ(a, b) << name << " at " << q.transpose();
       ASSERT_EQ(na, nb) << name << " at " << q.transpose();
+    }
+  }
+}
+
+// shape_error (the largest distance of the nodes to the goal's polyline at L / 200, its search pruned
+// and started at each node's share of the length) equals every segment's minimum, for nodes near their
+// share, in reverse order (the start far from the answer) and scattered around the goal.
+TEST(GraspShapeError, ThePrunedSearchGivesEverySegmentsAnswer) {
+  std::mt19937 rng(23);
+  for (const char* name : kPresets) {
+    const GraspSim sim = *start_grasp(preset(name));
+    for (const FingerResult& f : sim.result.fingers) {
+      std::vector<double> s;
+      for (int i = 0; i <= 200; ++i) s.push_back(f.goal.length * i / 200.0);
+      std::vector<Eigen::Vector2d> line;
+      for (const Vec3& p : bezier_points_at_arc_lengths(f.goal.control_points, s)) line.push_back(p.head<2>());
+      const auto brute = [&](const std::vector<Eigen::Vector2d>& nodes) {
+        double worst = 0.0;
+        for (const Eigen::Vector2d& q : nodes) {
+          double best = (q - line[0]).norm();
+          for (std::size_t i = 1; i < line.size(); ++i) {
+            const Eigen::Vector2d a = line[i - 1], ab = line[i] - a;
+            const double t = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+            best = std::min(best, (q - (a + t * ab)).norm());
+          }
+          worst = std::max(worst, best);
+        }
+        return worst;
+      };
+      std::normal_distribution<double> jitter(0.0, 0.004);
+      std::uniform_real_distribution<double> u(-0.02, 0.12);
+      for (int n = 0; n < 50; ++n) {
+        std::vector<Eigen::Vector2d> nodes;
+        for (int i = 0; i <= 20; ++i) nodes.push_back(line[static_cast<std::size_t>(10 * i)] + Eigen::Vector2d(jitter(rng), jitter(rng)));
+        if (n % 3 == 1) std::reverse(nodes.begin(), nodes.end());
+        if (n % 3 == 2)
+          for (Eigen::Vector2d& q : nodes) q = Eigen::Vector2d(f.goal.base_u + u(rng), u(rng) - 0.05);
+        EXPECT_NEAR(shape_error(f.goal, nodes), brute(nodes), 1e-15) << name << " " << f.name << " case " << n;
+      }
     }
   }
 }
@@ -381,7 +422,7 @@ TEST(GraspRatedLoad, EveryDirectionHasALoadAndItsLimit) {
 
 // The rated load on both sides of its bound: walked up from the held grasp in ten equal steps, 99 % of
 // it is taken; from there, 103 % is not (the bisection leaves the first load refused within 1 % above the
-// rated one, hi - lo <= 0.01 hi), and the refusal names the same kind of limit.
+// rated one, hi - lo <= 0.01 hi), and the refusal names the same kind of limit. On threads it is the same.
 TEST(GraspRatedLoad, HeldBelowItsBoundAndLostAbove) {
   GraspScene s = preset("cap45_sphere");
   s.load_directions = 0;
@@ -390,6 +431,13 @@ TEST(GraspRatedLoad, HeldBelowItsBoundAndLostAbove) {
   judge_grasp(held);
   ASSERT_TRUE(held.result.holds);
   const std::vector<RatedLoad> rated = rated_load(held, 4);
+  const std::vector<RatedLoad> threaded = rated_load(held, 4, 3);  // each direction on its own: the same answers
+  ASSERT_EQ(threaded.size(), rated.size());
+  for (std::size_t k = 0; k < rated.size(); ++k) {
+    EXPECT_EQ(threaded[k].angle, rated[k].angle);
+    EXPECT_EQ(threaded[k].load, rated[k].load);
+    EXPECT_EQ(threaded[k].limit, rated[k].limit);
+  }
   int bounded = 0;
   for (const RatedLoad& r : rated) {
     if (r.limit == "the push limit") continue;
