@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
@@ -75,6 +76,12 @@ struct Options {
   std::string scene, script, dump_state, screenshot;
   int width = 1280, height = 800, frames = 3;
   bool headless = false;
+  bool timing = false;  // print the frame times' median and 99th percentile
+  bool play = false;    // the planner plays from the first frame
+  std::string until;    // after the script: run until this file exists (FILE.ready says when waiting)
+  double ui_scale = 0;  // 0: the monitor's content scale
+  int screenshot_scale = 1;           // --screenshot-scale 1|2: the PNGs' pixels per frame pixel
+  bool screenshot_transparent = false;  // --transparent: the 3D view's background alpha 0 (default opaque)
 };
 
 // WxH with 64 <= W, H <= 8192 (both --size options).
@@ -103,6 +110,25 @@ std::string parse_options(const std::vector<std::string>& args, Options& o) {
       if (!value(o.screenshot)) return "--screenshot: needs a file";
     } else if (a == "--headless") {
       o.headless = true;
+    } else if (a == "--screenshot-scale") {
+      std::string v;
+      if (!value(v) || (v != "1" && v != "2")) return "--screenshot-scale: must be 1 or 2, got '" + v + "'";
+      o.screenshot_scale = v == "2" ? 2 : 1;
+    } else if (a == "--transparent") {
+      o.screenshot_transparent = true;
+    } else if (a == "--timing") {
+      o.timing = true;
+    } else if (a == "--play") {
+      o.play = true;
+    } else if (a == "--until") {
+      if (!value(o.until)) return "--until: needs a file";
+    } else if (a == "--ui-scale") {
+      std::string v;
+      if (!value(v)) return "--ui-scale: needs a number";
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(x >= 0.5 && x <= 4.0)) return "--ui-scale: must be a number from 0.5 to 4, got '" + v + "'";
+      o.ui_scale = x;
     } else if (a == "--size") {
       std::string v;
       if (!value(v)) return "--size: needs WxH";
@@ -136,10 +162,46 @@ struct Platform {
   virtual void end_frame() = 0;
   virtual bool gles() const { return false; }
   virtual const char* name() const = 0;
+  virtual float ui_scale() const { return 1.0f; }
 };
+
+// Keys. ImGui 1.86 reads key state once a frame, so a key pressed and released between two frames (a
+// quick tap, xdotool's key) would be missed. The events are queued and handed to ImGui in order, at
+// most one change per key per frame (a tap is down for one frame and up the next), as in the browser
+// (app/web_main.cpp).
+struct KeyEvent {
+  int key, scancode, action, mods;
+};
+std::deque<KeyEvent> g_keys;
+void queue_key(GLFWwindow*, int key, int scancode, int action, int mods) { g_keys.push_back({key, scancode, action, mods}); }
+void feed_keys(GLFWwindow* window) {
+  std::vector<int> changed;
+  while (!g_keys.empty()) {
+    const KeyEvent e = g_keys.front();
+    if (e.action != GLFW_REPEAT && std::find(changed.begin(), changed.end(), e.key) != changed.end()) break;  // the next frame
+    ImGui_ImplGlfw_KeyCallback(window, e.key, e.scancode, e.action, e.mods);
+    changed.push_back(e.key);
+    g_keys.pop_front();
+  }
+}
+
+// HiDPI: the UI drawn `scale` times larger than at 96 dpi. The framebuffer's own ratio to the window
+// (macOS, Wayland) is already in ImGui's DisplayFramebufferScale; the rest (X11's and Windows' content
+// scale) scales the font, rasterised at its drawn size, and the style.
+void scale_ui(float scale, float framebuffer_ratio) {
+  ImGuiIO& io = ImGui::GetIO();
+  io.Fonts->Clear();
+  ImFontConfig cfg;
+  cfg.SizePixels = std::round(13.0f * scale * framebuffer_ratio);
+  io.Fonts->AddFontDefault(&cfg);
+  io.FontGlobalScale = 1.0f / framebuffer_ratio;
+  ImGui::GetStyle().ScaleAllSizes(scale);
+}
 
 struct GlfwPlatform : Platform {
   GLFWwindow* window = nullptr;
+  float ui_scale_ = 0.0f;  // the asked scale (0: the content scale), then the one in use
+  explicit GlfwPlatform(double scale) : ui_scale_(static_cast<float>(scale)) {}
   bool open(int w, int h, std::string& why) override {
     if (!glfwInit()) {
       why = "GLFW cannot start (no display?)";
@@ -157,18 +219,29 @@ struct GlfwPlatform : Platform {
     glfwMakeContextCurrent(window);
     glfwSwapInterval(1);
     ImGui_ImplGlfw_InitForOpenGL(window, true);
+    glfwSetKeyCallback(window, queue_key);  // in front of the backend's (feed_keys calls it)
     ImGui_ImplOpenGL3_Init("#version 330");
+    float xs = 1.0f, ys = 1.0f;
+    glfwGetWindowContentScale(window, &xs, &ys);
+    int ww = 1, wh = 1, fw = 1, fh = 1;
+    glfwGetWindowSize(window, &ww, &wh);
+    glfwGetFramebufferSize(window, &fw, &fh);
+    const float ratio = ww > 0 ? std::max(1.0f, static_cast<float>(fw) / ww) : 1.0f;
+    if (!(ui_scale_ > 0.0f)) ui_scale_ = std::clamp(xs / ratio, 0.5f, 4.0f);
+    scale_ui(ui_scale_, ratio);
     return true;
   }
   bool alive() override { return !glfwWindowShouldClose(window); }
   void begin_frame(int& fb_w, int& fb_h) override {
     glfwPollEvents();
+    feed_keys(window);
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
   }
   void end_frame() override { glfwSwapBuffers(window); }
   const char* name() const override { return "glfw"; }
+  float ui_scale() const override { return ui_scale_; }
   ~GlfwPlatform() override {
     if (!window) return;
     ImGui_ImplOpenGL3_Shutdown();
@@ -321,6 +394,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     }
   }
   app->host.recent = {scene_path};
+  app->screenshot_scale = o.screenshot_scale, app->screenshot_transparent = o.screenshot_transparent;
   app->host.clock_us = now_us;
   app->host.files = true;
   app->host.key_f1 = GLFW_KEY_F1, app->host.key_f12 = GLFW_KEY_F12, app->host.key_estop = GLFW_KEY_F9;
@@ -333,13 +407,16 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   ImGui::StyleColorsDark();
   std::unique_ptr<Platform> platform;
   if (headless) platform = std::make_unique<EglPlatform>();
-  else platform = std::make_unique<GlfwPlatform>();
+  else platform = std::make_unique<GlfwPlatform>(o.ui_scale);
   if (!platform->open(o.width, o.height, why)) {
     err << "phstudio: cannot start the studio (" << platform->name() << "): " << why << "\n";
     platform.reset();
     ImGui::DestroyContext();
     return kFailed;
   }
+  if (headless && o.ui_scale > 0) scale_ui(static_cast<float>(o.ui_scale), 1.0f);
+  app->host.ui_scale = headless ? static_cast<float>(o.ui_scale > 0 ? o.ui_scale : 1.0) : platform->ui_scale();
+  if (o.play) app->studio.run.playing = true;
   if (std::optional<std::string> e = app->renderer.init(platform->gles())) {
     err << "phstudio: " << *e << "\n";
     platform.reset();
@@ -347,7 +424,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     return kFailed;
   }
   std::vector<double> frame_ms;
-  int wait_frames = 0, headless_frames = o.frames, action_index = -1;
+  int wait_frames = 0, headless_frames = o.frames, action_index = -1, held_frames = 0, go_frames = 0;
   std::string failure, script_error;
   double last = now_us();
   while (platform->alive() && !app->host.quit) {
@@ -373,7 +450,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     platform->begin_frame(fw, fh);
     ui::studio_frame(*app, fw, fh);
     if (!app->host.screenshot_path.empty()) {
-      const std::string e = ui::write_png(app->host.screenshot_path, fw, fh, ui::read_pixels(fw, fh));
+      const std::string e = ui::capture_png(*app, app->host.screenshot_path, fw, fh, app->screenshot_scale, app->screenshot_transparent);
       app->host.message = e.empty() ? "wrote " + app->host.screenshot_path : e;
       if (!e.empty()) failure = e;
       app->host.screenshot_path.clear();
@@ -384,6 +461,18 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     frame_ms.push_back(app->host.frame_ms);
     last = t;
     const bool scripted = !o.script.empty();
+    if (!o.until.empty()) {  // held after the script until the file appears, then ten more frames
+      std::error_code ec;
+      {  // FILE.frame: the frames drawn so far (written whole, then renamed), for a driver to wait on
+        std::ofstream(o.until + ".frame.tmp") << frame_ms.size() << "\n";
+        std::filesystem::rename(o.until + ".frame.tmp", o.until + ".frame", ec);
+      }
+      if (!script.empty() || wait_frames > 0) continue;
+      if (++held_frames == 3) std::ofstream(o.until + ".ready") << "ready\n";
+      if (held_frames > 3 && go_frames == 0 && std::filesystem::exists(o.until, ec)) go_frames = 1;
+      if (go_frames > 0 && ++go_frames > 10) break;
+      continue;
+    }
     if (scripted && script.empty() && wait_frames == 0) break;
     if (!scripted && headless && --headless_frames <= 0) break;
   }
@@ -391,7 +480,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     int fw = 0, fh = 0;
     platform->begin_frame(fw, fh);
     ui::studio_frame(*app, fw, fh);
-    const std::string e = ui::write_png(o.screenshot, fw, fh, ui::read_pixels(fw, fh));
+    const std::string e = ui::capture_png(*app, o.screenshot, fw, fh, app->screenshot_scale, app->screenshot_transparent);
     if (!e.empty()) failure = e;
     platform->end_frame();
   }
@@ -401,6 +490,28 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   state["platform"] = platform->name();
   state["frames"] = frame_ms.size();
   state["frame_ms_median"] = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+  state["camera"] = ui::camera_json(app->view.camera);
+  OrderedJson view;  // the 3D viewport in the framebuffer (pixels), the projection, the UI's scale, text focus
+  view["viewport"] = {app->view.vx, app->view.vy, app->view.vw, app->view.vh};
+  view["orthographic"] = app->view.camera.orthographic;
+  view["ui_scale"] = app->host.ui_scale;
+  view["text_input"] = ImGui::GetIO().WantTextInput;
+  view["follow_arm"] = app->follow_arm;
+  state["view"] = view;
+  OrderedJson timing;  // --timing: the frames after the first 5 (shader compilation, first uploads)
+  {
+    std::vector<double> t(frame_ms.begin() + std::min<std::size_t>(5, frame_ms.size()), frame_ms.end());
+    std::sort(t.begin(), t.end());
+    const auto at = [&](double q) { return t.empty() ? 0.0 : t[std::min(t.size() - 1, static_cast<std::size_t>(std::ceil(q * t.size())) - (q > 0 ? 1 : 0))]; };
+    timing["platform"] = platform->name();
+    timing["size"] = {o.width, o.height};
+    timing["frames_timed"] = t.size();
+    timing["median_ms"] = at(0.5);
+    timing["p99_ms"] = at(0.99);
+    timing["max_ms"] = t.empty() ? 0.0 : t.back();
+    timing["planner_step"] = app->studio.run.planner.step;
+    if (o.timing) state["timing"] = timing;
+  }
   state["message"] = app->host.message;
   state["bridge"] = ui::bridge_state_json(*app);
   state["gripper"] = ui::grasp_state_json(app->grasp.model);
@@ -416,7 +527,9 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       return kFailed;
     }
   }
-  if (headless && o.dump_state.empty()) {  // the summary (make run without a display)
+  if (o.timing) {
+    out << timing.dump() << "\n";
+  } else if (headless && o.dump_state.empty()) {  // the summary (make run without a display)
     OrderedJson sum;
     for (const char* k : {"platform", "frames", "length", "prescribed_length", "energy", "tip_error", "planner", "pressures", "warnings"}) sum[k] = state[k];
     sum["scene"] = scene_path;

@@ -47,14 +47,14 @@ else()
 endif()
 
 # The studio's logic without a window (model, camera, scripts, CSV).
-add_executable(phstudio_studio_tests test_studio.cpp)
+add_executable(phstudio_studio_tests test_studio.cpp test_studio_messages.cpp)
 target_link_libraries(phstudio_studio_tests PRIVATE phui GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_studio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(phstudio_studio_tests DISCOVERY_TIMEOUT 60)
 
 # The studio in a real window (xvfb-run) and headless (EGL surfaceless), as separate processes.
 add_executable(phstudio_window_tests test_studio_window.cpp)
-target_link_libraries(phstudio_window_tests PRIVATE GTest::gtest GTest::gtest_main stb)
+target_link_libraries(phstudio_window_tests PRIVATE phui_model GTest::gtest GTest::gtest_main stb)  # phui_model: the camera maths
 target_compile_definitions(phstudio_window_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_window_tests phstudio)
 gtest_discover_tests(phstudio_window_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)

@@ -4,13 +4,17 @@
 #include <stb/stb_image.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "ui/camera.hpp"
 
 namespace {
 
@@ -102,6 +106,176 @@ TEST(StudioHeadless, RendersWithoutADisplay) {
   EXPECT_GT(differing, w * h / 10);
 }
 
+// ---- real input events in a real window (issue 20): xdotool under the same Xvfb ------------------------
+
+// Runs the studio in a GLFW window under Xvfb with `--until GO`, and a shell `input` (xdotool commands)
+// once it waits; `frames N` in the input waits until the studio has drawn N more frames (its GO.frame
+// counter), so each event lands in a frame of its own. $W is the studio's window. Returns the exit code.
+int studio_with_input(const std::string& args, const std::string& input, const std::string& state) {
+  const std::string dir = temp_dir(), go = dir + "/go";
+  for (const char* f : {"", ".ready", ".frame"}) std::filesystem::remove(go + f);
+  const std::string sh = dir + "/input.sh";
+  std::ofstream(sh) << "set -e\n"
+                    << "F=" << go << ".frame\n"
+                    << "count() { cat $F 2>/dev/null || echo 0; }\n"
+                    << "frames() { n=$(( $(count) + $1 )); while [ \"$(count)\" -lt $n ]; do sleep 0.01; done; }\n"
+                    << PHSTUDIO_EXE << " " << args << " --until " << go << " --dump-state " << state << " > " << dir << "/out 2> " << dir << "/err &\n"
+                    << "pid=$!\n"
+                    << "while [ ! -e " << go << ".ready ]; do kill -0 $pid 2>/dev/null || exit 90; sleep 0.02; done\n"
+                    << "W=$(xdotool search --sync --name 'PH Shape Studio' | head -1)\n"
+                    << input << "\n"
+                    << "touch " << go << "\n"
+                    << "wait $pid\n";
+  const int status = std::system(("timeout 240 " + kXvfb + " sh " + sh).c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const std::string kDefault = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/three_obstacles.json";
+
+ph::ui::Camera camera_of(const json& s) {
+  ph::ui::Camera c;
+  const json& j = s.at("camera");
+  c.target = ph::Vec3(j["target"][0], j["target"][1], j["target"][2]);
+  c.distance = j["distance"], c.yaw = j["yaw"], c.pitch = j["pitch"], c.fov_y = j["fov"];
+  c.orthographic = s["view"]["orthographic"];
+  return c;
+}
+ph::ui::Vec2 viewport_size(const json& s) { return ph::ui::Vec2(s["view"]["viewport"][2], s["view"]["viewport"][3]); }
+std::vector<ph::Vec3> points_of(const json& a) {
+  std::vector<ph::Vec3> out;
+  for (const json& p : a) out.emplace_back(p[0], p[1], p[2]);
+  return out;
+}
+void expect_same_camera(const json& a, const json& b, const std::string& what) {
+  for (const char* k : {"distance", "yaw", "pitch", "fov"}) EXPECT_NEAR(a["camera"][k].get<double>(), b["camera"][k].get<double>(), 1e-12) << what << " " << k;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a["camera"]["target"][k].get<double>(), b["camera"]["target"][k].get<double>(), 1e-12) << what;
+}
+
+// The untouched studio, the reference for the runs below (the opening view is deterministic).
+const json& baseline() {
+  static const json b = [] {
+    const std::string state = temp_dir() + "/baseline.json";
+    EXPECT_EQ(studio_with_input(kDefault, "frames 2", state), 0);
+    return read_json(state);
+  }();
+  return b;
+}
+
+// A click on empty space, a click after the pointer's jump to it (the move and the press in one frame:
+// the old bug), and a press with a 3 px motion (inside the 4 px dead zone) leave the camera as it was.
+TEST(StudioInput, AClickWithoutMotionLeavesTheCameraUnchanged) {
+  const json& b = baseline();
+  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
+  const std::string e1 = std::to_string(vx + 10) + " " + std::to_string(vy + 10), e2 = std::to_string(vx + 200) + " " + std::to_string(vy + 12);
+  const std::string state = temp_dir() + "/click.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + e1 + "; frames 2; xdotool click 1; frames 3\n"
+                              "xdotool mousemove --window $W " + e2 + " click 1; frames 3\n"
+                              "xdotool mousedown 1; frames 2; xdotool mousemove_relative 3 0; frames 2; xdotool mouseup 1; frames 2",
+                              state),
+            0);
+  const json s = read_json(state);
+  expect_same_camera(s, b, "after the clicks");
+  EXPECT_EQ(s["planner"]["step"], 0);
+}
+
+// A drag on empty space orbits from the press point: 40 px right turns the yaw by -0.008 rad a pixel,
+// exactly the 40 px (the dead zone does not eat the start of the motion); 6 px, just past it, orbits.
+TEST(StudioInput, ADragOnEmptySpaceOrbitsFromThePress) {
+  const json& b = baseline();
+  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
+  const std::string state = temp_dir() + "/orbit.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + std::to_string(vx + 10) + " " + std::to_string(vy + 10) + "; frames 2\n"
+                              "xdotool mousedown 1; frames 2\n"
+                              "for i in 1 2 3 4 5 6 7 8; do xdotool mousemove_relative 5 0; frames 1; done\n"
+                              "xdotool mouseup 1; frames 2\n"
+                              "xdotool mousedown 1; frames 2; xdotool mousemove_relative 0 6; frames 2; xdotool mouseup 1; frames 2",
+                              state),
+            0);
+  const json s = read_json(state);
+  EXPECT_NEAR(s["camera"]["yaw"].get<double>(), b["camera"]["yaw"].get<double>() - 0.008 * 40, 1e-9);
+  EXPECT_NEAR(s["camera"]["pitch"].get<double>(), b["camera"]["pitch"].get<double>() + 0.008 * 6, 1e-9);
+  EXPECT_NEAR(s["camera"]["distance"].get<double>(), b["camera"]["distance"].get<double>(), 1e-12);
+}
+
+// One wheel notch up zooms by 0.88 towards the cursor: the point under it (in the plane through the
+// orbit centre) keeps its pixel; one notch down undoes it exactly.
+TEST(StudioInput, AWheelNotchZoomsTowardsTheCursorByABoundedFactor) {
+  const json& b = baseline();
+  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
+  const ph::ui::Vec2 px(180, 250);  // in the viewport, off its centre
+  const std::string at = std::to_string(vx + int(px.x())) + " " + std::to_string(vy + int(px.y()));
+  const std::string in = temp_dir() + "/wheel_in.json", back = temp_dir() + "/wheel_back.json";
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W " + at + "; frames 2; xdotool click 4; frames 3", in), 0);
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W " + at + "; frames 2; xdotool click 4; frames 3; xdotool click 5; frames 3", back), 0);
+  const json s = read_json(in);
+  const ph::ui::Camera c0 = camera_of(b), c1 = camera_of(s);
+  EXPECT_NEAR(c1.distance / c0.distance, 0.88, 1e-12);
+  const ph::ui::Vec2 vp = viewport_size(b);
+  const ph::Vec3 fixed = ph::ui::drag_target(c0, c0.target, px, vp).value();
+  EXPECT_LT((ph::ui::project(c1, fixed, vp).value() - px).norm(), 1e-6) << "the point under the cursor moved";
+  EXPECT_GT((c1.target - c0.target).norm(), 1e-6) << "the zoom went to the orbit centre, not the cursor";
+  expect_same_camera(read_json(back), b, "a notch in and out");
+}
+
+// F frames the arm (at least 300 px long at 1280 x 800); Home brings the whole scene into view; the
+// opening view has the arm at least 100 px long and the target inside the view.
+TEST(StudioInput, FFramesTheArmAndHomeTheScene) {
+  const json& b = baseline();
+  const ph::ui::Vec2 vp = viewport_size(b);
+  const auto inside = [&](const ph::ui::Camera& c, const ph::Vec3& p) {
+    const std::optional<ph::ui::Vec2> q = ph::ui::project(c, p, vp);
+    return q && q->x() >= 0 && q->x() <= vp.x() && q->y() >= 0 && q->y() <= vp.y();
+  };
+  const std::vector<ph::Vec3> gl = points_of(b["gl_polygon"]);
+  const ph::Vec3 target(b["scene"]["target"]["point"][0], b["scene"]["target"]["point"][1], b["scene"]["target"]["point"][2]);
+  EXPECT_GE(ph::ui::projected_length(camera_of(b), gl, vp), 100.0);
+  EXPECT_TRUE(inside(camera_of(b), target));
+  const std::string f = temp_dir() + "/key_f.json", home = temp_dir() + "/key_home.json";
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key f; frames 3", f), 0);
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key f; frames 3; xdotool key Home; frames 3", home), 0);
+  const double framed = ph::ui::projected_length(camera_of(read_json(f)), gl, vp);
+  std::printf("the default preset's arm: %.0f px at the opening, %.0f px after F\n", ph::ui::projected_length(camera_of(b), gl, vp), framed);
+  EXPECT_GE(framed, 300.0);
+  const json h = read_json(home);
+  EXPECT_TRUE(inside(camera_of(h), target));
+  for (const json& o : h["scene"]["obstacles"]) EXPECT_TRUE(inside(camera_of(h), ph::Vec3(o["center"][0], o["center"][1], o["center"][2])));
+  EXPECT_LT(ph::ui::projected_length(camera_of(h), gl, vp), framed);
+}
+
+// Shortcut letters typed into a text field (the File menu's path) do not act: no planner step, no view
+// change; the same N outside a field steps the planner. Quick taps are all seen (the key queue).
+TEST(StudioInput, AShortcutTypedInATextFieldDoesNotAct) {
+  const json& b = baseline();
+  const std::string typed = temp_dir() + "/typed.json", taps = temp_dir() + "/taps.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W 18 9 click 1; frames 3\n"
+                              "xdotool mousemove --window $W 120 36 click 1; frames 3\n"
+                              "xdotool type --delay 0 'nr1f'; frames 12",
+                              typed),
+            0);
+  const json s = read_json(typed);
+  EXPECT_TRUE(s["view"]["text_input"].get<bool>()) << "the click did not focus the path field";
+  EXPECT_EQ(s["planner"]["step"], 0);
+  expect_same_camera(s, b, "typing in a field");
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key --delay 0 n n n n n; frames 14", taps), 0);
+  const json t = read_json(taps);
+  EXPECT_FALSE(t["view"]["text_input"].get<bool>());
+  EXPECT_EQ(t["planner"]["step"], 5) << "five quick taps of N";
+}
+
+// HiDPI: --ui-scale 2 draws the UI twice as large (the menu bar, so the viewport's top, doubles).
+TEST(StudioInput, TheUiScalesForHiDpi) {
+  const json& b = baseline();
+  EXPECT_EQ(b["view"]["ui_scale"], 1.0);  // Xvfb's content scale
+  const std::string state = temp_dir() + "/scaled.json";
+  ASSERT_EQ(studio_with_input(kDefault + " --ui-scale 2", "frames 2", state), 0);
+  const json s = read_json(state);
+  EXPECT_EQ(s["view"]["ui_scale"], 2.0);
+  EXPECT_NEAR(s["view"]["viewport"][1].get<double>(), 2.0 * b["view"]["viewport"][1].get<double>(), 1.0);
+}
+
 TEST(StudioHeadless, BadScriptsAndOptionsExitTwoWithOneLine) {
   const std::string state = temp_dir() + "/bad.json";
   EXPECT_EQ(studio("env -u DISPLAY", "--headless", json::array({{{"action", "teleport"}}}), state), 2);
@@ -167,6 +341,102 @@ TEST(StudioHeadless, TheGripperEnvelopeMapsASweepAndOpensACell) {
   };
   ASSERT_GE(holds, 1) << e.dump();  // the 38 and 50 mm caps at 32 mm without a push: the gripper's range
   EXPECT_GT(count(png, 70, 185, 95), count(before, 70, 185, 95) + 1500 * holds);
+}
+
+// F12 and --screenshot (issue 20): an opaque PNG by default, every alpha 255, also under the influence
+// shells (whose blending took it down to 0.55 before); --transparent: the 3D view's background alpha 0
+// and the arm opaque; --screenshot-scale 2: twice the width and height.
+TEST(StudioHeadless, ScreenshotsAreOpaqueByDefaultTransparentOnRequestAndTwiceAsLarge) {
+  const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/three_obstacles.json";
+  const auto shoot = [&](const std::string& name, const std::string& extra, int& w, int& h) {
+    const std::string png = temp_dir() + "/" + name + ".png", state = temp_dir() + "/" + name + ".json";
+    EXPECT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", scene + " --headless --size 640x400 --screenshot " + png + " " + extra,
+                     json::array({{{"action", "frames"}, {"count", 1}}}), state),
+              0)
+        << name;
+    int n = 0;
+    unsigned char* px = stbi_load(png.c_str(), &w, &h, &n, 4);
+    std::vector<unsigned char> out;
+    if (px) out.assign(px, px + 4 * w * h), stbi_image_free(px);
+    return out;
+  };
+  int w = 0, h = 0;
+  const std::vector<unsigned char> opaque = shoot("opaque", "", w, h);
+  ASSERT_EQ(opaque.size(), 4u * 640 * 400);
+  EXPECT_EQ(w, 640);
+  int not_opaque = 0;
+  for (std::size_t i = 3; i < opaque.size(); i += 4) not_opaque += opaque[i] != 255;
+  EXPECT_EQ(not_opaque, 0);
+  const std::vector<unsigned char> clear = shoot("transparent", "--transparent", w, h);
+  ASSERT_EQ(clear.size(), 4u * 640 * 400);
+  int zero = 0, full = 0;
+  for (std::size_t i = 3; i < clear.size(); i += 4) zero += clear[i] == 0, full += clear[i] == 255;
+  EXPECT_GT(zero, 640 * 400 / 10) << "the 3D view's background";
+  EXPECT_GT(full, 640 * 400 / 10) << "the panels and the arm";
+  const std::vector<unsigned char> big = shoot("twice", "--screenshot-scale 2", w, h);
+  EXPECT_EQ(w, 1280);
+  EXPECT_EQ(h, 800);
+  not_opaque = 0;
+  for (std::size_t i = 3; i < big.size(); i += 4) not_opaque += big[i] != 255;
+  EXPECT_EQ(not_opaque, 0);
+  EXPECT_EQ(studio("env -u DISPLAY", "--headless --screenshot-scale 3", json::array(), temp_dir() + "/bad.json"), 2);
+}
+
+// The run's logs exported from the studio (headless, File > Export run log's script action) are what
+// phstudio plan writes for the same scene: the CSV byte for byte; the JSON Lines byte for byte but for
+// the summary's planning_time (the CLI's wall clock of its steps, which the studio does not time).
+TEST(StudioHeadless, ExportedRunLogsAreThePlanCommands) {
+  const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/three_obstacles.json", d = temp_dir();
+  const json script = json::array({{{"action", "play"}, {"steps", 2000}}, {{"action", "scrub"}, {"time", 1.0}},
+                                   {{"action", "export_logs"}, {"file", d + "/studio.csv"}}, {{"action", "export_logs"}, {"file", d + "/studio.jsonl"}}});
+  ASSERT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", scene + " --headless", script, d + "/export.json"), 0);
+  EXPECT_EQ(read_json(d + "/export.json")["message"].get<std::string>().rfind("wrote " + d + "/studio.jsonl (", 0), 0u);
+  ASSERT_EQ(std::system((std::string(PHSTUDIO_EXE) + " plan " + scene + " --format csv > " + d + "/cli.csv").c_str()), 0);
+  ASSERT_EQ(std::system((std::string(PHSTUDIO_EXE) + " plan " + scene + " > " + d + "/cli.jsonl").c_str()), 0);
+  const auto slurp = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  const std::string sc = slurp(d + "/studio.csv"), cc = slurp(d + "/cli.csv");
+  EXPECT_GT(std::count(cc.begin(), cc.end(), '\n'), 100);
+  EXPECT_EQ(sc, cc);
+  std::istringstream sj(slurp(d + "/studio.jsonl")), cj(slurp(d + "/cli.jsonl"));
+  std::string a, b;
+  int lines = 0;
+  while (std::getline(cj, b)) {
+    ASSERT_TRUE(std::getline(sj, a)) << "line " << lines;
+    if (b.rfind("{\"summary\"", 0) == 0) {
+      json cli = json::parse(b), st = json::parse(a);
+      EXPECT_TRUE(cli["summary"].contains("planning_time"));
+      EXPECT_FALSE(st["summary"].contains("planning_time"));
+      cli["summary"].erase("planning_time");
+      EXPECT_EQ(st, cli);
+      EXPECT_TRUE(cli["summary"]["reached"].get<bool>());
+    } else {
+      EXPECT_EQ(a, b) << "line " << lines;
+    }
+    ++lines;
+  }
+  EXPECT_FALSE(std::getline(sj, a));
+}
+
+// Real-time playback on the headless target: played at 1x for 200 frames (about 5 s or more of wall
+// time on this machine), the simulated time shown is the wall time the frames took, measured by the
+// studio's own frame clock, within 5 %: the playback carries its remainder (under one dt = 0.05 s,
+// 1 % of 5 s), so only frames slower than kMaxFrameWall (0.25 s) or steps slower than the frame's
+// budget can take it further; and it is independent of the frame rate, which here is whatever
+// llvmpipe gives. The wall time is checked to be at least 5 s so the bound means 5 %.
+TEST(StudioHeadless, PlaybackAtOneXFollowsWallTime) {
+  const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/concave_trap.json", state = temp_dir() + "/realtime.json";
+  const json script = json::array({{{"action", "speed"}, {"value", 1}}, {{"action", "play"}}, {{"action", "frames"}, {"count", 200}}});
+  ASSERT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", scene + " --headless --size 640x400", script, state), 0);
+  const json p = read_json(state)["planner"]["playback"];
+  const double wall = p["wall_s"].get<double>(), sim = p["sim_s"].get<double>();
+  std::printf("[ measured ] 1x playback: %.3f s simulated over %.3f s of frames (%.4f)\n", sim, wall, sim / wall);
+  ASSERT_GE(wall, 5.0);
+  EXPECT_NEAR(sim / wall, 1.0, 0.05);
 }
 
 }  // namespace

@@ -14,9 +14,7 @@ namespace {
 
 using namespace ph::bridge;
 
-void tip(const char* text) {
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
-}
+void tip(const char* text) { item_tip(text); }  // beside the item, wrapped (ui/plot.hpp)
 
 // The goal of the arm's present shape, with the actuator's limits: what a connection commands.
 Result<ShapeGoal> goal_of(const Studio& s) {
@@ -38,11 +36,12 @@ void show_measured(StudioApp& app, const std::optional<Telemetry>& t) {
   for (const Vec3& p : m->points) app.view.measured_curve.push_back(rod_to_world(app.studio, p));
 }
 
-void bars(const char* label, const std::vector<double>& commanded, const std::vector<double>& measured, const std::vector<double>& limits) {
+void bars(const char* label, const std::vector<double>& commanded, const std::vector<double>& measured, const std::vector<double>& limits, PressureUnit u) {
   for (std::size_t i = 0; i < limits.size(); ++i) {
     const double c = i < commanded.size() ? commanded[i] : 0.0, m = i < measured.size() ? measured[i] : 0.0, lim = std::max(1.0, limits[i]);
     char text[96];
-    std::snprintf(text, sizeof text, "%s %zu: cmd %.3f / meas %.3f bar (max %.2f)", label, i + 1, c / 1e5, m / 1e5, lim / 1e5);
+    const char* f = u == PressureUnit::kPa ? "%s %zu: cmd %.1f / meas %.1f %s (max %.0f)" : "%s %zu: cmd %.3f / meas %.3f %s (max %.2f)";
+    std::snprintf(text, sizeof text, f, label, i + 1, pressure_in(c, u), pressure_in(m, u), pressure_unit_name(u), pressure_in(lim, u));
     ImGui::ProgressBar(static_cast<float>(std::clamp(m / lim, 0.0, 1.0)), ImVec2(-1, 0), text);
     // the commanded set-point as a tick over the measured bar
     const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
@@ -149,7 +148,7 @@ void bridge_panel(StudioApp& app) {
       if (ImGui::Button("E-STOP (F9)")) app.host.bridge->request(Request::estop);
       ImGui::PopStyleColor();
       tip("Vents at once and latches until reset; reset returns to idle (disarmed). A real rig also needs a hardwired e-stop.");
-      bars("ch", s.state.commanded, s.last ? s.last->pressures : std::vector<double>{}, s.limits);
+      bars("ch", s.state.commanded, s.last ? s.last->pressures : std::vector<double>{}, s.limits, app.pressure_unit);
       if (s.last && !s.last->faults.empty()) {
         std::string f;
         for (const std::string& x : s.last->faults) f += (f.empty() ? "" : ", ") + x;
@@ -192,7 +191,7 @@ void bridge_panel(StudioApp& app) {
   std::vector<double> limits;
   if (app.studio.doc.scene.actuator) limits = safety_of(app.studio).p_max;
   if (c) ImGui::Text("command %llu: %s", (unsigned long long)c->packet.seq, mode_name(c->packet.mode));
-  bars("ch", c ? c->packet.pressures : std::vector<double>{}, x && x->packet ? x->packet->pressures : std::vector<double>{}, limits);
+  bars("ch", c ? c->packet.pressures : std::vector<double>{}, x && x->packet ? x->packet->pressures : std::vector<double>{}, limits, app.pressure_unit);
   errors_line(app);
   for (const auto& e : r.recording.events)
     if (e.first <= r.t && e.first > r.t - 2.0) ImGui::TextDisabled("%.3f s  %s", e.first, e.second.c_str());

@@ -18,9 +18,7 @@ constexpr double kPi = 3.14159265358979323846;
 const ImU32 kFingerColour[] = {IM_COL32(240, 150, 60, 255), IM_COL32(70, 200, 190, 255), IM_COL32(170, 120, 240, 255), IM_COL32(220, 220, 90, 255)};
 ImU32 finger_colour(std::size_t i) { return kFingerColour[i % 4]; }
 
-void tip(const char* text) {
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
-}
+void tip(const char* text) { item_tip(text); }  // beside the item, wrapped (ui/plot.hpp)
 
 // An orthographic view of the gripper: yaw about z, then pitch; the palm's centre a little above the
 // view's middle.
@@ -148,9 +146,10 @@ void plots(GraspUi& ui, const GraspFrame& fr, float width) {
   tip("The selected finger's bend sensors against each phalange's reference, the goal's equivalent curvature [5.15] (Fig. 5.14a, 5.15b). The proximal phalange bends less than its reference: it presses the cap where the goal only touches it.");
 }
 
-void finger_table(const GraspModel& m, const GraspFrame& fr) {
+void finger_table(const GraspModel& m, const GraspFrame& fr, PressureUnit u) {
   if (!ImGui::BeginTable("fingers", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) return;
-  for (const char* h : {"finger", "L (mm)", "pressures (kPa)", "FSR (N)", "conformity (mm)", "reachable"}) ImGui::TableSetupColumn(h);
+  const std::string pressures = std::string("pressures (") + pressure_unit_name(u) + ")";
+  for (const char* h : {"finger", "L (mm)", pressures.c_str(), "FSR (N)", "conformity (mm)", "reachable"}) ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
   for (std::size_t i = 0; i < m.sim.result.fingers.size(); ++i) {
     const gripper::FingerResult& f = m.sim.result.fingers[i];
@@ -162,10 +161,11 @@ void finger_table(const GraspModel& m, const GraspFrame& fr) {
     ImGui::TableNextColumn();
     std::string p;
     const std::vector<double>& pr = fr.approaching || fr.pressures[i].empty() ? std::vector<double>{} : fr.pressures[i];
+    const char* pf = u == PressureUnit::kPa ? "%.1f" : "%.3f";
     if (pr.empty())
-      for (const SegmentInverse& s : f.goal.pressures.segments) p += (p.empty() ? "" : ", ") + fmt(1e-3 * (s.pressures.empty() ? 0.0 : s.pressures[0]), "%.1f");
+      for (const SegmentInverse& s : f.goal.pressures.segments) p += (p.empty() ? "" : ", ") + fmt(pressure_in(s.pressures.empty() ? 0.0 : s.pressures[0], u), pf);
     else
-      for (double x : pr) p += (p.empty() ? "" : ", ") + fmt(1e-3 * x, "%.1f");
+      for (double x : pr) p += (p.empty() ? "" : ", ") + fmt(pressure_in(x, u), pf);
     ImGui::TextUnformatted(p.c_str());
     ImGui::TableNextColumn();
     ImGui::Text("%.3f", i < fr.fsr.size() ? fr.fsr[i] : 0.0);
@@ -185,18 +185,28 @@ void toolbar(StudioApp& app) {
   if (ImGui::Button("Restart")) m.time = 0.0, m.playing = true;
   ImGui::SameLine();
   ImGui::SetNextItemWidth(220);
-  float t = static_cast<float>(m.time);
-  if (ImGui::SliderFloat("##time", &t, 0.0f, static_cast<float>(m.end_time()), "t = %.2f s")) {
+  double t = m.time;
+  const double t0 = 0.0, t1 = m.end_time();
+  if (ImGui::SliderScalar("##time", ImGuiDataType_Double, &t, &t0, &t1, "t = %.2f s")) {
     m.playing = false;
     grasp_seek(m, t);
   }
-  tip("The clock: the approach, then the regulation.");
+  tip("The clock (s): the approach, then the regulation.");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(90);
-  ImGui::SliderFloat("N##push", &ui.push_force, 0.1f, 3.0f, "%.1f");
+  std::string error;
+  double f = ui.push_force, a = ui.push_azimuth;
+  if (number_field("N##push", f, 0, 70, error)) {
+    if (f >= 0.0 && f <= 100.0) ui.push_force = f;
+    else error = "push: " + decimal_text(f) + " N is outside 0 to 100 N";
+  }
+  tip("The push's force (N)");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(90);
-  ImGui::SliderFloat("deg##push", &ui.push_azimuth, -180.0f, 180.0f, "%.0f");
+  if (number_field("deg##push", a, 0, 70, error)) {
+    if (a >= -360.0 && a <= 360.0) ui.push_azimuth = a;
+    else error = "push: " + decimal_text(a) + " deg is outside -360 to 360 deg";
+  }
+  tip("The push's direction (deg about z from the thumb; 180: away from it)");
+  if (!error.empty()) notify(app, error, Severity::error);
   ImGui::SameLine();
   if (ImGui::Button("Push")) {
     const double a = ui.push_azimuth * kPi / 180;
@@ -222,16 +232,14 @@ ImU32 verdict_colour(const std::string& v) {
   return it == colours.end() ? IM_COL32(200, 200, 200, 255) : it->second;
 }
 
-// from / to / count of one axis, edited in `unit`s of the spec's.
-bool sweep_inputs(const char* label, gripper::Sweep& w, double unit, const char* format) {
+// from / to / count of one axis, shown in units 10^-k of the spec's (k = 3: metres in mm): typed digits
+// stored exactly (number_field).
+bool sweep_inputs(const char* label, gripper::Sweep& w, int k, std::string& error) {
   ImGui::PushID(label);
-  double from = w.from * unit, to = w.to * unit;
   bool changed = false;
-  ImGui::SetNextItemWidth(70);
-  if (ImGui::InputDouble("##from", &from, 0, 0, format)) w.from = from / unit, changed = true;
+  changed |= number_field("##from", w.from, k, 70, error);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(70);
-  if (ImGui::InputDouble("##to", &to, 0, 0, format)) w.to = to / unit, changed = true;
+  changed |= number_field("##to", w.to, k, 70, error);
   ImGui::SameLine();
   ImGui::SetNextItemWidth(80);
   if (ImGui::InputInt("##count", &w.count)) w.count = std::clamp(w.count, 1, 50), changed = true;
@@ -383,11 +391,13 @@ void envelope_panel(StudioApp& app) {
   GraspModel& m = app.grasp.model;
   GraspEnvelope& e = m.envelope;
   ImGui::TextDisabled("from, to, count");
-  sweep_inputs("diameter (mm)", e.spec.diameters, 1e3, "%.1f");
+  std::string sweep_error;
+  sweep_inputs("diameter (mm)", e.spec.diameters, 3, sweep_error);
   tip("The caps' diameters at their widest point (mm): from, to, and how many (1 to 50).");
-  sweep_inputs("depth (mm)", e.spec.depths, 1e3, "%.1f");
+  sweep_inputs("depth (mm)", e.spec.depths, 3, sweep_error);
   tip("The widest point's depth below the palm (mm): where the arm holds the gripper over the cap.");
-  sweep_inputs("rim (deg)", e.spec.rims, 1.0, "%.0f");
+  sweep_inputs("rim (deg)", e.spec.rims, 0, sweep_error);
+  if (!sweep_error.empty()) notify(app, sweep_error, Severity::error);
   tip("The rim angle from the top (deg): past 90 the rim curls under the widest point. Each rim angle gets its own map.");
   bool sphere = std::count(e.spec.shapes.begin(), e.spec.shapes.end(), gripper::CapShape::sphere) > 0;
   bool ellipsoid = std::count(e.spec.shapes.begin(), e.spec.shapes.end(), gripper::CapShape::ellipsoid) > 0;
@@ -402,14 +412,16 @@ void envelope_panel(StudioApp& app) {
   }
   if (ellipsoid) {
     ImGui::SameLine();
-    ImGui::SetNextItemWidth(70);
-    ImGui::InputDouble("height ratio", &e.spec.ellipsoid_ratio, 0, 0, "%.2f");
+    std::string error;
+    number_field("height ratio (1)", e.spec.ellipsoid_ratio, 0, 70, error);
+    if (!error.empty()) notify(app, error, Severity::error);
   }
   ImGui::SetNextItemWidth(70);
-  ImGui::InputDouble("push (N)", &e.spec.push, 0, 0, "%.2f");
+  std::string error;
+  number_field("push (N)", e.spec.push, 0, 70, error);
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(70);
-  ImGui::InputDouble("from (deg)", &e.spec.push_direction, 0, 0, "%.0f");
+  number_field("from (deg)", e.spec.push_direction, 0, 70, error);
+  if (!error.empty()) notify(app, error, Severity::error);
   tip("Each cap's push: this force for 1 s from t = 3 s of the regulation, from this direction (deg about z from +x; 180: away from the thumb); 0: none. The rated load is measured in 8 directions either way.");
   const std::string why = envelope_check(e.spec);
   const std::size_t n = e.spec.shapes.size() * static_cast<std::size_t>(std::max(0, e.spec.diameters.count) * std::max(0, e.spec.depths.count) * std::max(0, e.spec.rims.count));
@@ -520,7 +532,7 @@ void gripper_window(StudioApp& app) {
   ImGui::BeginChild("side", ImVec2(0, side));
   if (ImGui::BeginTabBar("gripper_tabs")) {
     if (ImGui::BeginTabItem("Fingers")) {
-      finger_table(ui.model, fr);
+      finger_table(ui.model, fr, app.pressure_unit);
       ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.sim.scene.control.force_setpoint);
       ImGui::SetNextItemWidth(160);
       if (ImGui::BeginCombo("curvature plot", r.fingers[std::min<std::size_t>(ui.finger, r.fingers.size() - 1)].name.c_str())) {

@@ -155,6 +155,44 @@ std::array<float, 4> curvature_color(double r) {
   return c;
 }
 
+std::array<float, 4> tip_error_color(double e, double tol) {
+  const double x = std::clamp(std::log10(std::max(e, 1e-300) / std::max(tol, 1e-300)) / 2.0, 0.0, 1.0);  // 0 at tol, 1 at 100 tol
+  const Color stops[3] = {{0.25f, 0.90f, 0.35f, 1.0f}, {0.95f, 0.90f, 0.20f, 1.0f}, {0.95f, 0.25f, 0.20f, 1.0f}};
+  const int i = std::min(static_cast<int>(x * 2.0), 1);
+  const float f = static_cast<float>(x * 2.0 - i);
+  Color c;
+  for (int k = 0; k < 4; ++k) c[k] = stops[i][k] * (1 - f) + stops[i + 1][k] * f;
+  return c;
+}
+
+Trail build_trail(const Studio& s, double ghost_every) {
+  Trail tr;
+  const int shown = std::min(s.run.playhead, timeline_size(s) - 1);
+  if (shown < 0) return tr;
+  const std::vector<PlanStep>& steps = s.run.timeline->steps;
+  const int stride = std::max(1, (shown + kTrailMaxPoints) / kTrailMaxPoints);  // ceil((shown + 1) / max)
+  for (int i = 0; i <= shown; i += stride) tr.steps.push_back(i);
+  if (tr.steps.back() != shown) tr.steps.push_back(shown);
+  for (int i : tr.steps) tr.base.push_back(steps[i].base), tr.tip.push_back(steps[i].tip), tr.tip_error.push_back(steps[i].tip_error);
+  const double dt = s.doc.scene.planner.dt;
+  if (ghost_every > 0 && dt > 0) {
+    const int every = std::max(1, static_cast<int>(std::lround(ghost_every / dt)));
+    for (int i = 0; i <= shown; i += every) {
+      const std::vector<Vec3>& P = steps[i].control_points;
+      std::vector<Vec3> curve;
+      for (int j = 0; j <= 64 && !P.empty(); ++j) {  // de Casteljau on the Bezier points
+        std::vector<Vec3> q = P;
+        const double u = j / 64.0;
+        for (std::size_t r = q.size() - 1; r > 0; --r)
+          for (std::size_t k = 0; k < r; ++k) q[k] = (1 - u) * q[k] + u * q[k + 1];
+        curve.push_back(q[0]);
+      }
+      tr.ghosts.push_back(std::move(curve));
+    }
+  }
+  return tr;
+}
+
 Camera frame_scene(const Studio& s, PresetView v, double aspect) {
   Vec3 c;
   const double r = scene_radius(s, c);
@@ -245,6 +283,14 @@ FrameGeometry build_geometry(const Studio& s, const ViewState& v) {
       circle(g.lines, d.points[i] + d.normals[i] / d.kappa[i], d.normals[i], d.tangents[i], 1.0 / d.kappa[i], {0.95f, 0.95f, 0.95f, 1});
   }
   if (o.backbone && s.run.last) polyline(g.lines, s.run.last->backbone.points, {0.95f, 0.3f, 0.3f, 1});
+  if (o.trail || o.ghost_arms) {  // the run's trail (issue 21), in the scene (depth tested)
+    const Trail tr = build_trail(s, o.ghost_arms ? o.ghost_every : 0.0);
+    if (o.trail && tr.base.size() > 1) {
+      polyline(g.scene_lines, tr.base, {0.85f, 0.85f, 0.95f, 1});
+      for (std::size_t i = 0; i + 1 < tr.tip.size(); ++i) line(g.scene_lines, tr.tip[i], tr.tip[i + 1], tip_error_color(tr.tip_error[i + 1], sc.planner.tolerance));
+    }
+    for (const std::vector<Vec3>& arm : tr.ghosts) polyline(g.scene_lines, arm, {0.70f, 0.72f, 0.80f, 0.55f});
+  }
   // the guided planner's route for the base, on the ground plane (cyan; dashed grey when it found none)
   const GuideRoute& route = s.run.planner.route;
   if (o.route && sc.robot.kind == RobotKind::mobile && sc.planner.mode == PlannerMode::guided && route.points.size() > 1) {
@@ -291,7 +337,8 @@ void Renderer::upload(const std::vector<Vertex>& v) {
 void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_height) {
   if (fb_width <= 0 || fb_height <= 0) return;
   glViewport(0, 0, fb_width, fb_height);
-  glClearColor(0.13f, 0.14f, 0.16f, 1.0f);
+  if (transparent) glClearColor(0.0f, 0.0f, 0.0f, 0.0f);  // premultiplied over nothing (ui/screenshot.cpp un-premultiplies)
+  else glClearColor(0.13f, 0.14f, 0.16f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   if (v.vw <= 0 || v.vh <= 0) return;
   const FrameGeometry g = build_geometry(s, v);
@@ -310,14 +357,16 @@ void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_he
     glUseProgram(program);
     glUniformMatrix4fv(glGetUniformLocation(program, "u_view_projection"), 1, GL_FALSE, vp.data());
     if (program == mesh_program_) glUniform3f(glGetUniformLocation(program, "u_light"), float(light.x()), float(light.y()), float(light.z()));
-    else glUniform1f(glGetUniformLocation(program, "u_point_size"), 7.0f);
+    else glUniform1f(glGetUniformLocation(program, "u_point_size"), 7.0f * point_scale);
     upload(verts);
     glDrawArrays(mode, 0, static_cast<GLsizei>(verts.size()));
   };
   draw_with(mesh_program_, g.opaque, GL_TRIANGLES);
   draw_with(line_program_, g.scene_lines, GL_LINES);
   glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  // colour: over; alpha: a + (1 - a) alpha_dst, so an opaque frame stays opaque under the shells (the
+  // plain SRC_ALPHA factor on alpha too made it fall to 0.55 there: a washed-out PNG)
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
   glDepthMask(GL_FALSE);
   draw_with(mesh_program_, g.transparent, GL_TRIANGLES);
   glDepthMask(GL_TRUE);

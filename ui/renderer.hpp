@@ -25,6 +25,9 @@ struct Overlays {
   bool backbone = false;        // the sliding-mode backbone [3.52-3.54] next to its PH model
   bool route = true;            // the guided planner's route for the base (core/guide.hpp)
   bool ghosts = false;          // the other septics with this GL polygon, with their energies
+  bool trail = true;            // the base's and the tip's paths up to the step shown (the tip's by tip error)
+  bool ghost_arms = false;      // the arm every ghost_every seconds of the run (the thesis's Fig. 3.7/3.12)
+  double ghost_every = 1.0;     // s
 };
 
 // The view state: the only state the UI owns.
@@ -61,11 +64,29 @@ class Renderer {
   void draw(const Studio& s, const ViewState& v, int fb_width, int fb_height);
   void shutdown();
   ~Renderer() = default;
+  // A screenshot's settings (ui/screenshot.cpp): a transparent background (clear to alpha 0), and the
+  // handles' point size scaled with the image (2x: twice the pixels).
+  bool transparent = false;
+  float point_scale = 1.0f;
 
  private:
   unsigned mesh_program_ = 0, line_program_ = 0, vao_ = 0, vbo_ = 0;
   void upload(const std::vector<Vertex>& v);
 };
+
+// The trail (issue 21): the plan's base and tip at the timeline's steps 0..playhead (every step while
+// they are at most kTrailMaxPoints, else every k-th and the step shown), the tip error at each, and the
+// ghost arms: the ROM curve (its 8 Bezier points [3.26], 65 points along it) at the steps t = 0, N, 2N, ...
+struct Trail {
+  std::vector<int> steps;
+  std::vector<Vec3> base, tip;
+  std::vector<double> tip_error;
+  std::vector<std::vector<Vec3>> ghosts;
+};
+constexpr int kTrailMaxPoints = 4000;
+Trail build_trail(const Studio& s, double ghost_every);  // ghost_every <= 0: no ghost arms
+// The tip trail's colour: green within the planner's tolerance, yellow at 10 x, red from 100 x (log scale).
+std::array<float, 4> tip_error_color(double error, double tolerance);
 
 // The geometry draw() sends, built on the CPU (exposed for tests: no GL needed).
 struct FrameGeometry {

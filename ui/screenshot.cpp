@@ -1,8 +1,14 @@
 #include "ui/screenshot.hpp"
 
-#include <stb/stb_image_write.h>
+#include "ui/gl.hpp"  // first: the GL prototypes
 
-#include "ui/gl.hpp"
+#include <imgui.h>
+#include <stb/stb_image_write.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+
+#include "ui/studio_ui.hpp"
 
 namespace ph::ui {
 
@@ -20,6 +26,53 @@ std::string write_png(const std::string& path, int w, int h, const std::vector<u
   if (static_cast<std::size_t>(w) * h * 4 != rgba.size()) return "the image has the wrong size";
   if (!stbi_write_png(path.c_str(), w, h, 4, rgba.data(), w * 4)) return "cannot write " + path;
   return "";
+}
+
+std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int fb_h, int scale, bool transparent) {
+  if (scale != 1 && scale != 2) return "screenshot: the scale must be 1 or 2, not " + std::to_string(scale);
+  const int W = fb_w * scale, H = fb_h * scale;
+  GLint before = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &before);
+  GLuint fbo = 0, color = 0, depth = 0;
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenRenderbuffers(1, &color);
+  glBindRenderbuffer(GL_RENDERBUFFER, color);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, W, H);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+  glGenRenderbuffers(1, &depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, W, H);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  std::string why;
+  std::vector<unsigned char> px;
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    why = "screenshot: the " + std::to_string(W) + " x " + std::to_string(H) + " offscreen framebuffer is incomplete";
+  } else {
+    ViewState v = app.view;  // the same view, every pixel size times the scale
+    v.vx *= scale, v.vy *= scale, v.vw *= scale, v.vh *= scale;
+    app.renderer.transparent = transparent, app.renderer.point_scale = static_cast<float>(scale);
+    app.renderer.draw(app.studio, v, W, H);
+    app.renderer.transparent = false, app.renderer.point_scale = 1.0f;
+    if (ImDrawData* dd = ImGui::GetDrawData(); dd && dd->Valid) {  // the panels, rasterised at the scale
+      const ImVec2 keep = dd->FramebufferScale;
+      dd->FramebufferScale = ImVec2(keep.x * scale, keep.y * scale);
+      ImGui_ImplOpenGL3_RenderDrawData(dd);
+      dd->FramebufferScale = keep;
+    }
+    px = read_pixels(W, H);
+    for (std::size_t i = 0; i < px.size(); i += 4) {
+      if (!transparent) {
+        px[i + 3] = 255;
+      } else if (px[i + 3] > 0 && px[i + 3] < 255) {  // premultiplied over nothing: back to straight alpha
+        for (int c = 0; c < 3; ++c) px[i + c] = static_cast<unsigned char>(std::min(255, (px[i + c] * 255 + px[i + 3] / 2) / px[i + 3]));
+      }
+    }
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(before));
+  glDeleteFramebuffers(1, &fbo), glDeleteRenderbuffers(1, &color), glDeleteRenderbuffers(1, &depth);
+  if (!why.empty()) return why;
+  return write_png(path, W, H, px);
 }
 
 }  // namespace ph::ui

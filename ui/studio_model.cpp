@@ -1,7 +1,10 @@
 #include "ui/studio_model.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/backbone.hpp"
 #include "core/drag.hpp"
@@ -17,7 +20,6 @@ namespace {
 
 constexpr int kSamples = 128;
 constexpr std::size_t kMaxHistory = 200;   // undo depth
-constexpr std::size_t kMaxTimeSamples = 4000;
 
 double now_t(const Studio& s) { return s.run.planner.step * s.doc.scene.planner.dt; }  // the planner's next step
 // The time of the arm on screen (the last step taken, t = 0 before any): the derived figures (tip error,
@@ -69,7 +71,25 @@ void compute_pressures(Studio& s, Derived& d) {
   d.pressures = *inv;
 }
 
-void record_time_sample(Studio& s) {
+// The timeline, written: the run's own copy first when an undo snapshot shares it.
+Timeline& writable_timeline(Run& r) {
+  if (!r.timeline) r.timeline = std::make_shared<Timeline>();
+  else if (r.timeline.use_count() > 1) r.timeline = std::make_shared<Timeline>(*r.timeline);
+  return *r.timeline;
+}
+
+// The steps after the playhead are dropped: the run restarts from the step shown.
+void truncate_timeline(Studio& s) {
+  if (s.run.playhead + 1 >= timeline_size(s)) return;
+  Timeline& t = writable_timeline(s.run);
+  const std::size_t keep = static_cast<std::size_t>(s.run.playhead + 1);
+  t.steps.resize(keep), t.after.resize(keep), t.samples.resize(keep);
+  t.bytes = 0;
+  for (std::size_t i = 0; i < keep; ++i) t.bytes += timeline_step_bytes(t.steps[i], t.after[i], t.samples[i]);
+  s.run.full = false;
+}
+
+void record_time_sample(Studio& s, const PlanStep& step) {
   TimeSample t;
   t.t = shown_t(s);
   t.energy = s.derived.energy;
@@ -78,8 +98,21 @@ void record_time_sample(Studio& s) {
   t.control_points = s.derived.control_points;
   if (s.derived.pressures)
     for (const SegmentInverse& g : s.derived.pressures->segments) t.pressures.insert(t.pressures.end(), g.pressures.begin(), g.pressures.end());
-  s.run.history.push_back(std::move(t));
-  if (s.run.history.size() > kMaxTimeSamples) s.run.history.erase(s.run.history.begin(), s.run.history.begin() + kMaxTimeSamples / 4);
+  PlanStep kept = step;
+  kept.backbone = Backbone{};  // recomputed when scrubbed to (scrub_to)
+  Timeline& tl = writable_timeline(s.run);
+  tl.bytes += timeline_step_bytes(kept, s.run.planner, t);
+  tl.steps.push_back(std::move(kept));
+  tl.after.push_back(s.run.planner);
+  tl.samples.push_back(std::move(t));
+  s.run.playhead = static_cast<int>(tl.steps.size()) - 1;
+  if (tl.bytes >= s.run.cap_bytes) {
+    s.run.full = true;
+    s.run.playing = false;
+    post_message(s, Severity::warning,
+                 "the timeline is full (" + std::to_string(tl.steps.size()) + " steps, " + std::to_string(tl.bytes >> 20) +
+                     " MiB, its cap): the run stops here; export the run's logs or Reset");
+  }
 }
 
 ArmShape shape_from_curve(const PhCurve& c, bool from_planner) {
@@ -102,27 +135,133 @@ Studio make_studio(const Scene& scene) {
   return s;
 }
 
+namespace {
+void planarize(Studio& s);
+}  // namespace
+
 void planner_reset(Studio& s) {
+  s.at_boundary = false;  // the shape is the planner's again: the last drag's boundary has ended
   s.run.planner = initial_state(s.doc.scene);
-  s.run.history.clear();
+  s.run.timeline = std::make_shared<Timeline>();
+  s.run.playhead = -1, s.run.carry = 0.0, s.run.full = false;
   PlannerState probe = s.run.planner;
   const PlanStep first = plan_step(s.doc.scene, probe);  // the arm at t = 0, no step taken
   s.run.last = first;
   s.doc.shape = planner_shape(first, probe);  // the run itself starts afresh: the CLI's steps
+  planarize(s);
   update_derived(s);
 }
 
 void planner_step(Studio& s) {
-  if (plan_done(s.doc.scene, s.run.planner, s.doc.scene.planner.max_steps)) {
+  const int n = timeline_size(s);
+  if (s.run.playhead + 1 < n) {  // behind the timeline's end: replay the step computed
+    scrub_to(s, s.run.playhead + 1);
+    if (s.run.playhead + 1 == n && (s.run.full || plan_done(s.doc.scene, s.run.planner, s.doc.scene.planner.max_steps))) s.run.playing = false;
+    return;
+  }
+  if (s.run.full || plan_done(s.doc.scene, s.run.planner, s.doc.scene.planner.max_steps)) {
     s.run.playing = false;
     return;
   }
   const PlanStep step = plan_step(s.doc.scene, s.run.planner);
   s.doc.shape = planner_shape(step, s.run.planner);
+  s.at_boundary = false;
   s.run.last = step;
   update_derived(s);
-  record_time_sample(s);
+  record_time_sample(s, step);
   if (plan_done(s.doc.scene, s.run.planner, s.doc.scene.planner.max_steps)) s.run.playing = false;
+}
+
+void planner_step_back(Studio& s) {
+  if (s.run.playhead >= 0) scrub_to(s, s.run.playhead - 1);
+}
+
+int timeline_size(const Studio& s) { return s.run.timeline ? static_cast<int>(s.run.timeline->steps.size()) : 0; }
+
+const std::vector<TimeSample>& run_samples(const Studio& s) {
+  static const std::vector<TimeSample> none;
+  return s.run.timeline ? s.run.timeline->samples : none;
+}
+
+std::size_t timeline_step_bytes(const PlanStep& p, const PlannerState& a, const TimeSample& t) {
+  std::size_t b = sizeof(PlanStep) + sizeof(PlannerState) + sizeof(TimeSample);
+  b += p.control_points.capacity() * sizeof(Vec3);
+  const Backbone& k = p.backbone;
+  b += (k.points.capacity() + k.tangents.capacity() + k.axis.capacity()) * sizeof(Vec3) +
+       (k.turn.capacity() + k.sigma.capacity() + k.lyapunov.capacity()) * sizeof(double);
+  if (a.rom.septic) b += a.rom.septic->capacity() * sizeof(Quat);
+  b += a.route.points.capacity() * sizeof(Vec3);
+  b += t.control_points.capacity() * sizeof(Vec3) + t.pressures.capacity() * sizeof(double);
+  return b;
+}
+
+void scrub_to(Studio& s, int step) {
+  const Scene& sc = s.doc.scene;
+  const int n = timeline_size(s);
+  step = std::clamp(step, -1, n - 1);
+  s.run.playhead = step;
+  s.at_boundary = false;
+  if (step < 0) {  // the scene's start, as planner_reset leaves it (the timeline kept)
+    s.run.planner = initial_state(sc);
+    PlannerState probe = s.run.planner;
+    const PlanStep first = plan_step(sc, probe);
+    s.run.last = first;
+    s.doc.shape = planner_shape(first, probe);
+    update_derived(s);
+    return;
+  }
+  const Timeline& tl = *s.run.timeline;
+  PlanStep shown = tl.steps[step];
+  // The backbone (the sigma plot, the backbone overlay): the step again from the state before it, kept
+  // only when it is the recorded step (the scene unchanged since; plan_step is a function of both).
+  PlannerState before = step == 0 ? initial_state(sc) : tl.after[step - 1];
+  PlanStep again = plan_step(sc, before);
+  if (again.t == shown.t && again.base == shown.base && again.control_points == shown.control_points) shown.backbone = std::move(again.backbone);
+  s.run.planner = tl.after[step];
+  s.doc.shape = planner_shape(shown, s.run.planner);
+  s.run.last = std::move(shown);
+  update_derived(s);
+}
+
+int step_at_time(const Studio& s, double t) {
+  const int n = timeline_size(s);
+  if (n == 0) return -1;
+  const double dt = s.doc.scene.planner.dt;
+  if (!std::isfinite(t) || !(dt > 0)) return n - 1;
+  return static_cast<int>(std::clamp(std::lround(t / dt), 0L, static_cast<long>(n - 1)));
+}
+
+int playback_steps(double wall, double speed, double dt, double& carry) {
+  if (speed == kSpeedMax) return -1;
+  if (!(wall > 0) || !(speed > 0) || !(dt > 0) || !std::isfinite(wall) || !std::isfinite(speed)) return 0;
+  const double owed = carry + speed * std::min(wall, kMaxFrameWall);
+  int k = static_cast<int>(std::floor(owed / dt));
+  carry = owed - k * dt;
+  if (carry >= dt) ++k, carry -= dt;  // round-off at a whole number of steps
+  if (carry < 0) carry = 0.0;
+  return k;
+}
+
+void RealTimeMeter::add(double wall_s, double sim_s) {
+  wall += wall_s, sim += sim_s;
+  total_wall += wall_s, total_sim += sim_s;
+  if (wall >= 0.5) factor = sim / wall, wall = sim = 0.0;
+}
+
+std::string run_log_jsonl(const Studio& s) {
+  if (timeline_size(s) == 0) return "";
+  const Timeline& tl = *s.run.timeline;
+  std::string o;
+  for (const PlanStep& p : tl.steps) o += plan_step_to_json(p).dump() + "\n";
+  o += plan_summary_to_json(summarize(s.doc.scene, tl.after.back(), tl.steps.back())).dump() + "\n";
+  return o;
+}
+
+std::string run_log_csv(const Studio& s) {
+  std::string o = plan_csv_header();
+  if (s.run.timeline)
+    for (const PlanStep& p : s.run.timeline->steps) o += plan_step_csv_row(p);
+  return o;
 }
 
 void update_derived(Studio& s) {
@@ -155,6 +294,13 @@ void update_derived(Studio& s) {
     }
   }
   d.tip = d.points.back(), d.tip_direction = d.tangents.back();
+  for (double t : d.tau) d.max_torsion = std::max(d.max_torsion, std::abs(t));
+  d.bending_plane = bending_plane_normal(sc, base_direction(s));
+  if (d.bending_plane) {  // in the plane through the base: every control point within 1e-9 L
+    double off = 0.0;
+    for (const Vec3& p : d.control_points) off = std::max(off, std::abs((p - d.control_points.front()).dot(*d.bending_plane)));
+    d.planar_curve = off <= 1e-9 * sc.robot.length;
+  }
   d.tip_error = (d.tip - f.target).norm();
   s.derived = d;
   compute_pressures(s, s.derived);
@@ -182,13 +328,29 @@ void update_derived(Studio& s) {
   if (s.derived.pressures && !s.derived.pressures->achievable) w.push_back("not reachable with the actuator's pressures (Pressures panel)");
   if (std::abs(s.derived.length - s.derived.prescribed_length) > 1e-6 * s.derived.prescribed_length)
     w.push_back("length " + format_rounded(s.derived.length * 1e3, 6) + " mm differs from L (free mode)");
+  sync_state_messages(s);
 }
 
 namespace {
-Snapshot snapshot(const Studio& s) { return {s.doc, s.run.planner, s.run.last, s.scene_path}; }
+Snapshot snapshot(const Studio& s) {
+  Snapshot x{s.doc, s.run.planner, s.run.last, s.scene_path};
+  x.timeline = s.run.timeline, x.playhead = s.run.playhead;
+  x.at_boundary = s.at_boundary;
+  for (const LogEntry& e : s.log.entries)
+    if (e.state == "boundary" && !e.ended) x.boundary_messages.push_back(e);
+  return x;
+}
 void restore(Studio& s, const Snapshot& x) {
   s.doc = x.doc, s.run.planner = x.planner, s.run.last = x.last, s.scene_path = x.scene_path;
+  s.run.timeline = x.timeline ? x.timeline : std::make_shared<Timeline>();
+  s.run.playhead = std::min(x.playhead, timeline_size(s) - 1);
+  s.run.full = s.run.timeline->bytes >= s.run.cap_bytes;
   s.run.playing = false;
+  s.at_boundary = false, s.drag_reason.clear(), s.drag_handle = -1, s.branch_note.clear();
+  s.at_boundary = x.at_boundary;
+  for (LogEntry& e : s.log.entries)  // the state left: its boundary messages end ...
+    if (e.state == "boundary") e.ended = true;
+  for (const LogEntry& e : x.boundary_messages) post_message(s, e.severity, e.text, e.state);  // ... the one returned to's come back
   update_derived(s);
 }
 }  // namespace
@@ -198,6 +360,147 @@ void begin_edit(Studio& s) {
   if (s.history.undo.size() > kMaxHistory) s.history.undo.erase(s.history.undo.begin());
   s.history.redo.clear();
   s.tip_ikm.reset();
+  s.at_boundary = false;  // a new edit: the last drag's boundary has ended (a drag sets it again)
+  sync_state_messages(s);
+}
+
+const char* severity_name(Severity v) { return v == Severity::error ? "error" : v == Severity::warning ? "warning" : "info"; }
+
+namespace {
+bool state_on(const Studio& s, const std::string& state) {
+  if (state == "boundary") return s.at_boundary;
+  if (state.rfind("warning:", 0) == 0) {
+    for (const std::string& w : s.derived.warnings)
+      if ("warning:" + warning_state(w) == state) return true;
+    return false;
+  }
+  return true;  // an unknown state: on until told otherwise
+}
+}  // namespace
+
+void post_message(Studio& s, Severity severity, const std::string& text, const std::string& state) {
+  LogEntry e;
+  e.time = s.now, e.severity = severity, e.text = text, e.state = state;
+  e.ended = !state.empty() && !state_on(s, state);
+  s.log.entries.push_back(std::move(e));
+  if (s.log.entries.size() > kLogCap) s.log.entries.erase(s.log.entries.begin(), s.log.entries.end() - kLogCap);
+}
+
+std::string warning_state(const std::string& w) {
+  std::string k;
+  for (char c : w)
+    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != '+' && c != '-') k += c;
+  return k;
+}
+
+void sync_state_messages(Studio& s) {
+  std::vector<LogEntry>& log = s.log.entries;
+  for (LogEntry& e : log)
+    if (!e.ended && !e.state.empty() && !state_on(s, e.state)) e.ended = true;
+  const auto live = [&](const std::string& state) -> LogEntry* {
+    for (auto it = log.rbegin(); it != log.rend(); ++it)
+      if (it->state == state && !it->ended) return &*it;
+    return nullptr;
+  };
+  if (s.at_boundary) {  // the drag's stop: its reason (drag_reason), one entry while it lasts
+    const std::string why = s.drag_reason.empty() ? "the drag stopped short of the cursor (the realizable boundary)" : "the drag stopped: " + s.drag_reason;
+    LogEntry* e = live("boundary");
+    if (!e) post_message(s, Severity::warning, why, "boundary");
+    else if (!s.drag_reason.empty() && e->text.rfind("the drag stopped", 0) == 0) e->text = why;  // a drag's new reason (undo keeps the text)
+  }
+  for (const std::string& w : s.derived.warnings) {
+    const std::string state = "warning:" + warning_state(w);
+    if (LogEntry* e = live(state)) e->text = w;  // still on: one entry, its numbers updated
+    else post_message(s, Severity::warning, w, state);
+  }
+}
+
+const LogEntry* status_message(const Studio& s, int* others) {
+  const LogEntry* shown = nullptr;
+  int n = 0;
+  for (auto it = s.log.entries.rbegin(); it != s.log.entries.rend(); ++it) {
+    if (it->ended) continue;
+    if (!shown) shown = &*it;
+    else if (!it->state.empty()) ++n;
+  }
+  if (others) *others = n;
+  return shown;
+}
+
+std::string elide(const std::string& text, double max_width, const std::function<double(const std::string&)>& width) {
+  if (width(text) <= max_width) return text;
+  std::vector<std::size_t> cuts;  // code point boundaries (UTF-8)
+  for (std::size_t i = 1; i <= text.size(); ++i)
+    if (i == text.size() || (static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) cuts.push_back(i);
+  std::size_t lo = 0, hi = cuts.size();  // the longest fitting prefix: width grows with the prefix
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi + 1) / 2;
+    if (width(text.substr(0, cuts[mid - 1]) + "...") <= max_width) lo = mid;
+    else hi = mid - 1;
+  }
+  std::string head = lo == 0 ? std::string() : text.substr(0, cuts[lo - 1]);
+  while (!head.empty() && head.back() == ' ') head.pop_back();
+  return head + "...";
+}
+
+std::string decimal_text(double v, int k) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+  if (v == 0.0) return "0";
+  char b[40];
+  for (int p = 1; p <= 17; ++p) {  // the fewest significant digits that read back as v
+    std::snprintf(b, sizeof b, "%.*e", p - 1, v);
+    if (std::strtod(b, nullptr) == v) break;
+  }
+  const std::string e = b;  // [-]d.ddde[+-]xx
+  const std::size_t x = e.find('e');
+  const bool negative = e[0] == '-';
+  std::string digits;
+  for (std::size_t i = negative ? 1 : 0; i < x; ++i)
+    if (e[i] != '.') digits += e[i];
+  const long exponent = std::strtol(e.c_str() + x + 1, nullptr, 10) + k;  // v = d.ddd 10^exponent (shown units)
+  const long n = static_cast<long>(digits.size());
+  std::string out = negative ? "-" : "";
+  if (exponent < -6 || exponent > 15) {
+    out += digits.substr(0, 1) + (n > 1 ? "." + digits.substr(1) : "") + "e" + std::to_string(exponent);
+  } else if (exponent < 0) {
+    out += "0." + std::string(static_cast<std::size_t>(-exponent - 1), '0') + digits;
+  } else if (exponent + 1 >= n) {
+    out += digits + std::string(static_cast<std::size_t>(exponent + 1 - n), '0');
+  } else {
+    out += digits.substr(0, static_cast<std::size_t>(exponent + 1)) + "." + digits.substr(static_cast<std::size_t>(exponent + 1));
+  }
+  return out;
+}
+
+std::optional<double> parse_decimal(const std::string& text, int k) {
+  std::size_t i = 0, end = text.size();
+  while (i < end && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+  while (end > i && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
+  const std::size_t start = i;
+  if (i < end && (text[i] == '+' || text[i] == '-')) ++i;
+  std::size_t digits = 0;
+  while (i < end && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  if (i < end && text[i] == '.') {
+    ++i;
+    while (i < end && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return std::nullopt;
+  const std::string mantissa = text.substr(start, i - start);
+  long exponent = 0;
+  if (i < end && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    const std::size_t e0 = i;
+    if (i < end && (text[i] == '+' || text[i] == '-')) ++i;
+    const std::size_t d0 = i;
+    while (i < end && std::isdigit(static_cast<unsigned char>(text[i]))) ++i;
+    if (i == d0 || i - d0 > 6) return std::nullopt;
+    exponent = std::strtol(text.substr(e0, i - e0).c_str(), nullptr, 10);
+  }
+  if (i != end) return std::nullopt;
+  const std::string shifted = mantissa + "e" + std::to_string(exponent - k);  // one rounding, by strtod
+  const double v = std::strtod(shifted.c_str(), nullptr);
+  if (!std::isfinite(v)) return std::nullopt;
+  return v;
 }
 
 void undo(Studio& s) {
@@ -216,83 +519,91 @@ void redo(Studio& s) {
   restore(s, x);
 }
 
-std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind) {
-  if (k < 1 || k > 5) return "point " + std::to_string(k) + ": only GL points 1 to 5 move (0 is the clamped base)";
-  if (!target.allFinite()) return "the drag target is not finite";
+std::optional<Vec3> bending_plane_normal(const Scene& sc, const Vec3& base_direction) {
+  if (!sc.actuator) return std::nullopt;
+  std::optional<double> phi;
+  for (const RodSegment& g : sc.actuator->segments)
+    for (const Chamber& c : g.chambers) {
+      if (!phi) phi = c.angle;
+      else if (std::abs(std::sin(c.angle - *phi)) > 1e-9) return std::nullopt;  // two bending directions
+    }
+  if (!phi) return std::nullopt;
+  // the moment axis in the rod frame (d1 = +x along the base) [math-spec 6], then in the world
+  const Vec3 axis(0.0, std::sin(*phi), -std::cos(*phi));
+  return Vec3(to_rod_frame(base_direction).transpose() * axis);
+}
+
+namespace {
+// A planar actuator's shape: the planar septic nearest the given one's polygon projected onto the plane
+// (core/drag.hpp planar_septic_fit), length L. Other scenes: unchanged.
+void planarize(Studio& s) {
+  const Vec3 d = base_direction(s);
+  const std::optional<Vec3> n = bending_plane_normal(s.doc.scene, d);
+  if (!n) return;
+  if (Result<PhCurve> c = planar_septic_fit(s.doc.shape.polygon, d, *n, s.doc.scene.robot.length))
+    s.doc.shape = shape_from_curve(*c, s.doc.shape.from_planner);
+}
+
+std::string apply_shape_drag(Studio& s, ShapeDragRequest& r, int handle) {
   s.run.playing = false;
-  ArmShape& shape = s.doc.shape;
-  s.at_boundary = false;
-  if (k == 5 && kind == DragKind::inextensible) {  // the tip: the length-constrained IKM [3.2]
-    IkmProblem p;
-    p.base = {shape.polygon.front(), base_direction(s)};
-    p.tip = {target, s.derived.tip_direction};
-    p.length = s.doc.scene.robot.length;
-    if (std::optional<Error> e = validate(p)) {
-      s.at_boundary = true;
-      return "the tip cannot go there (" + e->message() + ")";
-    }
-    Result<IkmSolution> sol = s.tip_ikm ? solve_ikm_warm(p, *s.tip_ikm) : solve_ikm(p);
-    if (!sol) return sol.error().message();
-    s.tip_ikm = *sol;
-    PhCurve c = sol->curve;
-    c.preimage = elevate_preimage(c.preimage);  // the quintic as a septic, the same curve [A.12]
-    shape = shape_from_curve(c, false);
-    update_derived(s);
-    return "";
-  }
-  DragRequest r;
-  r.polygon = shape.polygon;
-  r.preimage = shape.curve.preimage;
-  r.index = k;
-  r.target = target;
-  r.mode = kind == DragKind::inextensible ? DragMode::inextensible : DragMode::free;
-  Result<DragResult> d = drag_gl_point(r);
-  if (!d) return d.error().message();
-  if (d->fraction == 0.0 && d->at_boundary) {
-    // The continuation cannot leave the current curve: it sits on a fold of the GL map (a planar arm,
-    // an elevated quintic), or it is the planner's fitted ROM, which is not an exact septic of its own
-    // polygon. The exact inverse of the moved polygon may still have a curve close to this one (planar
-    // polygons are solved exactly, docs/gl.md): take the nearest, if it is within 5 % of L plus the move.
-    const std::vector<Vec3> moved = constrained_polygon(shape.polygon, k, target, r.mode);
-    if (Result<GlInverse> g = gl_inverse(moved); g && g->exact) {
-      const std::vector<Vec3> now = control_points(shape.curve);
-      const SepticSolution* best = nullptr;
-      double best_d = 1e300;
-      for (const SepticSolution& c : g->solutions) {
-        double dist = 0.0;
-        for (std::size_t i = 0; i < now.size() && i < c.control_points.size(); ++i) dist = std::max(dist, (c.control_points[i] - now[i]).norm());
-        if (dist < best_d) best_d = dist, best = &c;
-      }
-      const double move = (moved[k] - shape.polygon[k]).norm();
-      if (best && best_d <= 4.0 * move + 0.05 * s.doc.scene.robot.length) {
-        shape.polygon = moved;
-        shape.curve = best->curve;
-        shape.from_planner = false;
-        s.at_boundary = false;
-        update_derived(s);
-        return "";
-      }
-    }
-  }
-  shape.polygon = d->polygon;
-  shape.curve = d->solution.curve;
-  shape.from_planner = false;
-  s.at_boundary = d->at_boundary;
+  const Vec3 d = base_direction(s);
+  r.curve = s.doc.shape.curve;
+  r.base_direction = d;
+  r.plane_normal = bending_plane_normal(s.doc.scene, d);
+  Result<ShapeDragResult> res = drag_shape(r);
+  if (!res) return res.error().message();
+  s.doc.shape = shape_from_curve(res->curve, false);
+  s.at_boundary = res->stopped;
+  s.drag_handle = handle;
+  s.drag_wanted = handle == 6 ? Vec3(s.doc.shape.polygon[5] + 0.25 * s.doc.scene.robot.length * r.tip_direction->normalized()) : r.target;
+  if (r.plane_normal) s.drag_wanted -= (s.drag_wanted - r.curve.origin).dot(*r.plane_normal) * *r.plane_normal;
+  s.drag_reason = res->reason;
+  s.branch_note.clear();
   update_derived(s);
   return "";
 }
+}  // namespace
 
-void select_branch(Studio& s, int index) {
-  if (index < 0 || index >= static_cast<int>(s.derived.branches.size())) return;
+std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind) {
+  if (k < 1 || k > 5) return "point " + std::to_string(k) + ": only GL points 1 to 5 move (0 is the clamped base)";
+  if (!target.allFinite()) return "the drag target is not finite";
+  ShapeDragRequest r;
+  r.index = k;
+  r.target = target;
+  if (kind == DragKind::inextensible) r.length = s.doc.scene.robot.length;
+  return apply_shape_drag(s, r, k);
+}
+
+std::string turn_tip(Studio& s, const Vec3& direction) {
+  if (!direction.allFinite() || direction.norm() == 0.0) return "the tip direction must be a finite nonzero vector";
+  ShapeDragRequest r;
+  r.index = 5;
+  r.target = s.doc.shape.polygon[5];
+  r.tip_direction = direction.normalized();
+  r.length = s.doc.scene.robot.length;
+  return apply_shape_drag(s, r, 6);
+}
+
+Vec3 tip_direction_handle(const Studio& s) { return s.derived.tip + 0.25 * s.doc.scene.robot.length * s.derived.tip_direction; }
+
+std::string select_branch(Studio& s, int index) {
+  if (index < 0 || index >= static_cast<int>(s.derived.branches.size())) return "";
+  const int from = s.derived.branch;
+  const double e0 = s.derived.energy;
   begin_edit(s);
   s.doc.shape.curve = s.derived.branches[index].curve;
   s.doc.shape.from_planner = false;
+  s.at_boundary = false, s.drag_reason.clear(), s.drag_handle = -1;
   update_derived(s);
+  s.branch_note = "branch switched " + std::to_string(from) + " -> " + std::to_string(s.derived.branch) + " of " + std::to_string(s.derived.branches.size()) +
+                  ": energy " + format_rounded(e0, 4) + " -> " + format_rounded(s.derived.energy, 4) + " 1/m (undo to go back)";
+  return s.branch_note;
 }
 
 namespace {
 // The scene changed under a run: the guided planner's route was searched in the old one.
 void scene_edited(Studio& s) {
+  truncate_timeline(s);  // edited at a scrubbed time: the run restarts from the step shown
   s.run.planner.route_step = -1;
   update_derived(s);
 }
@@ -350,6 +661,12 @@ OrderedJson state_json(const Studio& s) {
   j["branches"] = d.branches.size();
   j["branch"] = d.branch;
   j["at_boundary"] = s.at_boundary;
+  j["drag_reason"] = s.drag_reason;
+  j["branch_energy"] = d.branch >= 0 && d.branch < static_cast<int>(d.branches.size()) ? OrderedJson(d.branches[d.branch].energy) : OrderedJson(nullptr);
+  j["branch_note"] = s.branch_note;
+  j["max_torsion"] = d.max_torsion;
+  j["planar_actuator"] = d.bending_plane.has_value();
+  j["planar_curve"] = d.planar_curve;
   OrderedJson pl;
   pl["step"] = s.run.planner.step;
   pl["t"] = now_t(s);
@@ -360,6 +677,12 @@ OrderedJson state_json(const Studio& s) {
   pl["stalled"] = s.run.planner.stalled;
   pl["collided"] = s.run.planner.collided;
   pl["playing"] = s.run.playing;
+  pl["playhead"] = s.run.playhead;  // the timeline step shown (-1: the start); its t is shown_t
+  pl["timeline_steps"] = timeline_size(s);
+  pl["timeline_bytes"] = s.run.timeline ? s.run.timeline->bytes : 0;
+  pl["timeline_full"] = s.run.full;
+  pl["speed"] = s.run.speed == kSpeedMax ? OrderedJson("max") : OrderedJson(s.run.speed);
+  pl["playback"] = {{"wall_s", s.run.meter.total_wall}, {"sim_s", s.run.meter.total_sim}, {"real_time_factor", s.run.meter.factor}};
   j["planner"] = pl;
   if (d.pressures) {
     OrderedJson p = OrderedJson::array();
@@ -371,6 +694,12 @@ OrderedJson state_json(const Studio& s) {
     j["pressure_note"] = d.pressure_note;
   }
   j["warnings"] = d.warnings;
+  OrderedJson log = OrderedJson::array();
+  for (const LogEntry& e : s.log.entries)
+    log.push_back({{"time", e.time}, {"severity", severity_name(e.severity)}, {"text", e.text}, {"state", e.state}, {"ended", e.ended}});
+  j["log"] = log;
+  const LogEntry* shown = status_message(s);
+  j["status_message"] = shown ? shown->text : "";
   j["undo_depth"] = s.history.undo.size();
   j["scene"] = scene_to_json(s.doc.scene);
   return j;

@@ -3,10 +3,16 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
+
+#include <Eigen/Geometry>
 
 #include "core/json_io.hpp"
 #include "core/scene_json.hpp"
@@ -23,9 +29,7 @@ const char* const kPlotNames[] = {"arc", "energy", "tip_error", "clearance", "co
 namespace {
 
 
-void tip(const char* text) {
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
-}
+void tip(const char* text) { item_tip(text); }  // beside the item, wrapped (ui/plot.hpp)
 
 std::string read_file(const std::string& path, bool& ok) {
   std::ifstream f(path, std::ios::binary);
@@ -45,9 +49,97 @@ void remember(Host& h, const std::string& path) {
 
 }  // namespace
 
+namespace {
+bool laid_out(const ViewState& v) { return v.vw > 1 && v.vh > 1; }
+double view_aspect(const ViewState& v) { return laid_out(v) ? double(v.vw) / v.vh : 0.8; }
+double shown_time(const Studio& s) { return s.run.last ? s.run.last->t : s.run.planner.step * s.doc.scene.planner.dt; }
+// 14 points of a sphere's surface: the 6 axis points and the 8 diagonals.
+void add_sphere(std::vector<Vec3>& pts, const Vec3& c, double r) {
+  for (int k = 0; k < 3; ++k) pts.push_back(c + r * Vec3::Unit(k)), pts.push_back(c - r * Vec3::Unit(k));
+  for (int k = 0; k < 8; ++k) pts.push_back(c + r / std::sqrt(3.0) * Vec3(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1));
+}
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+}  // namespace
+
+std::vector<Vec3> framing_points(const StudioApp& app, Framing what) {
+  const Studio& s = app.studio;
+  const Scene& sc = s.doc.scene;
+  const ViewState& v = app.view;
+  const double L = sc.robot.length;
+  std::vector<Vec3> pts = s.derived.points;  // the arm's curve, from its base
+  if (pts.empty()) pts = s.doc.shape.polygon;
+  const PotentialField field = field_at(sc, shown_time(s));
+  if (what == Framing::selection) {
+    std::vector<Vec3> sel;
+    if (v.selected_obstacle && *v.selected_obstacle < static_cast<int>(field.obstacles.size())) {
+      const Obstacle& o = field.obstacles[*v.selected_obstacle];
+      add_sphere(sel, o.center, o.radius + o.influence);
+    } else if (v.selected_point && *v.selected_point < static_cast<int>(s.doc.shape.polygon.size())) {
+      add_sphere(sel, s.doc.shape.polygon[*v.selected_point], 0.25 * L);
+    } else if (v.target_selected) {
+      add_sphere(sel, field.target, 0.25 * L);
+    }
+    return sel.empty() ? pts : sel;
+  }
+  if (what == Framing::arm) return pts;
+  const Vec3 base = s.run.last ? s.run.last->base : s.run.planner.base;
+  if (sc.robot.kind == RobotKind::mobile) {  // the base's box (ui/renderer.cpp): its 8 corners
+    const double h = std::max(base.z() - 0.02, 0.02), heading = s.run.last ? s.run.last->heading : s.run.planner.heading;
+    const double c = std::cos(heading), sn = std::sin(heading);
+    for (int k = 0; k < 8; ++k) {
+      const double x = k & 1 ? 0.18 : -0.18, y = k & 2 ? 0.15 : -0.15;
+      pts.push_back(Vec3(base.x() + c * x - sn * y, base.y() + sn * x + c * y, k & 4 ? h : 0.0));
+    }
+  }
+  pts.push_back(field.target);
+  for (const Obstacle& o : field.obstacles)
+    if (what == Framing::scene || segment_distance(o.center, base, field.target) <= L + o.radius) add_sphere(pts, o.center, o.radius);
+  return pts;
+}
+
+ZoomLimits zoom_limits(const StudioApp& app) {
+  const Studio& s = app.studio;
+  ZoomLimits lim;
+  const double L = s.doc.scene.robot.length;
+  Eigen::AlignedBox3d box;
+  for (const Vec3& p : framing_points(app, Framing::scene)) box.extend(p);
+  lim.min_distance = 0.1 * L;
+  lim.max_distance = 50.0 * std::max(box.isEmpty() ? L : box.diagonal().norm(), L);
+  for (const Obstacle& o : field_at(s.doc.scene, shown_time(s)).obstacles) lim.solids.push_back({o.center, o.radius});
+  return lim;
+}
+
+void frame_view(StudioApp& app, Framing what) {
+  const double L = app.studio.doc.scene.robot.length;
+  app.view.camera = fit_points(framing_points(app, what), app.view.camera, view_aspect(app.view), 0.08, 0.1 * L);
+}
+
 void set_view(StudioApp& app, PresetView v) {
-  const double aspect = app.view.vw > 1 && app.view.vh > 1 ? double(app.view.vw) / app.view.vh : 0.8;  // before the first frame
-  app.view.camera = frame_scene(app.studio, v, aspect);
+  if (!laid_out(app.view)) app.pending_view = v;  // framed again once the viewport has its size
+  const double aspect = view_aspect(app.view), L = app.studio.doc.scene.robot.length;
+  const std::vector<Vec3> pts = framing_points(app, Framing::opening);
+  if (v == PresetView::iso) {
+    app.view.camera = opening_camera(pts, framing_points(app, Framing::arm), aspect, 0.08, 0.1 * L);
+  } else {
+    Eigen::AlignedBox3d box;
+    for (const Vec3& p : pts) box.extend(p);
+    app.view.camera = fit_points(pts, preset_camera(v, box.center(), 0.5 * box.diagonal().norm()), aspect, 0.08, 0.1 * L);
+  }
+  app.followed_base.reset();
+}
+
+OrderedJson camera_json(const Camera& c) {
+  OrderedJson j;
+  j["target"] = {c.target.x(), c.target.y(), c.target.z()};
+  j["distance"] = c.distance;
+  j["yaw"] = c.yaw;
+  j["pitch"] = c.pitch;
+  j["fov"] = c.fov_y;
+  return j;
 }
 
 namespace {
@@ -98,7 +190,7 @@ void viewport_input(StudioApp& app, int w, int h) {
   const Vec2 vp = viewport_size(v.vw, v.vh);
   const Vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x - v.vx, io.MousePos.y * io.DisplayFramebufferScale.y - v.vy);
   const bool over_ui = io.WantCaptureMouse;
-  const double px = io.DisplayFramebufferScale.x;  // pick radii: 14 (24) display pixels at any pixel ratio
+  const double px = io.DisplayFramebufferScale.x * app.host.ui_scale;  // pick radii: 14 (24) display pixels at any pixel ratio
   v.hovered_point.reset();
   v.osculating_sample.reset();
   if (!over_ui && app.dragging == StudioApp::Dragging::none && std::isfinite(mouse.x())) {
@@ -124,10 +216,13 @@ void viewport_input(StudioApp& app, int w, int h) {
     } else {
       v.selected_obstacle.reset();
       app.dragging = StudioApp::Dragging::orbit;
+      app.press_px = app.last_px = mouse, app.press_moved = false;  // the orbit starts at the press
     }
   }
-  if (!over_ui && (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsMouseClicked(ImGuiMouseButton_Middle)))
+  if (!over_ui && (ImGui::IsMouseClicked(ImGuiMouseButton_Right) || ImGui::IsMouseClicked(ImGuiMouseButton_Middle))) {
     app.dragging = StudioApp::Dragging::pan;
+    app.press_px = app.last_px = mouse, app.press_moved = false;
+  }
   const bool down = ImGui::IsMouseDown(ImGuiMouseButton_Left) || ImGui::IsMouseDown(ImGuiMouseButton_Right) || ImGui::IsMouseDown(ImGuiMouseButton_Middle);
   if (!down) {
     app.dragging = StudioApp::Dragging::none;
@@ -135,9 +230,20 @@ void viewport_input(StudioApp& app, int w, int h) {
   }
   const Vec2 delta(io.MouseDelta.x * io.DisplayFramebufferScale.x, io.MouseDelta.y * io.DisplayFramebufferScale.y);
   const int lock = axis_lock_from_keys();
+  if ((app.dragging == StudioApp::Dragging::orbit || app.dragging == StudioApp::Dragging::pan) && ImGui::IsMousePosValid()) {
+    // from the press point, once the pointer has left the dead zone: a click or a tap never moves the
+    // camera, and the pointer's jump to where it was pressed is not a motion
+    if (!app.press_moved && (mouse - app.press_px).norm() > kDragDeadZonePx * px) app.press_moved = true;
+    if (app.press_moved) {
+      const Vec2 d = mouse - app.last_px;
+      if (app.dragging == StudioApp::Dragging::orbit) orbit(v.camera, d.x(), d.y());
+      else pan(v.camera, d.x(), d.y(), vp.y());
+      app.last_px = mouse;
+    }
+  }
   switch (app.dragging) {
-    case StudioApp::Dragging::orbit: orbit(v.camera, delta.x(), delta.y()); break;
-    case StudioApp::Dragging::pan: pan(v.camera, delta.x(), delta.y(), vp.y()); break;
+    case StudioApp::Dragging::orbit:
+    case StudioApp::Dragging::pan: break;
     case StudioApp::Dragging::point:
       if (delta.norm() > 0 && v.selected_point) {
         if (std::optional<Vec3> to = drag_target(v.camera, s.doc.shape.polygon[*v.selected_point], mouse, vp, lock)) {
@@ -170,10 +276,11 @@ void viewport_input(StudioApp& app, int w, int h) {
     if (io.KeyShift && v.selected_obstacle && *v.selected_obstacle < static_cast<int>(s.doc.scene.obstacles.size())) {
       Obstacle o = s.doc.scene.obstacles[*v.selected_obstacle];  // Shift + wheel resizes the selected obstacle
       begin_edit(s);
-      o.radius = std::clamp(o.radius * std::pow(1.1, io.MouseWheel), 1e-4, 100.0);
+      o.radius = std::clamp(o.radius * std::pow(1.1, std::clamp(double(io.MouseWheel), -kMaxNotchesPerEvent, kMaxNotchesPerEvent)), 1e-4, 100.0);
       set_obstacle(s, *v.selected_obstacle, o);
-    } else {
-      zoom(v.camera, io.MouseWheel);
+    } else {  // towards the cursor, a bounded factor a notch (camera.hpp), never past L / 10 nor into an obstacle
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      zoom_at(v.camera, io.MouseWheel, ImGui::IsMousePosValid() ? mouse : Vec2(nan, nan), vp, zoom_limits(app));
     }
   }
 }
@@ -208,6 +315,8 @@ void keyboard(StudioApp& app) {
     app.host.download(download_name(app), dump_pretty(scene_to_json(s.doc.scene)) + "\n");
   if (io.KeyCtrl) return;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) s.run.playing = !s.run.playing;
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) s.run.playing = false, planner_step_back(s);  // the timeline, one step
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) s.run.playing = false, planner_step(s);
   if (ImGui::IsKeyPressed('N', false)) planner_step(s);
   if (ImGui::IsKeyPressed('R', false)) planner_reset(s);
   if (ImGui::IsKeyPressed('P', false)) app.side_panels = !app.side_panels;
@@ -216,6 +325,8 @@ void keyboard(StudioApp& app) {
   if (ImGui::IsKeyPressed('2', false)) set_view(app, PresetView::side);
   if (ImGui::IsKeyPressed('3', false)) set_view(app, PresetView::top);
   if (ImGui::IsKeyPressed('4', false)) set_view(app, PresetView::iso);
+  if (ImGui::IsKeyPressed('F', false)) frame_view(app, Framing::selection);
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Home), false)) frame_view(app, Framing::scene);
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete)) && app.view.selected_obstacle) {
     begin_edit(s);
     delete_obstacle(s, *app.view.selected_obstacle);
@@ -225,10 +336,61 @@ void keyboard(StudioApp& app) {
   if (app.host.key_f12 >= 0 && ImGui::IsKeyPressed(app.host.key_f12, false) && app.host.files) app.host.screenshot_path = "phstudio.png";
 }
 
+double wall_clock_s() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
+
+// A log entry's time: the time of day (local), or seconds for a clock that is not the wall's (tests).
+std::string log_time(double t) {
+  if (t < 1e9) return fmt(t, "%.1f s");
+  const std::time_t tt = static_cast<std::time_t>(t);
+  std::tm tm{};
+#ifdef _WIN32
+  localtime_s(&tm, &tt);
+#else
+  localtime_r(&tt, &tm);
+#endif
+  char b[16];
+  std::strftime(b, sizeof b, "%H:%M:%S", &tm);
+  return b;
+}
+
+ImVec4 severity_colour(Severity v) {
+  return v == Severity::error ? ImVec4(1.0f, 0.45f, 0.4f, 1) : v == Severity::warning ? ImVec4(1.0f, 0.72f, 0.25f, 1) : ImVec4(0.6f, 0.8f, 1.0f, 1);
+}
+
+Severity notice_severity(const std::string& m) {
+  for (const char* w : {"cannot", "invalid", "error", "refused", "failed", "is not a number", "is outside", "must be", "unknown", "no such"})
+    if (m.find(w) != std::string::npos) return Severity::error;
+  return Severity::info;
+}
+
 // ------------------------------------------------------------------ panels ----------------------------
 
-// The side panels' width: 340 display pixels, at most 28 % of the frame; none when they are hidden.
-float side_width(const StudioApp& app) { return app.side_panels ? std::min(340.0f, ImGui::GetIO().DisplaySize.x * 0.28f) : 0.0f; }
+// A narrow display (a phone, under 720 display pixels): the side panels are one drawer over the view
+// (the Scene and Shape panels as its tabs), not two squeezed columns beside it.
+bool drawer_mode(const StudioApp& app) { return ImGui::GetIO().DisplaySize.x < 720.0f * app.host.ui_scale; }
+
+// The side panels' width: 340 display pixels, at most 28 % of the frame; none when they are hidden or
+// drawn as a drawer over the view.
+float side_width(const StudioApp& app) {
+  return app.side_panels && !drawer_mode(app) ? std::min(340.0f * app.host.ui_scale, ImGui::GetIO().DisplaySize.x * 0.28f) : 0.0f;
+}
+
+// The run's per-step log for the whole timeline (phstudio plan's contract): `file` ends in .csv or
+// .jsonl; written beside the studio, or downloaded in a browser. Returns the status bar's message.
+std::string export_run_log(StudioApp& app, const std::string& file) {
+  const bool csv = file.size() > 4 && file.compare(file.size() - 4, 4, ".csv") == 0;
+  if (timeline_size(app.studio) == 0) return "export: the run has no steps yet (play first)";
+  const std::string text = csv ? run_log_csv(app.studio) : run_log_jsonl(app.studio);
+  const std::string what = " (" + std::to_string(timeline_size(app.studio)) + " steps)";
+  if (!app.host.files) {
+    if (!app.host.download) return "export: no files and no downloads here";
+    app.host.download(file, text);
+    return "downloaded " + file + what;
+  }
+  std::ofstream f(file, std::ios::binary);
+  f << text;
+  return f ? "wrote " + file + what : "cannot write " + file;
+}
 
 void menu_bar(StudioApp& app) {
   Studio& s = app.studio;
@@ -264,6 +426,13 @@ void menu_bar(StudioApp& app) {
         ImGui::EndMenu();
       }
     }
+    if (ImGui::BeginMenu("Export run log", timeline_size(s) > 0)) {  // desktop: a file; browser: a download
+      if (ImGui::MenuItem("CSV (phstudio_run.csv)")) app.host.message = export_run_log(app, "phstudio_run.csv");
+      tip("Every step of the timeline as phstudio plan --format csv writes it: one row a step, the units in the header");
+      if (ImGui::MenuItem("JSON Lines (phstudio_run.jsonl)")) app.host.message = export_run_log(app, "phstudio_run.jsonl");
+      tip("Every step of the timeline as phstudio plan writes it: one object a step (SI units), then the summary");
+      ImGui::EndMenu();
+    }
     if (!app.host.files && app.host.upload && ImGui::MenuItem("Open scene file...")) app.host.upload();
     if (!app.host.files && app.host.upload) tip("Load a scene JSON file from this computer (format v1); dropping a file on the page works too");
     if (!app.host.files && app.host.download) {
@@ -295,9 +464,32 @@ void menu_bar(StudioApp& app) {
     if (ImGui::MenuItem("Side", "2")) set_view(app, PresetView::side);
     if (ImGui::MenuItem("Top (plane view of planar fingers)", "3")) set_view(app, PresetView::top);
     if (ImGui::MenuItem("Perspective", "4")) set_view(app, PresetView::iso);
+    tip("The opening view: the arm as large as it can be with its target and the obstacles on the way in view");
+    if (ImGui::MenuItem("Frame selection", "F")) frame_view(app, Framing::selection);
+    tip("Fit the view to the selected obstacle, GL point or target (the whole arm when nothing is selected), keeping its direction");
+    if (ImGui::MenuItem("Frame scene", "Home")) frame_view(app, Framing::scene);
+    tip("Fit the view to the arm, its base, the target and every obstacle, keeping its direction");
+    ImGui::MenuItem("Follow the arm", nullptr, &app.follow_arm);
+    tip("During a run the view moves with the mobile base");
     ImGui::Separator();
     ImGui::MenuItem("Side panels", "P", &app.side_panels);
-    tip("The Scene and Shape panels; hidden, the 3D view takes the whole width (narrow screens start so)");
+    tip("The Scene and Shape panels; hidden, the 3D view takes the whole width (narrow screens start so; there they open as a drawer over the view)");
+    ImGui::MenuItem("Message log", nullptr, &app.show_log);
+    tip("The last 50 messages with their times and severities (a click on the status bar opens it too)");
+    if (ImGui::BeginMenu("Pressure unit")) {
+      for (PressureUnit u : {PressureUnit::bar, PressureUnit::kPa})
+        if (ImGui::MenuItem(pressure_unit_name(u), nullptr, app.pressure_unit == u)) app.pressure_unit = u;
+      ImGui::EndMenu();
+    }
+    tip("One unit for every pressure: the Pressures panel, the plots, the actuator's limit, the Bridge panel and the Gripper window");
+    if (app.host.files && ImGui::BeginMenu("Screenshot (F12)")) {
+      bool x2 = app.screenshot_scale == 2;
+      if (ImGui::MenuItem("2x size", nullptr, &x2)) app.screenshot_scale = x2 ? 2 : 1;
+      tip("F12 writes the frame at twice its pixels (the 3D view drawn again at that size)");
+      ImGui::MenuItem("Transparent background", nullptr, &app.screenshot_transparent);
+      tip("Off (the default): an opaque PNG, every pixel's alpha 255. On: the 3D view's background is transparent, the shells translucent");
+      ImGui::EndMenu();
+    }
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Planner")) {
@@ -334,6 +526,15 @@ void overlays_panel(StudioApp& app) {
   ImGui::Checkbox("Sliding-mode backbone", &o.backbone), tip("The planner's backbone [3.52-3.54] (red) next to its PH reduced model (the tube)");
   ImGui::Checkbox("Base route", &o.route), tip("The guided planner's route for the base on the ground (cyan; dashed grey: no route to the target, the way to the nearest it can get)");
   ImGui::Checkbox("Other branches", &o.ghosts), tip("Every other septic with the same GL polygon [3.3], as ghost curves; pick one in the Shape panel");
+  ImGui::Checkbox("Trail", &o.trail), tip("The run's path up to the time shown: the base (grey) and the tip, green within the tolerance, yellow at 10x, red from 100x");
+  ImGui::Checkbox("Ghost arms", &o.ghost_arms), tip("The arm every N seconds of the run up to the time shown (the thesis's Fig. 3.7/3.12)");
+  if (o.ghost_arms) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(90);
+    double every = o.ghost_every;
+    if (ImGui::InputDouble("every (s)", &every, 0.0, 0.0, "%.2f", ImGuiInputTextFlags_EnterReturnsTrue) && std::isfinite(every))
+      o.ghost_every = std::clamp(every, std::max(0.05, app.studio.doc.scene.planner.dt), 3600.0);
+  }
 }
 
 void shape_panel(StudioApp& app) {
@@ -361,6 +562,34 @@ void shape_panel(StudioApp& app) {
   }
 }
 
+// Playback speed in simulated seconds per wall second (the frame rate does not change it).
+void speed_combo(Studio& s) {
+  const auto name = [](double v) { return v == kSpeedMax ? std::string("max") : fmt(v, "%gx"); };
+  ImGui::SetNextItemWidth(70);
+  if (ImGui::BeginCombo("speed", name(s.run.speed).c_str())) {
+    for (double v : kPlaybackSpeeds)
+      if (ImGui::Selectable(name(v).c_str(), v == s.run.speed)) s.run.speed = v, s.run.carry = 0.0;
+    ImGui::EndCombo();
+  }
+  tip("Playback in simulated seconds per wall second, whatever the frame rate; max: as many steps as a frame can compute");
+}
+
+// The timeline's scrubber: the run's time in s; dragging it shows that step (the playback pauses).
+void timeline_scrubber(Studio& s, float width) {
+  const int n = timeline_size(s);
+  const double dt = s.doc.scene.planner.dt;
+  float t = static_cast<float>(std::max(0, s.run.playhead) * dt), end = static_cast<float>(std::max(0, n - 1) * dt);
+  ImGui::SetNextItemWidth(width);
+  ImGui::BeginDisabled(n == 0);
+  if (ImGui::SliderFloat("##timeline", &t, 0.0f, std::max(end, 1e-6f), "t = %.2f s", ImGuiSliderFlags_AlwaysClamp)) {
+    s.run.playing = false;
+    const int k = step_at_time(s, t);
+    if (k != s.run.playhead) scrub_to(s, k);
+  }
+  ImGui::EndDisabled();
+  tip("The run's timeline: every step computed is kept; drag to show the arm, the base, the obstacles and every panel at that time");
+}
+
 void planner_panel(StudioApp& app) {
   Studio& s = app.studio;
   if (ImGui::Button(s.run.playing ? "Pause" : "Play")) {
@@ -374,10 +603,13 @@ void planner_panel(StudioApp& app) {
   ImGui::SameLine();
   if (ImGui::Button("Reset")) planner_reset(s);
   tip("Back to the scene's start: base, heading, time 0 (R)");
-  ImGui::SetNextItemWidth(120);
-  ImGui::SliderInt("steps / frame", &s.run.steps_per_frame, 1, 20), tip("Playback speed: planner steps per displayed frame");
+  ImGui::SameLine();
+  speed_combo(s);
+  timeline_scrubber(s, -1.0f);
+  if (s.run.full) ImGui::TextColored(ImVec4(1.0f, 0.6f, 0.2f, 1), "timeline full (%zu MiB): Reset or export the logs", s.run.cap_bytes >> 20);
   const PlannerState& p = s.run.planner;
-  ImGui::Text("t = %.2f s, step %d", p.step * s.doc.scene.planner.dt, p.step);
+  ImGui::Text("t = %.2f s, step %d of %d", shown_time(s), s.run.playhead + 1, timeline_size(s));
+  tip("The step shown and the steps the run has computed (Left/Right: one step back/forward; an edit of the scene here restarts the run from this step, Ctrl+Z gives the rest back)");
   if (s.doc.scene.robot.kind == RobotKind::mobile) {
     ImGui::Text("base law: %s%s", mode_name(s.doc.scene.planner.mode),
                 s.doc.scene.planner.mode == PlannerMode::guided && p.route_step >= 0
@@ -400,19 +632,32 @@ void planner_panel(StudioApp& app) {
   if (p.collided) ImGui::TextColored(ImVec4(1.0f, 0.3f, 0.3f, 1), "the arm touched an obstacle");
 }
 
-bool edit_double(const char* label, double& v, double lo, double hi, const char* format, const char* help) {
-  ImGui::SetNextItemWidth(120);
-  const bool changed = ImGui::InputDouble(label, &v, 0.0, 0.0, format, ImGuiInputTextFlags_EnterReturnsTrue);
+// A number of the scene (a double, stored in SI, shown in units 10^-k of it: ui/plot.hpp number_field):
+// taken when the field is left after an edit; outside [lo, hi] it is refused with a message naming the
+// field, the value and the range, and the field shows the old value again.
+bool edit_double(StudioApp& app, const char* label, double& v, double lo, double hi, const char* help, int k = 0) {
+  std::string error;
+  double x = v;
+  const bool changed = number_field(label, x, k, 120.0f * app.host.ui_scale, error);
   tip(help);
-  v = std::clamp(v, lo, hi);
-  return changed;
+  std::string name = label;
+  name = name.substr(0, name.find("##"));
+  if (!error.empty()) notify(app, error, Severity::error);
+  if (!changed) return false;
+  if (!(x >= lo && x <= hi)) {
+    notify(app, name + ": " + decimal_text(x, k) + " is outside " + decimal_text(lo, k) + " to " + decimal_text(hi, k), Severity::error);
+    return false;
+  }
+  v = x;
+  return true;
 }
 
-bool edit_vec(const char* label, Vec3& v, const char* help) {
-  float f[3] = {float(v.x()), float(v.y()), float(v.z())};
-  ImGui::SetNextItemWidth(200);
-  const bool changed = ImGui::InputFloat3(label, f, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue);
+bool edit_vec(StudioApp& app, const char* label, Vec3& v, const char* help) {
+  std::string error;
+  double f[3] = {v.x(), v.y(), v.z()};
+  const bool changed = vector_field(label, f, 0, 210.0f * app.host.ui_scale, error);
   tip(help);
+  if (!error.empty()) notify(app, error, Severity::error);
   if (changed) v = Vec3(f[0], f[1], f[2]);
   return changed;
 }
@@ -425,15 +670,15 @@ void scene_panel(StudioApp& app) {
   if (ImGui::CollapsingHeader("Robot", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::Text("%s base", sc.robot.kind == RobotKind::mobile ? "mobile (Robotino-XT)" : "fixed");
     const double L_before = sc.robot.length;
-    if (edit_double("L (m)", sc.robot.length, 1e-3, 100.0, "%.4f", "The arm's inextensible length L [3.17]; the PH curve keeps it exactly (the actuator's segments scale with it)")) {
+    if (edit_double(app, "L (m)", sc.robot.length, 1e-3, 100.0, "The arm's inextensible length L [3.17]; the PH curve keeps it exactly (the actuator's segments scale with it)")) {
       changed = true;
       if (sc.actuator)
         for (RodSegment& g : sc.actuator->segments) g.length *= sc.robot.length / L_before;
     }
     double k = sc.robot.kappa_max;
-    if (edit_double("kappa_max (1/m)", k, 1e-3, 1e4, "%.3f", "The sliding mode's curvature bound [3.46]")) sc.robot.kappa_max = k, sc.robot.kappa_profile.clear(), changed = true;
+    if (edit_double(app, "kappa_max (1/m)", k, 1e-3, 1e4, "The sliding mode's curvature bound [3.46]")) sc.robot.kappa_max = k, sc.robot.kappa_profile.clear(), changed = true;
     if (sc.robot.kind == RobotKind::mobile) {
-      changed |= edit_double("base speed (m/s)", sc.robot.base_speed, 1e-6, 100.0, "%.3f", "v_d of the mobile base [3.57]");
+      changed |= edit_double(app, "base speed (m/s)", sc.robot.base_speed, 1e-6, 100.0, "v_d of the mobile base [3.57]");
       int mode = sc.planner.mode == PlannerMode::thesis ? 1 : 0;
       ImGui::SetNextItemWidth(120);
       if (ImGui::Combo("base law", &mode, "guided\0thesis\0")) {
@@ -444,13 +689,13 @@ void scene_panel(StudioApp& app) {
           "arm's repulsion reaches the base; thesis: the base follows -grad Phi at the base [3.50] and can stop in APF's local "
           "minima (docs/planner.md)");
     }
-    changed |= edit_double("k_att", sc.planner.k_att, 1e-9, 1e9, "%.3f", "Attraction gain of Phi_att [3.60] (Table 3.2: 2)");
-    changed |= edit_double("k_rep", sc.planner.k_rep, 0.0, 1e9, "%.3f", "Repulsion gain of Phi_rep [3.47] (Table 3.2: 2)");
-    changed |= edit_double("dt (s)", sc.planner.dt, 1e-6, 10.0, "%.3f", "The planner's time step");
+    changed |= edit_double(app, "k_att (J/m^2)", sc.planner.k_att, 1e-9, 1e9, "Attraction gain of Phi_att = 1/2 k_att |p - p_d|^2 [3.60] (Table 3.2: 2). The potential Phi is taken as an energy in J, so its gradient is a force in N");
+    changed |= edit_double(app, "k_rep (J m^2)", sc.planner.k_rep, 0.0, 1e9, "Repulsion gain of Phi_rep = 1/2 k_rep (1/rho - 1/rho0)^2 [3.47] (Table 3.2: 2); Phi in J");
+    changed |= edit_double(app, "dt (s)", sc.planner.dt, 1e-6, 10.0, "The planner's time step");
   }
   if (ImGui::CollapsingHeader("Target", ImGuiTreeNodeFlags_DefaultOpen)) {
-    changed |= edit_vec("point (m)##target", sc.target.point, "p_d, the attractor [3.60]; drag the green sphere in the viewport");
-    changed |= edit_vec("velocity (m/s)##target", sc.target.velocity, "A moving target (a disturbance the planner follows)");
+    changed |= edit_vec(app, "point (m)##target", sc.target.point, "p_d, the attractor [3.60]; drag the green sphere in the viewport");
+    changed |= edit_vec(app, "velocity (m/s)##target", sc.target.velocity, "A moving target (a disturbance the planner follows)");
   }
   if (ImGui::CollapsingHeader("Obstacles", ImGuiTreeNodeFlags_DefaultOpen)) {
     int remove = -1;
@@ -459,9 +704,10 @@ void scene_panel(StudioApp& app) {
       Obstacle& o = sc.obstacles[i];
       const bool sel = app.view.selected_obstacle && *app.view.selected_obstacle == static_cast<int>(i);
       if (ImGui::Selectable(("obstacle " + std::to_string(i)).c_str(), sel)) app.view.selected_obstacle = static_cast<int>(i);
-      changed |= edit_vec("centre (m)", o.center, "The sphere's centre at t = 0 (a moving one is at centre + t velocity); drag it in the viewport");
-      changed |= edit_double("radius (m)", o.radius, 1e-4, 100.0, "%.3f", "The sphere's radius R");
-      changed |= edit_double("influence (m)", o.influence, 1e-4, 100.0, "%.3f", "rho0: the repulsion acts within this distance of the surface [3.47]");
+      changed |= edit_vec(app, "centre (m)", o.center, "The sphere's centre at t = 0 (a moving one is at centre + t velocity); drag it in the viewport");
+      changed |= edit_double(app, "radius (m)", o.radius, 1e-4, 100.0, "The sphere's radius R");
+      changed |= edit_double(app, "influence (m)", o.influence, 1e-4, 100.0, "rho0: the repulsion acts within this distance of the surface [3.47]");
+      changed |= edit_vec(app, "velocity (m/s)", o.velocity, "The sphere moves at this velocity: centre + t velocity (0: it stands still)");
       if (ImGui::SmallButton("delete")) remove = static_cast<int>(i);
       tip("Remove this obstacle (Delete key on the selected one)");
       ImGui::PopID();
@@ -481,17 +727,17 @@ void scene_panel(StudioApp& app) {
       RodSegment& g = sc.actuator->segments[i];
       ImGui::PushID(static_cast<int>(i));
       ImGui::Text("segment %zu: %.0f mm, %zu chamber(s)", i, 1e3 * g.length, g.chambers.size());
-      changed |= edit_double("E (Pa)", g.E, 1.0, 1e12, "%.4g", "Young's modulus (Yeoh: E = 4 C1 (1 + nu) [5.1-5.3])");
-      changed |= edit_double("I (m^4)", g.I, 1e-20, 1.0, "%.4g", "Second moment about the neutral layer (Huygens-Steiner [4.5])");
+      changed |= edit_double(app, "E (Pa)", g.E, 1.0, 1e12, "Young's modulus (Yeoh: E = 4 C1 (1 + nu) [5.1-5.3])");
+      changed |= edit_double(app, "I (m^4)", g.I, 1e-20, 1.0, "Second moment about the neutral layer (Huygens-Steiner [4.5])");
       if (!g.chambers.empty()) {
         double psi = g.chambers[0].moment_arm;
-        if (edit_double("Psi (m^3)", psi, 1e-15, 1.0, "%.4g", "Chamber moment arm: M = Psi p [4.2]; all chambers of the segment")) {
+        if (edit_double(app, "Psi (m^3)", psi, 1e-15, 1.0, "Chamber moment arm: M = Psi p [4.2]; all chambers of the segment")) {
           for (Chamber& c : g.chambers) c.moment_arm = psi;
           changed = true;
         }
       }
-      double hi = g.pressure_max / 1e5;
-      if (edit_double("max (bar)", hi, 1e-3, 1000.0, "%.2f", "The actuator's upper pressure limit")) g.pressure_max = 1e5 * hi, changed = true;
+      const std::string pmax = std::string("max (") + pressure_unit_name(app.pressure_unit) + ")##pmax";
+      changed |= edit_double(app, pmax.c_str(), g.pressure_max, 1e2, 1e8, "The actuator's upper pressure limit (the unit: View > Pressure unit)", pressure_exponent(app.pressure_unit));
       ImGui::PopID();
     }
   }
@@ -518,10 +764,12 @@ void pressures_panel(StudioApp& app) {
   for (std::size_t i = 0; i < d.pressures->segments.size(); ++i) {
     const SegmentInverse& g = d.pressures->segments[i];
     ImGui::Text("segment %zu: kappa_eq %.3g 1/m %s", i, d.pressures->planar ? g.equivalent_curvature.y() : g.equivalent_curvature.norm(), g.reachable ? "" : "(unreachable)");
+    const PressureUnit u = app.pressure_unit;
     for (std::size_t j = 0; j < g.pressures.size(); ++j) {
-      const double p = g.pressures[j] / 1e5, hi = seg[i].pressure_max / 1e5;
+      const double p = pressure_in(g.pressures[j], u), hi = pressure_in(seg[i].pressure_max, u);
       const float frac = static_cast<float>(std::clamp(p / hi, 0.0, 1.0));
-      const std::string label = "chamber " + std::to_string(j + 1) + ": " + fmt(p, "%.3f") + " / " + fmt(hi, "%.2f") + " bar";
+      const std::string label = "chamber " + std::to_string(j + 1) + ": " + fmt(p, u == PressureUnit::kPa ? "%.1f" : "%.3f") + " / " +
+                                fmt(hi, u == PressureUnit::kPa ? "%.0f" : "%.2f") + " " + pressure_unit_name(u);
       ImGui::PushStyleColor(ImGuiCol_PlotHistogram, g.reachable ? ImVec4(0.3f, 0.7f, 0.4f, 1) : ImVec4(0.9f, 0.3f, 0.3f, 1));
       ImGui::ProgressBar(frac, ImVec2(220, 0), label.c_str());
       ImGui::PopStyleColor();
@@ -546,26 +794,46 @@ void plots_panel(StudioApp& app) {
     const Backbone& b = s.run.last->backbone;
     std::vector<double> bs;
     for (std::size_t i = 0; i < b.sigma.size(); ++i) bs.push_back(i * b.ds);
-    plot("sigma", bs, {{&b.sigma, IM_COL32(220, 90, 90, 255), "|sigma|"}}, "s (m)", "|sigma|", ImVec2(w, h));
-    tip("The sliding variable sigma = |grad Phi| T + grad Phi along the backbone [3.53]: 0 when the tangent points down the potential");
+    plot("sigma", bs, {{&b.sigma, IM_COL32(220, 90, 90, 255), "|sigma|"}}, "s (m)", "|sigma| (J/m)", ImVec2(w, h));
+    tip("The sliding variable sigma = |grad Phi| T + grad Phi along the backbone [3.53]: 0 when the tangent points down the potential. Phi is taken as an energy in J (k_att in J/m^2), so sigma is in J/m = N");
   }
-  const std::vector<TimeSample>& hist = s.run.history;
+  const std::vector<TimeSample>& hist = run_samples(s);
+  // a click on a time plot shows that time (the timeline's step); the playhead is the white line
+  const auto time_plot_click = [&](double t0, double t1) {
+    const Box area = last_plot_area();  // the plot's axes (ui/plot.cpp's plot_layout)
+    const float x0 = area.x0, x1 = area.x1;
+    if (t1 > t0 && x1 > x0) {
+      const float px = static_cast<float>(x0 + (shown_time(s) - t0) / (t1 - t0) * (x1 - x0));
+      ImGui::GetWindowDrawList()->AddLine(ImVec2(px, area.y0), ImVec2(px, area.y1), IM_COL32(255, 255, 255, 140));
+    }
+    if (ImGui::IsItemClicked() && x1 > x0) {
+      app.studio.run.playing = false;
+      scrub_to(app.studio, step_at_time(s, t0 + (ImGui::GetIO().MousePos.x - x0) / (x1 - x0) * (t1 - t0)));
+    }
+  };
   if (hist.size() >= 2) {
     std::vector<double> t, e, err, cl;
     std::vector<std::vector<double>> cp(3);
     std::vector<std::vector<double>> pr;
-    for (const TimeSample& x : hist) {
+    const std::size_t stride = (hist.size() + 1999) / 2000;  // at most 2000 points a plot (an hour is 72000 steps)
+    for (std::size_t i = 0; i < hist.size(); i += stride) {
+      const TimeSample& x = i + stride >= hist.size() ? hist.back() : hist[i];  // the last sample always
       t.push_back(x.t), e.push_back(x.energy), err.push_back(1e3 * x.tip_error), cl.push_back(1e3 * x.clearance);
       if (x.control_points.size() > 4)
         for (int k = 0; k < 3; ++k) cp[k].push_back(x.control_points[4][k]);
       if (pr.size() < x.pressures.size()) pr.resize(x.pressures.size());
-      for (std::size_t j = 0; j < x.pressures.size(); ++j) pr[j].push_back(x.pressures[j] / 1e5);
+      for (std::size_t j = 0; j < x.pressures.size(); ++j) pr[j].push_back(pressure_in(x.pressures[j], app.pressure_unit));
     }
+    const double t0 = t.front(), t1 = t.back();
     plot("energy", t, {{&e, IM_COL32(240, 200, 60, 255), "E"}}, "t (s)", "bending energy (1/m)", ImVec2(w, h));
+    time_plot_click(t0, t1);
     plot("tip_error", t, {{&err, IM_COL32(120, 220, 120, 255), "error"}}, "t (s)", "tip error (mm)", ImVec2(w, h));
+    time_plot_click(t0, t1);
     plot("clearance", t, {{&cl, IM_COL32(220, 120, 80, 255), "clearance"}}, "t (s)", "clearance (mm)", ImVec2(w, h));
+    time_plot_click(t0, t1);
     plot("cp", t, {{&cp[0], IM_COL32(230, 80, 80, 255), "x"}, {&cp[1], IM_COL32(80, 220, 80, 255), "y"}, {&cp[2], IM_COL32(90, 120, 240, 255), "z"}}, "t (s)",
          "control point p_4 (m)", ImVec2(w, h));
+    time_plot_click(t0, t1);
     tip("A control point's coordinates over time (thesis Fig. 3.13a)");
     if (!pr.empty()) {
       std::vector<Series> ps;
@@ -573,7 +841,9 @@ void plots_panel(StudioApp& app) {
                                       IM_COL32(230, 200, 80, 255), IM_COL32(200, 90, 220, 255), IM_COL32(80, 210, 210, 255)};
       static const char* names[6] = {"p1", "p2", "p3", "p4", "p5", "p6"};
       for (std::size_t j = 0; j < pr.size() && j < 6; ++j) ps.push_back({&pr[j], colors[j], names[j]});
-      plot("pressures", t, ps, "t (s)", "pressure (bar)", ImVec2(w, h));
+      const std::string unit = std::string("pressure (") + pressure_unit_name(app.pressure_unit) + ")";
+      plot("pressures", t, ps, "t (s)", unit.c_str(), ImVec2(w, h));
+      time_plot_click(t0, t1);
     }
   }
 }
@@ -587,26 +857,99 @@ void status_bar(StudioApp& app, int height_px) {
   ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h));
   (void)height_px;
   ImGui::Begin("##status", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
-  ImGui::Text("L %.4f / %.4f m | E %.4g | solve %.0f us | frame %.1f ms | branch %d of %zu", d.length, d.prescribed_length, d.energy, d.solve_us, app.host.frame_ms,
-              d.branch + 1, d.branches.size());
-  tip("Achieved / prescribed length, bending energy, the last drag's core solve time, frame time, septic branch");
-  ImGui::SameLine();
-  if (s.at_boundary) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "| at the realizable boundary"), tip("The drag stopped where no septic PH curve has the polygon (a fold of the GL map, docs/gl.md)");
-  for (const std::string& w : d.warnings) {
+  const auto width = [](const std::string& t) { return double(ImGui::CalcTextSize(t.c_str()).x); };
+  // the figures first, cut to half the bar on a narrow display; the newest message in the rest
+  char stats[200];
+  std::snprintf(stats, sizeof stats, "L %.4f / %.4f m | E %.4g 1/m | solve %.0f us | frame %.1f ms | branch %d of %zu", d.length, d.prescribed_length, d.energy,
+                d.solve_us, app.host.frame_ms, d.branch + 1, d.branches.size());
+  if (s.run.playing && s.run.meter.factor >= 0)  // the playback's achieved real-time factor (issue 21): simulated s per wall s, the last 0.5 s
+    std::snprintf(stats + std::strlen(stats), sizeof stats - std::strlen(stats), " | %.2fx real time", s.run.meter.factor);
+  const float avail = ImGui::GetContentRegionAvail().x;
+  const std::string figures = elide(stats, std::max(0.5 * avail, std::min(width(stats), avail - 24.0 * ImGui::GetFontSize())), width);
+  ImGui::TextUnformatted(figures.c_str());
+  tip("Achieved / prescribed length, bending energy, the last drag's core solve time, frame time, septic branch. Click the bar: the message log");
+  int others = 0;
+  if (const LogEntry* m = status_message(s, &others)) {
     ImGui::SameLine();
-    ImGui::TextColored(ImVec4(1, 0.7f, 0.2f, 1), "| %s", w.c_str());
-  }
-  if (!app.host.message.empty()) {
-    ImGui::SameLine();
-    ImGui::TextColored(ImVec4(0.6f, 0.8f, 1, 1), "| %s", app.host.message.c_str());
-    if (ImGui::IsItemHovered()) {  // a message longer than the bar: all of it on hover
-      ImGui::BeginTooltip();
-      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
-      ImGui::TextUnformatted(app.host.message.c_str());
-      ImGui::PopTextWrapPos();
-      ImGui::EndTooltip();
+    const std::string more = others > 0 ? " (+" + std::to_string(others) + ")" : "";
+    const double room = ImGui::GetContentRegionAvail().x - width("| ") - width(more) - 4;
+    const std::string shown = "| " + elide(m->text, std::max(0.0, room), width);
+    ImGui::TextColored(severity_colour(m->severity), "%s", shown.c_str());
+    tip((m->text + "\n\n(" + severity_name(m->severity) + ", " + log_time(m->time) + "; click: the message log)").c_str());
+    if (!more.empty()) {
+      ImGui::SameLine(0, 2);
+      ImGui::TextDisabled("%s", more.c_str());
+      tip("Other messages of states still on (warnings, the drag's stop): the message log lists them");
     }
   }
+  if (ImGui::IsWindowHovered() && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) app.show_log = !app.show_log;
+  ImGui::End();
+}
+
+// The message log: the last 50 messages, newest first, each with its time and severity; an ended one
+// (its state is over: the drag left the boundary, the warning went) greyed.
+void log_window(StudioApp& app) {
+  if (!app.show_log) return;
+  const ImGuiIO& io = ImGui::GetIO();
+  const float w = std::min(680.0f * app.host.ui_scale, io.DisplaySize.x - 16), h = std::min(320.0f * app.host.ui_scale, io.DisplaySize.y * 0.6f);
+  ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - w - 8, io.DisplaySize.y - ImGui::GetFrameHeight() * 1.4f - h - 8), ImGuiCond_Appearing);
+  ImGui::SetNextWindowSize(ImVec2(w, h), ImGuiCond_Appearing);
+  if (!ImGui::Begin("Messages", &app.show_log)) {
+    ImGui::End();
+    return;
+  }
+  std::vector<LogEntry>& log = app.studio.log.entries;
+  ImGui::Text("%zu of the last %zu messages", log.size(), kLogCap);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Clear")) log.clear();
+  tip("Empty the log (the states still on post their messages again)");
+  if (ImGui::BeginTable("log", 3, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingStretchProp)) {
+    ImGui::TableSetupScrollFreeze(0, 1);
+    ImGui::TableSetupColumn("time", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("00:00:00").x + 4);
+    ImGui::TableSetupColumn("severity", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("warning").x + 4);
+    ImGui::TableSetupColumn("message", ImGuiTableColumnFlags_WidthStretch);
+    ImGui::TableHeadersRow();
+    for (auto it = log.rbegin(); it != log.rend(); ++it) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextDisabled("%s", log_time(it->time).c_str());
+      ImGui::TableNextColumn();
+      ImGui::TextColored(it->ended ? ImVec4(0.5f, 0.5f, 0.55f, 1) : severity_colour(it->severity), "%s", severity_name(it->severity));
+      ImGui::TableNextColumn();
+      if (it->ended) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.55f, 0.55f, 0.6f, 1));
+      ImGui::TextWrapped("%s%s", it->text.c_str(), it->ended ? " (ended)" : "");
+      if (it->ended) ImGui::PopStyleColor();
+    }
+    ImGui::EndTable();
+  }
+  ImGui::End();
+}
+
+// The timeline under the 3D view (issue 21), once the run has steps: play/pause, a step either way,
+// the scrubber over the run's time, the speed.
+void timeline_bar(StudioApp& app) {
+  Studio& s = app.studio;
+  if (timeline_size(s) == 0) return;
+  const ImGuiIO& io = ImGui::GetIO();
+  const float side = side_width(app), bottom = ImGui::GetFrameHeight() * 1.4f, h = ImGui::GetFrameHeightWithSpacing() + 8;
+  ImGui::SetNextWindowPos(ImVec2(side, io.DisplaySize.y - bottom - h));
+  ImGui::SetNextWindowSize(ImVec2(std::max(200.0f, io.DisplaySize.x - 2 * side), h));
+  ImGui::SetNextWindowBgAlpha(0.55f);
+  ImGui::Begin("##timeline_bar", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
+  if (ImGui::Button(s.run.playing ? "Pause##bar" : "Play##bar")) s.run.playing = !s.run.playing;
+  tip("Play / pause the run at the speed (Space)");
+  ImGui::SameLine();
+  if (ImGui::ArrowButton("##back", ImGuiDir_Left)) s.run.playing = false, planner_step_back(s);
+  tip("One step back (Left)");
+  ImGui::SameLine();
+  if (ImGui::ArrowButton("##forward", ImGuiDir_Right)) s.run.playing = false, planner_step(s);
+  tip("One step forward, along the timeline or a new step at its end (Right)");
+  ImGui::SameLine();
+  ImGui::PushID("bar");
+  timeline_scrubber(s, ImGui::GetContentRegionAvail().x - 150);
+  ImGui::SameLine();
+  speed_combo(s);
+  ImGui::PopID();
   ImGui::End();
 }
 
@@ -622,7 +965,7 @@ void help_window(StudioApp& app) {
       "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
-      "Keys: Space play/pause, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, G the Gripper window, "
+      "Keys: Space play/pause (at the speed in the Planner panel), Left/Right one step back/forward along the timeline, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, G the Gripper window, "
       "Delete removes the selected obstacle, Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
       "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).\n\n"
       "The Gripper window (Gripper menu): the three-finger gripper of chapter 5 grasping a mushroom cap. Drag its view to orbit; "
@@ -656,8 +999,14 @@ std::string load_scene_text(StudioApp& app, const std::string& text, const std::
   if (loaded) *loaded = true;
   History keep = app.studio.history;
   keep.undo.push_back({app.studio.doc, app.studio.run.planner, app.studio.run.last, app.studio.scene_path});
+  MessageLog log = std::move(app.studio.log);  // the log goes on across scenes
+  for (LogEntry& e : log.entries) e.ended = e.ended || !e.state.empty();  // the old scene's states are over
+  const double now = app.studio.now;
   app.studio = make_studio(*sc);
   app.studio.history = keep;
+  log.entries.insert(log.entries.end(), app.studio.log.entries.begin(), app.studio.log.entries.end());
+  if (log.entries.size() > kLogCap) log.entries.erase(log.entries.begin(), log.entries.end() - kLogCap);
+  app.studio.log = std::move(log), app.studio.now = now;
   app.studio.scene_path = path;
   set_view(app, PresetView::iso);
   app.view.selected_obstacle.reset(), app.view.selected_point.reset();
@@ -678,6 +1027,9 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
   if (apply_model_action(app.studio, a, message)) return true;
   if (a.action == "view") {
     set_view(app, a.view);
+  } else if (a.action == "export_logs") {
+    app.host.message = export_run_log(app, a.file);
+    if (app.host.message.rfind("wrote ", 0) != 0 && app.host.message.rfind("downloaded ", 0) != 0) message = app.host.message;
   } else if (a.action == "save_scene") {
     if (!app.host.files) {
       message = "save_scene: no files here (a browser): use Download scene";
@@ -750,13 +1102,37 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     bool* flag = a.name == "grid" ? &ov.grid : a.name == "axes" ? &ov.axes : a.name == "influence" ? &ov.influence
                : a.name == "bezier_polygon" ? &ov.bezier_polygon : a.name == "gl_polygon" ? &ov.gl_polygon : a.name == "gl_nodes" ? &ov.gl_nodes
                : a.name == "hodograph" ? &ov.hodograph : a.name == "curvature_comb" ? &ov.curvature_comb
-               : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "route" ? &ov.route : a.name == "ghosts" ? &ov.ghosts : nullptr;
+               : a.name == "osculating_circle" ? &ov.osculating_circle : a.name == "backbone" ? &ov.backbone : a.name == "route" ? &ov.route : a.name == "ghosts" ? &ov.ghosts
+               : a.name == "trail" ? &ov.trail : a.name == "ghost_arms" ? &ov.ghost_arms : nullptr;
+    if (a.every > 0) ov.ghost_every = a.every;
     if (!flag) message = "overlay: no overlay named '" + a.name + "'";
     else *flag = a.on;
   } else {
     return false;
   }
   return true;
+}
+
+void notify(StudioApp& app, const std::string& text, Severity severity) {
+  app.host.message = app.posted_message = text;
+  post_message(app.studio, severity, text);
+}
+
+void post_host_message(StudioApp& app) {
+  Studio& s = app.studio;
+  Host& h = app.host;
+  if (!h.message.empty() && h.message != app.posted_message) {  // a notice set by the platform or a panel
+    const bool boundary = s.at_boundary && app.dragging == StudioApp::Dragging::point;  // said by the drag that stopped
+    post_message(s, boundary ? Severity::warning : notice_severity(h.message), h.message, boundary ? "boundary" : "");
+  }
+  app.posted_message = h.message;
+  sync_state_messages(s);
+  // a notice tied to a state that has ended leaves the status bar (and --dump-state's message) with it
+  for (auto it = s.log.entries.rbegin(); it != s.log.entries.rend(); ++it)
+    if (it->text == h.message) {
+      if (it->ended) h.message.clear(), app.posted_message.clear();
+      break;
+    }
 }
 
 std::string plot_csv(const Studio& s, const std::string& name) {
@@ -768,7 +1144,7 @@ std::string plot_csv(const Studio& s, const std::string& name) {
     for (std::size_t i = 0; i < d.s.size(); ++i) o << d.s[i] << "," << d.kappa[i] << "," << d.tau[i] << "\n";
     return o.str();
   }
-  const std::vector<TimeSample>& h = s.run.history;
+  const std::vector<TimeSample>& h = run_samples(s);
   if (name == "energy" || name == "tip_error" || name == "clearance") {
     o << "t_s," << (name == "energy" ? "energy_per_m" : name == "tip_error" ? "tip_error_m" : "clearance_m") << "\n";
     for (const TimeSample& x : h) o << x.t << "," << (name == "energy" ? x.energy : name == "tip_error" ? x.tip_error : x.clearance) << "\n";
@@ -795,8 +1171,40 @@ std::string plot_csv(const Studio& s, const std::string& name) {
   return o.str();
 }
 
+namespace {
+// Real-time playback (issue 21): the steps the last frame's wall time owes at the speed
+// (playback_steps), each only while the frame's compute budget lasts (a step slower than real time
+// drops the debt rather than freezing the window); max: steps for the whole budget. The achieved
+// real-time factor is measured over the simulated time actually shown.
+void playback(StudioApp& app) {
+  Studio& s = app.studio;
+  if (!s.run.playing) {
+    s.run.carry = 0.0;
+    return;
+  }
+  const double wall = app.host.frame_ms / 1000.0, dt = s.doc.scene.planner.dt;
+  const int owed = playback_steps(wall, s.run.speed, dt, s.run.carry);
+  const double start = app.host.clock_us ? app.host.clock_us() : 0.0, budget_us = 1e6 / 30.0;
+  const auto over_budget = [&] { return app.host.clock_us && app.host.clock_us() - start > budget_us; };
+  const int before = s.run.playhead;
+  for (int k = 0; s.run.playing && (owed < 0 || k < owed); ++k) {
+    if (k > 0 && over_budget()) {
+      s.run.carry = 0.0;
+      break;
+    }
+    if (owed < 0 && !app.host.clock_us && k > 0) break;  // max without a clock: a step a frame
+    planner_step(s);
+  }
+  s.run.meter.add(wall, (s.run.playhead - before) * dt);
+}
+}  // namespace
+
 void studio_frame(StudioApp& app, int width, int height) {
   ImGui::NewFrame();
+  if (app.studio.now < 1e9) {  // the first frame: the log starts on the wall clock
+    for (LogEntry& e : app.studio.log.entries) e.time = wall_clock_s();
+  }
+  app.studio.now = wall_clock_s();
   keyboard(app);
   if (!app.panels) {  // the 3D view alone, the whole frame
     app.view.vx = app.view.vy = 0, app.view.vw = std::max(1, width), app.view.vh = std::max(1, height);
@@ -808,10 +1216,22 @@ void studio_frame(StudioApp& app, int width, int height) {
     app.view.vw = std::max(1, static_cast<int>((io.DisplaySize.x - 2 * side) * sx));
     app.view.vh = std::max(1, static_cast<int>((io.DisplaySize.y - top - bottom) * sy));
   }
+  if (app.pending_view && laid_out(app.view)) {  // the first frame: framed for the laid-out viewport
+    const PresetView pv = *app.pending_view;
+    app.pending_view.reset();
+    set_view(app, pv);
+  }
   viewport_input(app, width, height);
+  post_host_message(app);  // before any panel reads the log: the drag's message, tied to its stop
   Studio& s = app.studio;
-  if (s.run.playing)
-    for (int k = 0; k < s.run.steps_per_frame && s.run.playing; ++k) planner_step(s);
+  playback(app);
+  if (app.follow_arm) {  // the orbit centre moves with the base shown
+    const Vec3 base = s.run.last ? s.run.last->base : s.run.planner.base;
+    if (app.followed_base) app.view.camera.target += base - *app.followed_base;
+    app.followed_base = base;
+  } else {
+    app.followed_base.reset();
+  }
   bridge_frame(app);
   const ImGuiIO& io = ImGui::GetIO();
   if (!app.panels) {
@@ -841,7 +1261,33 @@ void studio_frame(StudioApp& app, int width, int height) {
   if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) plots_panel(app);
   ImGui::End();
   }
+  if (app.side_panels && drawer_mode(app)) {  // a phone: one drawer over the view, the panels as tabs
+    const float w = std::min(360.0f * app.host.ui_scale, io.DisplaySize.x - 24.0f);
+    ImGui::SetNextWindowPos(ImVec2(0, top), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(w, io.DisplaySize.y - top - bottom), ImGuiCond_Always);
+    ImGui::SetNextWindowBgAlpha(0.96f);
+    if (ImGui::Begin("Panels", &app.side_panels, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse)) {
+      if (ImGui::BeginTabBar("drawer")) {
+        if (ImGui::BeginTabItem("Scene")) {
+          if (ImGui::CollapsingHeader("Planner", ImGuiTreeNodeFlags_DefaultOpen)) planner_panel(app);
+          scene_panel(app);
+          if (ImGui::CollapsingHeader("View", ImGuiTreeNodeFlags_DefaultOpen)) overlays_panel(app);
+          ImGui::EndTabItem();
+        }
+        if (ImGui::BeginTabItem("Shape")) {
+          if (ImGui::CollapsingHeader("Curve", ImGuiTreeNodeFlags_DefaultOpen)) shape_panel(app);
+          if (ImGui::CollapsingHeader("Pressures", ImGuiTreeNodeFlags_DefaultOpen)) pressures_panel(app);
+          if (ImGui::CollapsingHeader("Plots", ImGuiTreeNodeFlags_DefaultOpen)) plots_panel(app);
+          ImGui::EndTabItem();
+        }
+        ImGui::EndTabBar();
+      }
+    }
+    ImGui::End();
+  }
   status_bar(app, height);
+  timeline_bar(app);
+  log_window(app);
   gripper_window(app);
   help_window(app);
   // ghost branches' energies next to their curves

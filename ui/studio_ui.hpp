@@ -8,6 +8,7 @@
 
 #include "ui/bridge_panel.hpp"
 #include "ui/grasp_model.hpp"
+#include "ui/plot.hpp"
 #include "ui/renderer.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
@@ -35,6 +36,8 @@ struct Host {
   std::string message;               // a one-line notice shown in the status bar
   BridgeHost* bridge = nullptr;      // the link to a rig (the desktop); none: the Bridge panel replays only
   int key_estop = -1;                // F9: the e-stop, whatever has focus
+  float ui_scale = 1.0f;             // the UI's scale beyond the framebuffer's (HiDPI on X11: GLFW's content
+                                     // scale): pick radii and the dead zone are this many pixels per display pixel
 };
 
 // The Gripper window (ui/grasp_ui.cpp): the grasp and its envelope, its 3D view's camera and the push's settings.
@@ -43,7 +46,7 @@ struct GraspUi {
   bool open = false;
   float yaw = 0.7f, pitch = 0.35f, zoom = 1.0f;
   int finger = 0;                             // whose curvatures the plot shows
-  float push_force = 1.0f, push_azimuth = 180.0f;  // N, degrees (180: away from the thumb)
+  double push_force = 1.0, push_azimuth = 180.0;  // N, degrees (180: away from the thumb)
   bool show_envelope = false;                 // select the Envelope tab on the next frame (scripts)
   int open_cell = -1;                         // the envelope's cell clicked, opened at the next frame's start
 };
@@ -59,6 +62,20 @@ struct StudioApp {
   bool inextensible = true;  // the drag mode (Ctrl held: the other one)
   // drag in progress (view state)
   enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
+  // camera input (view state): an orbit or a pan starts at the press and moves the camera only once
+  // the pointer has left the dead zone (kDragDeadZonePx); positions in viewport pixels
+  Vec2 press_px = Vec2::Zero(), last_px = Vec2::Zero();
+  bool press_moved = false;
+  std::optional<PresetView> pending_view;  // a preset view asked before the viewport was laid out
+  bool follow_arm = false;                 // View > Follow the arm: the orbit centre moves with the base
+  std::optional<Vec3> followed_base;
+  // messages and numbers (issue 20): the log window (a click on the status bar), the host.message last
+  // posted to the log, the pressure unit of every panel, F12's screenshot (1x or 2x, opaque or not)
+  bool show_log = false;
+  std::string posted_message;
+  PressureUnit pressure_unit = PressureUnit::bar;
+  int screenshot_scale = 1;
+  bool screenshot_transparent = false;
   std::string open_path, save_path;  // the File menu's path fields
   BridgeUi bridge;                   // the Bridge panel
   GraspUi grasp;                     // the Gripper window
@@ -81,8 +98,24 @@ std::string bridge_load_replay(StudioApp& app, const std::string& path);
 // The Bridge panel's state for --dump-state.
 OrderedJson bridge_state_json(const StudioApp& app);
 
-// A preset view framing the scene in the current viewport.
+// A preset view framing the scene in the current viewport: 4 (iso) is the opening view
+// (opening_camera over framing_points(opening)); 1-3 the plane views fitted to the same points.
 void set_view(StudioApp& app, PresetView v);
+
+// The points a framing fits (world frame, at the time shown): `opening` the arm, its base, the target and
+// the obstacles near the way from the base to the target (within L + radius of that segment); `scene`
+// all of it with every obstacle; `arm` the arm's curve; `selection` the selected obstacle (with its
+// influence shell), GL point or target (a sphere of L/4 about it), else the arm. Spheres are sampled at
+// 14 points of their surface.
+enum class Framing { opening, scene, arm, selection };
+std::vector<Vec3> framing_points(const StudioApp& app, Framing what);
+// F (selection) and Home (scene): fit the view to framing_points, keeping its direction.
+void frame_view(StudioApp& app, Framing what);
+// The wheel's limits: no nearer the orbit centre than L / 10, no farther than 50 scene sizes, the eye
+// never inside an obstacle.
+ZoomLimits zoom_limits(const StudioApp& app);
+// {"target": [x, y, z], "distance": d, "yaw": a, "pitch": b, "fov": f} (m, rad): --dump-state's camera.
+OrderedJson camera_json(const Camera& c);
 
 // Loads a scene file into the app (studio, camera, recent files). An error message, or "".
 // `loaded` (optional) says whether the scene was replaced.
@@ -98,6 +131,13 @@ void studio_frame(StudioApp& app, int width, int height);
 // One script action (ui/script.hpp) on the app: the model's actions, `view`, `overlay` and `save_scene`.
 // Returns false for the platform's own (`frames`, `screenshot`); a failure sets `message`.
 bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& message);
+
+// Posts host.message to the studio's log when it is new (its severity from its words: "cannot ...",
+// "... is not a number": an error), tied to the drag's boundary when it came during a boundary stop;
+// clears host.message when the state it was tied to has ended. studio_frame calls it each frame.
+void post_host_message(StudioApp& app);
+// A notice for the status bar and the log, now.
+void notify(StudioApp& app, const std::string& text, Severity severity = Severity::info);
 
 // The CSV of a plot: a header line and one row per sample (exported by the Plots panel).
 std::string plot_csv(const Studio& s, const std::string& plot);
