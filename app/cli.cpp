@@ -184,8 +184,14 @@ int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostrea
   std::vector<std::string> files;
   std::optional<int> steps;
   std::optional<PlannerMode> mode;
+  bool csv = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--mode") {
+    if (args[i] == "--format") {
+      if (i + 1 == args.size()) return invalid(err, "--format: needs jsonl or csv");
+      const std::string& v = args[++i];
+      if (v != "jsonl" && v != "csv") return invalid(err, "--format: must be jsonl or csv, got '" + v + "'");
+      csv = v == "csv";
+    } else if (args[i] == "--mode") {
       if (i + 1 == args.size()) return invalid(err, "--mode: needs guided or thesis");
       const std::string& v = args[++i];
       if (v != "guided" && v != "thesis") return invalid(err, "--mode: must be guided or thesis, got '" + v + "'");
@@ -221,8 +227,25 @@ int run_plan(const std::vector<std::string>& args, std::istream& in, std::ostrea
     const auto start = std::chrono::steady_clock::now();
     last = plan_step(*scene, state);
     planning += std::chrono::steady_clock::now() - start;
+    if (csv) {  // the same fields, flattened, with their units in the header (core/scene_json.hpp)
+      if (state.step == 1) out << plan_csv_header();
+      if (!ph::all_finite(plan_step_to_json(last))) {
+        err << "phstudio: internal error: the result holds a non-finite number; stopped\n";
+        return kInternal;
+      }
+      out << plan_step_csv_row(last);
+      continue;
+    }
     if (!emit_line(plan_step_to_json(last), out, err, code)) return code;
   } while (!plan_done(*scene, state, max_steps));
+  if (csv) {
+    out.flush();
+    if (!out) {
+      err << "phstudio: cannot write the output (standard output is closed or full)\n";
+      return kInternal;
+    }
+    return kOk;
+  }
   PlanSummary summary = summarize(*scene, state, last);
   summary.planning_time = std::chrono::duration<double>(planning).count();
   if (!emit_line(plan_summary_to_json(summary), out, err, code)) return code;
@@ -442,14 +465,16 @@ const Subcommand kSubcommands[] = {
      "  \"solutions\": [{\"control_points\", \"preimage\", \"energy\", \"residual\", ...}]}, lowest energy first.\n",
      run_gl_inverse},
     {"plan", "mobile soft manipulator reaching a target among obstacles: APF + sliding mode (thesis 3.4-3.5)",
-     "usage: phstudio plan [SCENE.json] [--steps N] [--mode guided|thesis]\n"
+     "usage: phstudio plan [SCENE.json] [--steps N] [--mode guided|thesis] [--format jsonl|csv]\n"
      "  Reads a scene (format v1, docs/scene-format.md) from SCENE.json or standard input and writes JSON\n"
      "  Lines: one object per step {t, base, heading, control_points, tip, tip_error, min_clearance, ...}\n"
      "  and a last line {\"summary\": {mode, reached, stalled, steps, final_tip_error, min_clearance, safety,\n"
      "  reason (why a run that did not reach ended: a stall, a collision, max_steps), planning_time (s, wall\n"
      "  clock of the steps)}}.\n"
      "  --steps N caps the steps (default: the scene's planner.max_steps).\n"
-     "  --mode overrides the scene's planner.mode: guided (the default planner) or thesis (the thesis's law).\n",
+     "  --mode overrides the scene's planner.mode: guided (the default planner) or thesis (the thesis's law).\n"
+     "  --format csv writes the steps as CSV instead: a header naming each field and its unit (t_s, base_x_m,\n"
+     "  cp0_x_m, ..., yaw_rate_rad_per_s), one row per step with the JSON Lines' digits, no summary line.\n",
      run_plan},
     {"eb-forward", "Euler-Bernoulli rod under chamber pressures and loads, and its PH model (thesis 4.2-4.3)",
      "usage: phstudio eb-forward [FILE]\n"

@@ -513,6 +513,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     if (o.timing) state["timing"] = timing;
   }
   state["message"] = app->host.message;
+  state["status_bar"] = app->status_text;  // as shown in the last frame (elided to its width)
   state["bridge"] = ui::bridge_state_json(*app);
   state["gripper"] = ui::grasp_state_json(app->grasp.model);
   bridge_session.disconnect();  // vents the rig

@@ -319,4 +319,63 @@ OrderedJson plan_summary_to_json(const PlanSummary& s) {
   return out;
 }
 
+namespace {
+// The unit suffix of each field of plan_step_to_json (docs/planner.md).
+const char* plan_unit(const std::string& key) {
+  static const std::pair<const char*, const char*> units[] = {
+      {"t", "_s"}, {"base", "_m"}, {"heading", "_rad"}, {"control_points", "_m"}, {"tip", "_m"}, {"target", "_m"},
+      {"tip_error", "_m"}, {"min_clearance", "_m"}, {"rom_max_curvature", "_per_m"}, {"backbone_tip", "_m"},
+      {"backbone_tip_error", "_m"}, {"backbone_min_clearance", "_m"}, {"max_curvature", "_per_m"}, {"length", "_m"},
+      {"energy", "_per_m"}, {"rom_error", "_m"}, {"polygon_error", "_m"}, {"base_velocity", "_m_per_s"},
+      {"base_speed", "_m_per_s"}, {"yaw_rate", "_rad_per_s"}};
+  for (const auto& [k, u] : units)
+    if (key == k) return u;
+  return "";  // sigma_max, existence (ratios), the flags and the words
+}
+// A field as the JSON Lines write it; a string without its quotes, null empty.
+std::string csv_field(const OrderedJson& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+}  // namespace
+
+std::string plan_csv_header() {
+  PlanStep p;  // the fields' shape: 8 control points, a clearance (a null one still has its column)
+  p.control_points.assign(8, Vec3::Zero());
+  std::string h;
+  const OrderedJson j = plan_step_to_json(p);  // kept: items() views it
+  for (const auto& [key, v] : j.items()) {
+    const std::string u = plan_unit(key);
+    const auto add = [&](const std::string& name) { h += (h.empty() ? "" : ",") + name + u; };
+    if (key == "control_points") {
+      for (int k = 0; k < 8; ++k)
+        for (const char* c : {"_x", "_y", "_z"}) add("cp" + std::to_string(k) + c);
+    } else if (v.is_array()) {
+      for (const char* c : {"_x", "_y", "_z"}) add(key + c);
+    } else {
+      add(key);
+    }
+  }
+  return h + "\n";
+}
+
+std::string plan_step_csv_row(const PlanStep& p) {
+  std::string r;
+  bool first = true;
+  const auto add = [&](const std::string& f) { r += (first ? "" : ",") + f, first = false; };
+  const OrderedJson j = plan_step_to_json(p);
+  for (const auto& [key, v] : j.items()) {
+    if (key == "control_points") {
+      for (std::size_t k = 0; k < 8; ++k)
+        for (int c = 0; c < 3; ++c) add(k < v.size() ? csv_field(v[k][c]) : "");
+    } else if (v.is_array()) {
+      for (const OrderedJson& c : v) add(csv_field(c));
+    } else {
+      add(csv_field(v));
+    }
+  }
+  return r + "\n";
+}
+
 }  // namespace ph

@@ -252,6 +252,53 @@ TEST(Cli, PlanWritesJsonLinesAndASummary) {
   EXPECT_EQ(steps, 5);
 }
 
+// `phstudio plan --format csv` (issue 21): the same steps as the JSON Lines, flattened, every header
+// naming its unit; each field is the JSON's number text (or word), empty for null; no summary line.
+TEST(Cli, PlanCsvIsTheJsonLinesFlattenedWithUnits) {
+  const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/moving_obstacle.json";
+  const Outcome c = phstudio("plan " + scene + " --steps 7 --format csv", ""), j = phstudio("plan " + scene + " --steps 7", "");
+  ASSERT_EQ(c.code, 0) << c.err;
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_TRUE(c.err.empty());
+  std::istringstream cs(c.out), jin(j.out);
+  std::string header, row, line;
+  std::getline(cs, header);
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream ss(l);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (!l.empty() && l.back() == ',') f.push_back("");
+    return f;
+  };
+  const std::vector<std::string> names = split(header);
+  EXPECT_EQ(names.front(), "t_s");
+  EXPECT_EQ(names[1], "base_x_m");
+  EXPECT_EQ(names.back(), "yaw_rate_rad_per_s");
+  for (const char* n : {"cp0_x_m", "cp7_z_m", "tip_error_m", "min_clearance_m", "rom_max_curvature_per_m", "base_velocity_y_m_per_s", "heading_rad", "energy_per_m", "sigma_max", "route"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  int rows = 0;
+  while (std::getline(cs, row)) {
+    ASSERT_TRUE(std::getline(jin, line));
+    const nlohmann::ordered_json o = nlohmann::ordered_json::parse(line);
+    std::vector<std::string> want;  // the JSON's fields in order, flattened
+    for (const auto& [k, v] : o.items()) {
+      const auto text = [](const nlohmann::ordered_json& x) { return x.is_null() ? std::string() : x.is_string() ? x.get<std::string>() : x.dump(); };
+      if (k == "control_points") for (const auto& p : v) for (const auto& x : p) want.push_back(text(x));
+      else if (v.is_array()) for (const auto& x : v) want.push_back(text(x));
+      else want.push_back(text(v));
+    }
+    EXPECT_EQ(split(row), want) << "row " << rows;
+    EXPECT_EQ(split(row).size(), names.size());
+    ++rows;
+  }
+  EXPECT_EQ(rows, 7);
+  ASSERT_TRUE(std::getline(jin, line));
+  EXPECT_TRUE(nlohmann::json::parse(line).contains("summary"));  // the JSON Lines' last line; the CSV has none
+  expect_refused(phstudio("plan --format xml", "{}"), "--format: must be jsonl or csv, got 'xml'");
+  expect_refused(phstudio("plan --format", "{}"), "--format: needs jsonl or csv");
+}
+
 TEST(Cli, PlanRefusesBadScenesAndOptions) {
   expect_refused(phstudio("plan", R"({"version": 1, "robot": {"kind": "fixed", "length": 0.33, "kappa_max": 2,
     "base": {"point": [0,0,0], "direction": [0,0,1]}}, "target": {"point": [0,0,0.3]},

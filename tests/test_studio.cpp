@@ -2,7 +2,12 @@
 // branch switching, scripts, the dumped state, scene round trips, CSV export.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <map>
+#include <random>
+#include <tuple>
 #include <cmath>
 #include <fstream>
 #include <future>
@@ -158,7 +163,8 @@ TEST(StudioModel, PlannerStepsMatchTheCommandLinePlanner) {
   PlanStep last;
   for (int k = 0; k < 20; ++k) planner_step(s), last = plan_step(sc, st);
   EXPECT_EQ(s.derived.control_points, last.control_points);
-  EXPECT_EQ(s.run.history.size(), 20u);
+  EXPECT_EQ(run_samples(s).size(), 20u);
+  EXPECT_EQ(timeline_size(s), 20);
 }
 
 // The studio's figures beside the arm (tip error, clearance) are the planner's at the step shown, with
@@ -525,6 +531,392 @@ TEST(GripperEnvelope, ScriptRequestsParseAndRefuse) {
   const auto cell = parse(R"([{"action": "grasp", "request": "open_cell", "cell": [0, 1]}])");
   ASSERT_FALSE(cell);
   EXPECT_NE(cell.error().message().find("script[0].cell"), std::string::npos) << cell.error().message();
+}
+
+// ------------------------------------------------------------ the run's timeline (issue 21) ----------
+
+// phstudio plan's loop (app/cli.cpp run_plan) in process: its steps, the state after each, its JSON Lines
+// (less planning_time, the wall clock) and its CSV, written by the same functions the CLI calls.
+struct CliRun {
+  std::vector<PlanStep> steps;
+  std::vector<PlannerState> after;
+  std::string jsonl, csv;
+};
+CliRun cli_plan(const Scene& sc) {
+  CliRun r;
+  PlannerState st = initial_state(sc);
+  r.csv = plan_csv_header();
+  do {
+    r.steps.push_back(plan_step(sc, st));
+    r.after.push_back(st);
+    r.jsonl += plan_step_to_json(r.steps.back()).dump() + "\n";
+    r.csv += plan_step_csv_row(r.steps.back());
+  } while (!plan_done(sc, st, sc.planner.max_steps));
+  r.jsonl += plan_summary_to_json(summarize(sc, st, r.steps.back())).dump() + "\n";
+  return r;
+}
+
+void expect_same_state(const PlannerState& a, const PlannerState& b, const std::string& where) {
+  EXPECT_EQ(a.step, b.step) << where;
+  EXPECT_EQ(a.base, b.base) << where;
+  EXPECT_EQ(a.heading, b.heading) << where;
+  ASSERT_EQ(a.rom.septic.has_value(), b.rom.septic.has_value()) << where;
+  if (a.rom.septic)
+    for (std::size_t i = 0; i < a.rom.septic->size(); ++i) {
+      const Quat &p = (*a.rom.septic)[i], &q = (*b.rom.septic)[i];
+      EXPECT_TRUE(p.w == q.w && p.x == q.x && p.y == q.y && p.z == q.z) << where << " A_" << i;
+    }
+  EXPECT_EQ(a.rom.kind, b.rom.kind) << where;
+  EXPECT_EQ(a.rom.steps_since_exact_try, b.rom.steps_since_exact_try) << where;
+  EXPECT_EQ(a.rom_curvature_violations, b.rom_curvature_violations) << where;
+  EXPECT_EQ(a.best_error, b.best_error) << where;
+  EXPECT_EQ(a.best_step, b.best_step) << where;
+  EXPECT_EQ(std::tie(a.reached, a.stalled, a.collided, a.collided_step, a.collided_obstacle, a.within_since, a.last_progress, a.route_step),
+            std::tie(b.reached, b.stalled, b.collided, b.collided_step, b.collided_obstacle, b.within_since, b.last_progress, b.route_step)) << where;
+  EXPECT_EQ(a.route.points, b.route.points) << where;
+  EXPECT_EQ(a.route.found, b.route.found) << where;
+  EXPECT_EQ(a.best_remaining, b.best_remaining) << where;
+  EXPECT_EQ(a.min_clearance, b.min_clearance) << where;
+  EXPECT_EQ(a.delta_max, b.delta_max) << where;
+}
+
+// The studio's state as --dump-state gives it, less what differs between a scrubbed studio and one
+// stepped to the same step (its log, undo depth and the timeline's own figures).
+std::string shown_state(const Studio& s) {
+  OrderedJson j = state_json(s);
+  for (const char* k : {"log", "status_message", "undo_depth"}) j.erase(k);
+  for (const char* k : {"playhead", "timeline_steps", "timeline_bytes", "timeline_full", "playing"}) j["planner"].erase(k);
+  return j.dump();
+}
+
+Scene short_run(const std::string& name, int steps) {
+  Scene sc = preset(name);
+  sc.planner.max_steps = steps;
+  return sc;
+}
+
+// Scrubbing to step k shows exactly what phstudio plan reports for step k: the reported step (its JSON
+// line, byte for byte), its backbone, the planner's state after it, and every derived figure a studio
+// stepped k + 1 times from the start shows (the dumped state, byte for byte: doubles round-trip). Ten
+// steps drawn with a seed, the first and the last, scrubbed to in a shuffled order, on two presets (a
+// still scene and moving obstacles, whose figures depend on the time).
+TEST(Timeline, ScrubbingReproducesThePlanAtThatStepBitForBit) {
+  for (const std::string name : {"three_obstacles", "moving_obstacle"}) {
+    const Scene sc = short_run(name, 120);
+    const CliRun cli = cli_plan(sc);
+    const int n = static_cast<int>(cli.steps.size());
+    Studio s = make_studio(sc);
+    for (int k = 0; k < n; ++k) planner_step(s);
+    ASSERT_EQ(timeline_size(s), n) << name;
+    std::mt19937 rng(21);
+    std::vector<int> ks = {0, n - 1};
+    for (int i = 0; i < 10; ++i) ks.push_back(std::uniform_int_distribution<int>(0, n - 1)(rng));
+    std::sort(ks.begin(), ks.end());
+    ks.erase(std::unique(ks.begin(), ks.end()), ks.end());
+    std::map<int, std::string> stepped;  // a studio stepped k + 1 times, never scrubbed
+    Studio ref = make_studio(sc);
+    for (int k : ks) {
+      while (ref.run.planner.step < k + 1) planner_step(ref);
+      stepped[k] = shown_state(ref);
+    }
+    std::shuffle(ks.begin(), ks.end(), rng);
+    for (int k : ks) {
+      const std::string where = name + " step " + std::to_string(k);
+      scrub_to(s, k);
+      EXPECT_EQ(s.run.playhead, k) << where;
+      ASSERT_TRUE(s.run.last) << where;
+      EXPECT_EQ(plan_step_to_json(*s.run.last).dump(), plan_step_to_json(cli.steps[k]).dump()) << where;
+      EXPECT_EQ(s.run.last->backbone.points, cli.steps[k].backbone.points) << where;
+      EXPECT_EQ(s.run.last->backbone.sigma, cli.steps[k].backbone.sigma) << where;
+      expect_same_state(s.run.planner, cli.after[k], where);
+      EXPECT_EQ(s.derived.control_points, cli.steps[k].control_points) << where;
+      EXPECT_EQ(shown_state(s), stepped[k]) << where;
+    }
+    // the start (-1) is the scene's start, as Reset leaves it, with the timeline kept
+    scrub_to(s, -5);
+    EXPECT_EQ(s.run.playhead, -1);
+    EXPECT_EQ(shown_state(s), shown_state(make_studio(sc)));
+    EXPECT_EQ(timeline_size(s), n);
+    // playing on from a scrubbed step replays the timeline (no new steps) until its end
+    scrub_to(s, n - 3);
+    planner_step(s);
+    EXPECT_EQ(s.run.playhead, n - 2);
+    EXPECT_EQ(timeline_size(s), n);
+    EXPECT_EQ(plan_step_to_json(*s.run.last).dump(), plan_step_to_json(cli.steps[n - 2]).dump());
+    planner_step_back(s), planner_step_back(s);
+    EXPECT_EQ(s.run.playhead, n - 4);
+  }
+}
+
+// An edit of the scene at a scrubbed time drops the steps after it: the run goes on from there in the
+// edited scene (the next step is plan_step of the edited scene from the state at the scrubbed step);
+// undo gives back the whole run and its playhead, redo the edited one.
+TEST(Timeline, AnEditAtAScrubbedTimeRestartsFromThereAndUndoRestoresTheRun) {
+  const Scene sc = short_run("three_obstacles", 60);
+  Studio s = make_studio(sc);
+  for (int k = 0; k < 60; ++k) planner_step(s);
+  const std::string whole = run_log_jsonl(s);
+  scrub_to(s, 20);
+  begin_edit(s);
+  Obstacle o = s.doc.scene.obstacles[0];
+  o.center += Vec3(0.0, 0.05, 0.0);
+  set_obstacle(s, 0, o);
+  EXPECT_EQ(timeline_size(s), 21);
+  EXPECT_EQ(s.run.playhead, 20);
+  planner_step(s);
+  ASSERT_EQ(timeline_size(s), 22);
+  const CliRun cli = cli_plan(sc);
+  PlannerState st = cli.after[20];
+  st.route_step = -1;  // the scene changed: the guide searches again
+  const PlanStep next = plan_step(s.doc.scene, st);
+  EXPECT_EQ(plan_step_to_json(*s.run.last).dump(), plan_step_to_json(next).dump());
+  EXPECT_NE(plan_step_to_json(next).dump(), plan_step_to_json(cli.steps[21]).dump());  // the edit matters
+  const std::string edited = run_log_jsonl(s);
+  undo(s);
+  EXPECT_EQ(timeline_size(s), 60);
+  EXPECT_EQ(s.run.playhead, 20);
+  EXPECT_EQ(s.doc.scene.obstacles[0].center, sc.obstacles[0].center);
+  EXPECT_EQ(run_log_jsonl(s), whole);  // the shared timeline was never written through
+  expect_same_state(s.run.planner, cli.after[20], "undone");
+  redo(s);
+  EXPECT_EQ(timeline_size(s), 22);
+  EXPECT_EQ(run_log_jsonl(s), edited);
+  // a drag of the arm is no scene edit: the steps after it stay
+  scrub_to(s, 5);
+  begin_edit(s);
+  drag_point(s, 3, s.doc.shape.polygon[3] + Vec3(0, 0.01, 0), DragKind::inextensible);
+  EXPECT_EQ(timeline_size(s), 22);
+}
+
+// The timeline's bytes are what its steps hold; at the cap the run stops with a message, one step
+// short of it it does not; Reset and an edit that drops steps lift it.
+TEST(Timeline, TheCapStopsTheRunWithAMessage) {
+  const Scene sc = short_run("three_obstacles", 200);
+  Studio s = make_studio(sc);
+  for (int k = 0; k < 10; ++k) planner_step(s);
+  std::size_t sum = 0;
+  for (int i = 0; i < 10; ++i) sum += timeline_step_bytes(s.run.timeline->steps[i], s.run.timeline->after[i], s.run.timeline->samples[i]);
+  EXPECT_EQ(s.run.timeline->bytes, sum);
+  EXPECT_TRUE(s.run.timeline->steps[3].backbone.points.empty());  // not kept: recomputed when scrubbed to
+  const std::size_t per_step = sum / 10;
+  std::printf("[ measured ] timeline: %zu bytes a step; an hour at dt = %.2f s (%d steps): %.1f MiB\n", per_step, sc.planner.dt,
+              static_cast<int>(std::lround(3600 / sc.planner.dt)), per_step * 3600 / sc.planner.dt / (1 << 20));
+  EXPECT_LT(per_step * 3600 / sc.planner.dt, double(kTimelineCapBytes));  // an hour fits under the cap
+  for (const std::string name : {"one_obstacle", "moving_obstacle", "concave_trap"}) {  // the routes differ: the bytes too
+    Studio p = make_studio(short_run(name, 100));
+    p.run.playing = true;
+    while (p.run.playing) planner_step(p);
+    const double b = double(p.run.timeline->bytes) / timeline_size(p);
+    std::printf("[ measured ] %s: %.0f bytes a step over %d steps; an hour at dt = %.2f s: %.1f MiB\n", name.c_str(), b, timeline_size(p),
+                p.doc.scene.planner.dt, b * 3600 / p.doc.scene.planner.dt / (1 << 20));
+    EXPECT_LT(b * 3600 / p.doc.scene.planner.dt, double(kTimelineCapBytes)) << name;
+  }
+  Studio c = make_studio(sc);
+  c.run.cap_bytes = s.run.timeline->bytes;  // full exactly at the 10th step
+  c.run.playing = true;
+  for (int k = 0; k < 9; ++k) planner_step(c);
+  EXPECT_FALSE(c.run.full);
+  EXPECT_TRUE(c.run.playing);
+  planner_step(c);
+  EXPECT_TRUE(c.run.full);
+  EXPECT_FALSE(c.run.playing);
+  ASSERT_NE(status_message(c), nullptr);
+  EXPECT_NE(status_message(c)->text.find("the timeline is full (10 steps"), std::string::npos) << status_message(c)->text;
+  planner_step(c);
+  EXPECT_EQ(timeline_size(c), 10);  // no step past the cap
+  scrub_to(c, 4);
+  begin_edit(c);
+  set_target(c, c.doc.scene.target.point + Vec3(0.01, 0, 0));
+  EXPECT_FALSE(c.run.full);
+  EXPECT_EQ(timeline_size(c), 5);
+  planner_reset(c);
+  EXPECT_EQ(timeline_size(c), 0);
+  EXPECT_EQ(c.run.playhead, -1);
+}
+
+// The playback step function: over 5 s of wall time in frames of 8 to 40 ms (seeded), the simulated
+// time advanced is the speed's share of it within one dt (the carried remainder), at every speed;
+// dropping the remainder instead would lose up to a frame's share a frame (shown to fail the bound);
+// a hitch counts kMaxFrameWall at most; max asks the caller to fill its budget.
+TEST(Playback, StepsFollowWallTimeAtEverySpeedWithinOneDt) {
+  const double dt = 0.05;
+  for (double speed : kPlaybackSpeeds) {
+    if (speed == kSpeedMax) continue;
+    for (unsigned seed : {1u, 2u, 3u}) {
+      std::mt19937 rng(seed);
+      std::uniform_real_distribution<double> frame(0.008, 0.040);
+      double wall = 0.0, carry = 0.0, lossy_carry = 0.0;
+      long steps = 0, lossy = 0;
+      std::vector<int> trace;
+      while (wall < 5.0) {
+        const double w = std::min(frame(rng), 5.0 - wall);
+        wall += w;
+        const int k = playback_steps(w, speed, dt, carry);
+        ASSERT_GE(carry, 0.0);
+        ASSERT_LT(carry, dt);
+        steps += k, trace.push_back(k);
+        lossy_carry = 0.0;
+        lossy += playback_steps(w, speed, dt, lossy_carry);
+      }
+      EXPECT_NEAR(steps * dt + carry, speed * 5.0, 1e-9) << speed;  // nothing lost, nothing made up
+      EXPECT_LE(std::abs(steps * dt - speed * 5.0), dt) << speed << " seed " << seed;
+      if (speed <= 1.0) {
+        EXPECT_GT(std::abs(lossy * dt - speed * 5.0), dt) << speed;  // without the carry: off by more
+      }
+      std::mt19937 again(seed);  // deterministic: the same frames, the same steps
+      std::uniform_real_distribution<double> frame2(0.008, 0.040);
+      double w2 = 0.0, c2 = 0.0;
+      std::vector<int> trace2;
+      while (w2 < 5.0) {
+        const double w = std::min(frame2(again), 5.0 - w2);
+        w2 += w;
+        trace2.push_back(playback_steps(w, speed, dt, c2));
+      }
+      EXPECT_EQ(trace, trace2);
+    }
+  }
+  double carry = 0.0;
+  EXPECT_EQ(playback_steps(2.0, 1.0, dt, carry), 5);  // a 2 s hitch: 0.25 s counted
+  EXPECT_EQ(playback_steps(0.016, kSpeedMax, dt, carry), -1);
+  carry = 0.0;
+  EXPECT_EQ(playback_steps(std::nan(""), 1.0, dt, carry), 0);
+  EXPECT_EQ(playback_steps(-1.0, 1.0, dt, carry), 0);
+  EXPECT_EQ(carry, 0.0);
+  RealTimeMeter m;
+  m.add(0.3, 0.3);
+  EXPECT_EQ(m.factor, -1.0);  // under half a second: no figure yet
+  m.add(0.2, 0.2);
+  EXPECT_DOUBLE_EQ(m.factor, 1.0);
+  m.add(0.5, 0.25);
+  EXPECT_DOUBLE_EQ(m.factor, 0.5);
+}
+
+// The trail's points are the plan's base and tip at every step up to the one shown, its colour the
+// tip error's; the ghost arms are the arm at t = 0, N, 2N, ... (their ends the curve's end points);
+// the geometry draws exactly those lines; a long run is strided to kTrailMaxPoints, ending at the step shown.
+TEST(Trail, PointsAreThePlansBaseAndTip) {
+  const Scene sc = short_run("three_obstacles", 80);
+  const CliRun cli = cli_plan(sc);
+  Studio s = make_studio(sc);
+  EXPECT_TRUE(build_trail(s, 1.0).base.empty());
+  for (int k = 0; k < 80; ++k) planner_step(s);
+  for (int shown : {79, 30}) {
+    scrub_to(s, shown);
+    const Trail tr = build_trail(s, 1.0);
+    ASSERT_EQ(tr.base.size(), static_cast<std::size_t>(shown + 1));
+    for (int i = 0; i <= shown; ++i) {
+      EXPECT_EQ(tr.steps[i], i);
+      EXPECT_EQ(tr.base[i], cli.steps[i].base) << i;
+      EXPECT_EQ(tr.tip[i], cli.steps[i].tip) << i;
+      EXPECT_EQ(tr.tip_error[i], cli.steps[i].tip_error) << i;
+    }
+    ASSERT_EQ(tr.ghosts.size(), static_cast<std::size_t>(shown / 20 + 1));  // every 1 s = 20 steps of 0.05 s
+    for (std::size_t g = 0; g < tr.ghosts.size(); ++g) {
+      EXPECT_EQ(tr.ghosts[g].front(), cli.steps[20 * g].control_points.front());
+      EXPECT_EQ(tr.ghosts[g].back(), cli.steps[20 * g].control_points.back());
+    }
+    ViewState v;
+    v.overlays.trail = v.overlays.ghost_arms = false;
+    const std::size_t without = build_geometry(s, v).scene_lines.size();
+    v.overlays.trail = true;
+    const std::vector<Vertex> with = build_geometry(s, v).scene_lines;
+    ASSERT_EQ(with.size(), without + 4 * shown);  // base and tip: a segment (2 vertices) between each two points
+    v.overlays.ghost_arms = true;
+    EXPECT_EQ(build_geometry(s, v).scene_lines.size(), without + 4 * shown + tr.ghosts.size() * 2 * 64);
+    // the trail's vertices are its points (as floats), in order; the tip's segment coloured by its end's error
+    int found = 0;
+    for (std::size_t i = 0; i + 1 < with.size(); i += 2)
+      if (with[i].p[0] == float(tr.tip[shown - 1].x()) && with[i].p[1] == float(tr.tip[shown - 1].y()) && with[i + 1].p[0] == float(tr.tip[shown].x())) {
+        const std::array<float, 4> c = tip_error_color(tr.tip_error[shown], sc.planner.tolerance);
+        EXPECT_EQ(std::vector<float>(with[i].c, with[i].c + 4), std::vector<float>(c.begin(), c.end()));
+        ++found;
+      }
+    EXPECT_EQ(found, 1);
+  }
+  // the colour map's stops, on both sides of each
+  const double tol = sc.planner.tolerance;
+  EXPECT_EQ(tip_error_color(tol, tol), tip_error_color(0.5 * tol, tol));     // green at and within the tolerance
+  EXPECT_NE(tip_error_color(1.1 * tol, tol), tip_error_color(tol, tol));
+  EXPECT_EQ(tip_error_color(100 * tol, tol), tip_error_color(1000 * tol, tol));  // red from 100 x
+  EXPECT_NE(tip_error_color(90 * tol, tol), tip_error_color(100 * tol, tol));
+  const std::array<float, 4> yellow = tip_error_color(10 * tol, tol);
+  EXPECT_NEAR(yellow[0], 0.95f, 1e-6);
+  EXPECT_NEAR(yellow[1], 0.90f, 1e-6);
+  // a long timeline (steps made up: the stride is the trail's own arithmetic)
+  Studio l = make_studio(sc);
+  Timeline& t = *l.run.timeline;
+  for (int i = 0; i <= 10000; ++i) {
+    PlanStep p;
+    p.base = Vec3(i, 0, 0), p.tip = Vec3(i, 1, 0);
+    p.control_points.assign(8, Vec3(i, 0, 0));
+    t.steps.push_back(p), t.after.emplace_back(), t.samples.emplace_back();
+  }
+  l.run.playhead = 10000;
+  const Trail tr = build_trail(l, 0.0);
+  EXPECT_LE(tr.steps.size(), static_cast<std::size_t>(kTrailMaxPoints) + 1);
+  EXPECT_GE(tr.steps.size(), static_cast<std::size_t>(kTrailMaxPoints) / 2);
+  EXPECT_EQ(tr.steps.front(), 0);
+  EXPECT_EQ(tr.steps.back(), 10000);
+  EXPECT_EQ(tr.base.back(), Vec3(10000, 0, 0));
+  EXPECT_TRUE(tr.ghosts.empty());
+}
+
+// The run's logs are phstudio plan's: its JSON Lines (planning_time aside: the studio times no run)
+// and its CSV, byte for byte, for the whole timeline whatever step is shown. (The real executables
+// are compared in tests/test_studio_window.cpp, StudioHeadless.ExportedRunLogsAreThePlanCommands.)
+TEST(Timeline, ExportedLogsAreThePlanCommandsOutput) {
+  for (const std::string name : {"three_obstacles", "moving_obstacle"}) {
+    const Scene sc = short_run(name, 90);
+    const CliRun cli = cli_plan(sc);
+    Studio s = make_studio(sc);
+    EXPECT_EQ(run_log_jsonl(s), "");
+    EXPECT_EQ(run_log_csv(s), plan_csv_header());
+    s.run.playing = true;
+    while (s.run.playing) planner_step(s);
+    scrub_to(s, 17);
+    EXPECT_EQ(run_log_jsonl(s), cli.jsonl) << name;
+    EXPECT_EQ(run_log_csv(s), cli.csv) << name;
+    const std::string header = plan_csv_header();
+    for (const char* unit : {"t_s,", "base_x_m,", "heading_rad,", "cp7_z_m,", "tip_error_m,", "min_clearance_m,", "rom_max_curvature_per_m,", "base_speed_m_per_s,"})
+      EXPECT_NE(header.find(unit), std::string::npos) << unit;
+  }
+}
+
+// The script's timeline actions: scrub by time or step, step_back, speed, export_logs, the trail
+// overlays; refusals name the field.
+TEST(Script, TimelineActionsParseRunAndRefuse) {
+  const Json ok = Json::parse(R"([{"action": "play", "steps": 30}, {"action": "scrub", "time": 0.52}, {"action": "step_back"},
+      {"action": "speed", "value": 0.25}, {"action": "speed", "value": "max"}, {"action": "scrub", "step": 3},
+      {"action": "overlay", "name": "ghost_arms", "on": true, "every": 0.5}, {"action": "export_logs", "file": "x.jsonl"}])");
+  Result<std::vector<ScriptAction>> a = parse_script(ok);
+  ASSERT_TRUE(a) << a.error().message();
+  Studio s = make_studio(preset("three_obstacles"));
+  std::string m;
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(apply_model_action(s, (*a)[i], m)) << m;
+  EXPECT_EQ(s.run.playhead, 9);  // t = 0.52 s is step 10 (0.50 s nearer than 0.55 s), then one back
+  EXPECT_TRUE(apply_model_action(s, (*a)[3], m));
+  EXPECT_EQ(s.run.speed, 0.25);
+  EXPECT_TRUE(apply_model_action(s, (*a)[4], m));
+  EXPECT_EQ(s.run.speed, kSpeedMax);
+  EXPECT_TRUE(apply_model_action(s, (*a)[5], m));
+  EXPECT_EQ(s.run.playhead, 3);
+  EXPECT_EQ(state_json(s)["planner"]["speed"], "max");
+  EXPECT_FALSE(apply_model_action(s, (*a)[6], m));  // the view's: the app applies them
+  EXPECT_FALSE(apply_model_action(s, (*a)[7], m));
+  EXPECT_EQ((*a)[6].every, 0.5);
+  Studio empty = make_studio(preset("three_obstacles"));
+  EXPECT_TRUE(apply_model_action(empty, (*a)[1], m));
+  EXPECT_EQ(m, "scrub: the run has no steps yet (play first)");
+  const auto refused = [](const char* text) { return parse_script(Json::parse(text)).error().field; };
+  EXPECT_EQ(refused(R"([{"action": "scrub"}])"), "script[0]");
+  EXPECT_EQ(refused(R"([{"action": "scrub", "time": 1, "step": 2}])"), "script[0]");
+  EXPECT_EQ(refused(R"([{"action": "scrub", "time": -1}])"), "script[0].time");
+  EXPECT_EQ(refused(R"([{"action": "scrub", "step": 1.5}])"), "script[0].step");
+  EXPECT_EQ(refused(R"([{"action": "speed", "value": 3}])"), "script[0].value");
+  EXPECT_EQ(refused(R"([{"action": "speed", "value": 0}])"), "script[0].value");
+  EXPECT_EQ(refused(R"([{"action": "export_logs", "file": "x.txt"}])"), "script[0].file");
+  EXPECT_EQ(refused(R"([{"action": "overlay", "name": "trail", "on": true, "every": 1}])"), "script[0].every");
+  EXPECT_EQ(refused(R"([{"action": "overlay", "name": "ghost_arms", "on": true, "every": 0}])"), "script[0].every");
 }
 
 }  // namespace

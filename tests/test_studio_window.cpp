@@ -422,21 +422,50 @@ TEST(StudioHeadless, ExportedRunLogsAreThePlanCommands) {
   EXPECT_FALSE(std::getline(sj, a));
 }
 
-// Real-time playback on the headless target: played at 1x for 200 frames (about 5 s or more of wall
-// time on this machine), the simulated time shown is the wall time the frames took, measured by the
+// Real-time playback on the headless target: played at 1x (concave_trap: 18.8 s of run, then it ends and
+// stops counting) for up to 1500 frames, the simulated time shown is the wall time the frames took, measured by the
 // studio's own frame clock, within 5 %: the playback carries its remainder (under one dt = 0.05 s,
 // 1 % of 5 s), so only frames slower than kMaxFrameWall (0.25 s) or steps slower than the frame's
 // budget can take it further; and it is independent of the frame rate, which here is whatever
 // llvmpipe gives. The wall time is checked to be at least 5 s so the bound means 5 %.
 TEST(StudioHeadless, PlaybackAtOneXFollowsWallTime) {
   const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/concave_trap.json", state = temp_dir() + "/realtime.json";
-  const json script = json::array({{{"action", "speed"}, {"value", 1}}, {{"action", "play"}}, {{"action", "frames"}, {"count", 200}}});
+  const json script = json::array({{{"action", "speed"}, {"value", 1}}, {{"action", "play"}}, {{"action", "frames"}, {"count", 1500}}});
   ASSERT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", scene + " --headless --size 640x400", script, state), 0);
   const json p = read_json(state)["planner"]["playback"];
   const double wall = p["wall_s"].get<double>(), sim = p["sim_s"].get<double>();
   std::printf("[ measured ] 1x playback: %.3f s simulated over %.3f s of frames (%.4f)\n", sim, wall, sim / wall);
   ASSERT_GE(wall, 5.0);
   EXPECT_NEAR(sim / wall, 1.0, 0.05);
+}
+
+// The status bar at a narrow width (issue 20): the newest message, cut with "..." to what fits, the whole
+// of it in the log; at a wide one the same message whole. (A save to a folder that does not exist: its
+// "cannot write ..." message; the script stops there with exit 2, after the frame that shows it.)
+TEST(StudioHeadless, TheStatusBarElidesALongMessageAtANarrowWidth) {
+  const std::string bad = "/nonexistent_folder_of_the_status_bar_test/a_scene_file_with_a_long_name.json";
+  const json script = json::array({{{"action", "save_scene"}, {"file", bad}}});
+  const auto bar = [&](const std::string& size, json& state) {
+    const std::string png = temp_dir() + "/status_" + size + ".png", out = temp_dir() + "/status_" + size + ".json";
+    EXPECT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", "--headless --size " + size + " --screenshot " + png, script, out), 2);
+    state = read_json(out);
+    return state["status_bar"].get<std::string>();
+  };
+  json narrow, wide;
+  const std::string cut = bar("480x320", narrow), whole = bar("1900x320", wide);
+  const std::string message = "cannot write " + bad;
+  EXPECT_EQ(narrow["message"], message);
+  ASSERT_GE(cut.size(), 3u);
+  EXPECT_EQ(cut.substr(cut.size() - 3), "...") << cut;
+  const std::size_t bar_at = cut.find("| cannot");  // the figures, then the message
+  ASSERT_NE(bar_at, std::string::npos) << cut;
+  const std::string head = cut.substr(bar_at + 2, cut.size() - bar_at - 5);
+  EXPECT_EQ(message.rfind(head, 0), 0u) << cut;
+  EXPECT_LT(head.size(), message.size());
+  EXPECT_EQ(narrow["log"].back()["text"], message) << "the log has the whole text";
+  EXPECT_EQ(narrow["log"].back()["severity"], "error");
+  EXPECT_NE(whole.find("| " + message), std::string::npos) << whole;
+  EXPECT_NE(whole.substr(whole.size() - 3), "...") << whole;
 }
 
 }  // namespace

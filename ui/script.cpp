@@ -75,7 +75,32 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(int_field(j, path, "steps", 1, 1000000, a.count, false));
   } else if (a.action == "pause") {
     TRY(fields({}, {}));
-  } else if (a.action == "step" || a.action == "reset" || a.action == "undo" || a.action == "redo") {
+  } else if (a.action == "scrub") {  // the timeline: a time (s) or a step index (-1: the start)
+    TRY(fields({"time", "step"}, {}));
+    if (j.contains("time") == j.contains("step")) return Error{path, show(j), "needs exactly one of \"time\" (s) and \"step\" (an index)"};
+    if (j.contains("time")) {
+      TRY(number_field(j, path, "time", 0.0, 1e7, a.time));
+      a.by_time = true;
+    } else {
+      TRY(int_field(j, path, "step", -1, 10000000, a.index));
+    }
+  } else if (a.action == "speed") {  // playback speed: simulated seconds per wall second, or "max"
+    TRY(fields({"value"}, {"value"}));
+    if (j["value"] == "max") {
+      a.speed = kSpeedMax;
+    } else {
+      Result<double> v = read_number(j["value"], path + ".value");
+      if (!v) return v.error();
+      if (std::find(std::begin(kPlaybackSpeeds), std::end(kPlaybackSpeeds), *v) == std::end(kPlaybackSpeeds) || *v == kSpeedMax)
+        return Error{path + ".value", show(j["value"]), "must be 0.1, 0.25, 0.5, 1, 2, 5 or \"max\""};
+      a.speed = *v;
+    }
+  } else if (a.action == "export_logs") {  // the run's per-step log: .csv or .jsonl by the file's name
+    TRY(fields({"file"}, {"file"}));
+    TRY(string_field(j, path, "file", a.file));
+    const auto ends = [&](const std::string& e) { return a.file.size() > e.size() && a.file.compare(a.file.size() - e.size(), e.size(), e) == 0; };
+    if (!ends(".csv") && !ends(".jsonl")) return Error{path + ".file", show(j["file"]), "must end in .csv or .jsonl (the log's format)"};
+  } else if (a.action == "step" || a.action == "step_back" || a.action == "reset" || a.action == "undo" || a.action == "redo") {
     TRY(fields({}, {}));
   } else if (a.action == "add_obstacle") {
     TRY(fields({"center", "radius", "influence"}, {"center", "radius", "influence"}));
@@ -105,16 +130,20 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     else if (p == "iso") a.view = PresetView::iso;
     else return Error{path + ".preset", show(p), "must be \"front\", \"side\", \"top\" or \"iso\""};
   } else if (a.action == "overlay") {
-    TRY(fields({"name", "on"}, {"name", "on"}));
+    TRY(fields({"name", "on", "every"}, {"name", "on"}));
     TRY(string_field(j, path, "name", a.name));
     static const char* const names[] = {"grid", "axes", "influence", "bezier_polygon", "gl_polygon", "gl_nodes", "hodograph",
-                                        "curvature_comb", "osculating_circle", "backbone", "route", "ghosts"};
+                                        "curvature_comb", "osculating_circle", "backbone", "route", "ghosts", "trail", "ghost_arms"};
     if (std::find(std::begin(names), std::end(names), a.name) == std::end(names))
       return Error{path + ".name", show(j["name"]),
                    "is not an overlay (grid, axes, influence, bezier_polygon, gl_polygon, gl_nodes, hodograph, curvature_comb, "
-                   "osculating_circle, backbone, route, ghosts)"};
+                   "osculating_circle, backbone, route, ghosts, trail, ghost_arms)"};
     if (!j["on"].is_boolean()) return Error{path + ".on", show(j["on"]), "must be true or false"};
     a.on = j["on"].get<bool>();
+    if (j.contains("every")) {  // the ghost arms' interval (s)
+      if (a.name != "ghost_arms") return Error{path + ".every", show(j["every"]), "applies to the ghost_arms overlay only"};
+      TRY(number_field(j, path, "every", 0.05, 3600.0, a.every));
+    }
   } else if (a.action == "screenshot" || a.action == "save_scene") {
     TRY(fields({"file"}, {"file"}));
     TRY(string_field(j, path, "file", a.file));
@@ -177,7 +206,8 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
   } else {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
-                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge, grasp)"};
+                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge, grasp, scrub, step_back, speed, "
+                 "export_logs)"};
   }
   return a;
 }
@@ -216,6 +246,18 @@ bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) 
     s.run.playing = false;
   } else if (a.action == "step") {
     planner_step(s);
+  } else if (a.action == "step_back") {
+    s.run.playing = false;
+    planner_step_back(s);
+  } else if (a.action == "scrub") {
+    s.run.playing = false;
+    if (timeline_size(s) == 0) {
+      message = "scrub: the run has no steps yet (play first)";
+      return true;
+    }
+    scrub_to(s, a.by_time ? step_at_time(s, a.time) : a.index);
+  } else if (a.action == "speed") {
+    s.run.speed = a.speed, s.run.carry = 0.0;
   } else if (a.action == "reset") {
     planner_reset(s);
   } else if (a.action == "add_obstacle") {

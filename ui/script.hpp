@@ -4,8 +4,8 @@
 //
 //   [{"action": "drag", "point": 3, "to": [x, y, z], "mode": "inextensible", "steps": 10},
 //    {"action": "drag", "point": 5, "by": [dx, dy, dz]}  (relative to the point's position),
-//    {"action": "play", "steps": 200} (now), {"action": "play"} / {"action": "pause"} (playback, one
-//    planner step per frame), {"action": "step"}, {"action": "reset"},
+//    {"action": "play", "steps": 200} (now), {"action": "play"} / {"action": "pause"} (playback: the
+//    planner steps in real time at the speed), {"action": "step"}, {"action": "reset"},
 //    {"action": "add_obstacle", "center": [x, y, z], "radius": r, "influence": rho0},
 //    {"action": "move_obstacle", "index": i, "to": [x, y, z]}, {"action": "resize_obstacle", "index": i, "radius": r},
 //    {"action": "delete_obstacle", "index": i}, {"action": "target", "to": [x, y, z]},
@@ -23,7 +23,11 @@
 //     "rims": 130, "shapes": ["sphere"], "push": 1, "push_direction": 180}, "wait": true}  (mm, deg; each
 //     field missing: the window's sweep; wait: the action returns once every cap is computed),
 //    {"action": "grasp", "request": "cancel_envelope"},
-//    {"action": "grasp", "request": "open_cell", "cell": [shape, diameter, depth, rim]}  (the map's click)]
+//    {"action": "grasp", "request": "open_cell", "cell": [shape, diameter, depth, rim]}  (the map's click),
+//    the run's timeline (issue 21): {"action": "scrub", "time": t} or {"action": "scrub", "step": k} (-1: the
+//    start), {"action": "step_back"}, {"action": "speed", "value": 0.1|0.25|0.5|1|2|5|"max"} (playback in
+//    simulated s per wall s), {"action": "export_logs", "file": "run.csv"|"run.jsonl"} (phstudio plan's
+//    contract for the whole timeline), {"action": "overlay", "name": "ghost_arms", "on": true, "every": 0.5}]
 #include <string>
 #include <variant>
 #include <vector>
@@ -52,6 +56,10 @@ struct ScriptAction {
   bool wait = false;            // the envelope: return once every cap is computed
   Json sweep;                   // the envelope's sweep (null: the window's)
   std::vector<int> cell;        // open_cell: [shape, diameter, depth, rim]
+  double time = 0.0;            // scrub: the time (s), when by_time; else the step is `index`
+  bool by_time = false;
+  double speed = 1.0;           // speed: simulated s per wall s (kSpeedMax: max)
+  double every = 0.0;           // overlay ghost_arms: the interval (s); 0: unchanged
 };
 
 // Parses and validates the whole script first: nothing runs if any action is malformed. Errors name

@@ -72,6 +72,11 @@ std::vector<Vec3> framing_points(const StudioApp& app, Framing what) {
   const double L = sc.robot.length;
   std::vector<Vec3> pts = s.derived.points;  // the arm's curve, from its base
   if (pts.empty()) pts = s.doc.shape.polygon;
+  if (what != Framing::arm && !pts.empty()) {  // its tube and handles (0.04 L and a little more)
+    const std::size_t n = pts.size();
+    for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 8)) add_sphere(pts, pts[i], 0.06 * L);
+    add_sphere(pts, pts[n - 1], 0.06 * L);
+  }
   const PotentialField field = field_at(sc, shown_time(s));
   if (what == Framing::selection) {
     std::vector<Vec3> sel;
@@ -94,10 +99,12 @@ std::vector<Vec3> framing_points(const StudioApp& app, Framing what) {
       const double x = k & 1 ? 0.18 : -0.18, y = k & 2 ? 0.15 : -0.15;
       pts.push_back(Vec3(base.x() + c * x - sn * y, base.y() + sn * x + c * y, k & 4 ? h : 0.0));
     }
+  } else {  // the fixed base's plate
+    add_sphere(pts, base, 0.18 * L);  // its corners: 0.12 L square, 0.04 L thick
   }
   pts.push_back(field.target);
   for (const Obstacle& o : field.obstacles)
-    if (what == Framing::scene || segment_distance(o.center, base, field.target) <= L + o.radius) add_sphere(pts, o.center, o.radius);
+    if (what == Framing::scene || segment_distance(o.center, base, field.target) <= L + o.radius) add_sphere(pts, o.center, o.radius + o.influence);
   return pts;
 }
 
@@ -122,8 +129,13 @@ void set_view(StudioApp& app, PresetView v) {
   if (!laid_out(app.view)) app.pending_view = v;  // framed again once the viewport has its size
   const double aspect = view_aspect(app.view), L = app.studio.doc.scene.robot.length;
   const std::vector<Vec3> pts = framing_points(app, Framing::opening);
-  if (v == PresetView::iso) {
-    app.view.camera = opening_camera(pts, framing_points(app, Framing::arm), aspect, 0.08, 0.1 * L);
+  if (v == PresetView::iso) {  // preferred: three-quarter from behind the base, 55 deg to the -y side
+    const Studio& s = app.studio;
+    const Vec3 base = s.derived.points.empty() ? Vec3::Zero() : s.derived.points.front(), tip = s.derived.points.empty() ? base : s.derived.points.back();
+    Vec3 ahead = field_at(s.doc.scene, shown_time(s)).target - base;
+    if (std::hypot(ahead.x(), ahead.y()) < 0.05 * L) ahead = tip - base;
+    const double yaw = std::hypot(ahead.x(), ahead.y()) < 0.05 * L ? -0.6 : std::atan2(-ahead.y(), -ahead.x()) + 0.96;
+    app.view.camera = opening_camera(pts, framing_points(app, Framing::arm), aspect, 0.08, 0.1 * L, yaw, 0.45);
   } else {
     Eigen::AlignedBox3d box;
     for (const Vec3& p : pts) box.extend(p);
@@ -868,12 +880,14 @@ void status_bar(StudioApp& app, int height_px) {
   const std::string figures = elide(stats, std::max(0.5 * avail, std::min(width(stats), avail - 24.0 * ImGui::GetFontSize())), width);
   ImGui::TextUnformatted(figures.c_str());
   tip("Achieved / prescribed length, bending energy, the last drag's core solve time, frame time, septic branch. Click the bar: the message log");
+  app.status_text = figures;
   int others = 0;
   if (const LogEntry* m = status_message(s, &others)) {
     ImGui::SameLine();
     const std::string more = others > 0 ? " (+" + std::to_string(others) + ")" : "";
     const double room = ImGui::GetContentRegionAvail().x - width("| ") - width(more) - 4;
     const std::string shown = "| " + elide(m->text, std::max(0.0, room), width);
+    app.status_text += " " + shown + more;
     ImGui::TextColored(severity_colour(m->severity), "%s", shown.c_str());
     tip((m->text + "\n\n(" + severity_name(m->severity) + ", " + log_time(m->time) + "; click: the message log)").c_str());
     if (!more.empty()) {

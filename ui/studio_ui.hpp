@@ -73,6 +73,7 @@ struct StudioApp {
   // posted to the log, the pressure unit of every panel, F12's screenshot (1x or 2x, opaque or not)
   bool show_log = false;
   std::string posted_message;
+  std::string status_text;  // what the status bar showed in the last frame (its figures | its message, elided)
   PressureUnit pressure_unit = PressureUnit::bar;
   int screenshot_scale = 1;
   bool screenshot_transparent = false;
@@ -104,7 +105,8 @@ void set_view(StudioApp& app, PresetView v);
 
 // The points a framing fits (world frame, at the time shown): `opening` the arm, its base, the target and
 // the obstacles near the way from the base to the target (within L + radius of that segment); `scene`
-// all of it with every obstacle; `arm` the arm's curve; `selection` the selected obstacle (with its
+// all of it with every obstacle (obstacles with their influence shells; the arm with its tube and
+// handles, the base with its box or plate); `arm` the arm's curve alone; `selection` the selected obstacle (with its
 // influence shell), GL point or target (a sphere of L/4 about it), else the arm. Spheres are sampled at
 // 14 points of their surface.
 enum class Framing { opening, scene, arm, selection };
