@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -13,6 +14,8 @@
 #include <future>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "core/grasp_envelope.hpp"
 #include "core/scene_json.hpp"
 #include "ui/camera.hpp"
@@ -20,6 +23,7 @@
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
 #include "ui/studio_ui.hpp"
+#include "test_util.hpp"
 
 namespace ph::ui {
 namespace {
@@ -84,6 +88,218 @@ TEST(Camera, PickingTakesTheNearestWithinTheRadius) {
   EXPECT_EQ(pick_point(c, pts, p1 + Vec2(1, 0), vp, 12.0), 1);
   EXPECT_FALSE(pick_point(c, pts, Vec2(5, 5), vp, 12.0));
 }
+
+// ---- the camera as people expect it (issue 20) -------------------------------------------------------
+
+// The projected points of a framing: all inside the central (1 - margin) of the viewport (to 1e-6 px),
+// and on the tight axis their box spans exactly that much (the fit touches both side planes).
+struct FitCheck {
+  bool all_inside = true;
+  double fill = 0.0;  // the larger of the box's spans over the view's, per axis
+};
+FitCheck check_fit(const Camera& c, const std::vector<Vec3>& pts, const Vec2& vp, double margin) {
+  FitCheck out;
+  Eigen::AlignedBox2d box;
+  for (const Vec3& p : pts) {
+    const std::optional<Vec2> q = project(c, p, vp);
+    if (!q) {
+      out.all_inside = false;
+      continue;
+    }
+    box.extend(*q);
+    for (int k = 0; k < 2; ++k)
+      if (q->coeff(k) < 0.5 * margin * vp[k] - 1e-6 || q->coeff(k) > (1.0 - 0.5 * margin) * vp[k] + 1e-6) out.all_inside = false;
+  }
+  if (!box.isEmpty()) out.fill = std::max(box.sizes().x() / vp.x(), box.sizes().y() / vp.y());
+  return out;
+}
+
+// Seeded random point sets (1 to 60 points, spreads from 1 mm to 10 m, anywhere within 20 m), random
+// orientations and aspects, perspective and orthographic: every set fits, tightly on one axis.
+TEST(CameraFraming, FitPointsFillsTheViewWithinTheMarginOnRandomSets) {
+  std::mt19937_64 rng(20);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int cases = 0, fitted = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const double spread = ph::test::log_uniform(rng, 1e-3, 10.0);
+    const Vec3 centre(20 * u(rng), 20 * u(rng), 20 * u(rng));
+    std::vector<Vec3> pts(1 + trial % 60);
+    for (Vec3& p : pts) p = centre + spread * Vec3(u(rng), u(rng), 0.3 * u(rng));
+    if (pts.size() == 1) pts.push_back(pts[0] + Vec3(spread, 0, 0));  // a lone point has no extent to fill
+    Camera o;
+    o.yaw = 3.14159 * u(rng), o.pitch = 1.5 * u(rng), o.fov_y = 0.4 + 0.5 * (u(rng) + 1), o.orthographic = trial % 3 == 0;
+    const double aspect = ph::test::log_uniform(rng, 0.4, 2.5), margin = 0.04 + 0.06 * (u(rng) + 1);
+    const Vec2 vp(800 * aspect, 800);
+    const Camera c = fit_points(pts, o, aspect, margin, 1e-9);
+    EXPECT_EQ(c.yaw, o.yaw);
+    EXPECT_EQ(c.pitch, o.pitch);
+    const FitCheck k = check_fit(c, pts, vp, margin);
+    ++cases;
+    const bool ok = k.all_inside && std::abs(k.fill - (1.0 - margin)) < 1e-6;
+    fitted += ok;
+    EXPECT_TRUE(ok) << "trial " << trial << ": inside " << k.all_inside << ", fill " << k.fill << " against " << 1.0 - margin;
+  }
+  std::printf("fit_points: %d of %d random sets fill the view to the margin, all points inside\n", fitted, cases);
+}
+
+// A set smaller than the minimum distance allows: the eye backs off along the view axis to it, the
+// points stay centred (to 2 px; a perspective fit centres the frustum, not the box) and inside, and no
+// longer fill the view.
+TEST(CameraFraming, FitPointsKeepsTheMinimumDistance) {
+  Camera o;
+  const std::vector<Vec3> pts{Vec3(1, 2, 3), Vec3(1.001, 2, 3)};
+  const Camera c = fit_points(pts, o, 1.5, 0.08, 0.5);
+  EXPECT_NEAR(c.distance, 0.5, 1e-12);
+  const FitCheck k = check_fit(c, pts, Vec2(1200, 800), 0.08);
+  EXPECT_TRUE(k.all_inside);
+  EXPECT_LT(k.fill, 0.1);
+  EXPECT_LT((project(c, Vec3(1.0005, 2, 3), Vec2(1200, 800)).value() - Vec2(600, 400)).norm(), 2.0);  // centred
+  EXPECT_EQ(fit_points({}, o, 1.5).target, o.target);  // nothing to frame: unchanged
+}
+
+// The wheel zooms towards the cursor: the point under it (in the plane through the orbit centre) keeps
+// its pixel, the distance scales by 0.88 a notch, and one event counts as at most 3 notches (the
+// browser's 100 "notches" of a pixel-mode wheel event are 3), both sides of the bound; never nearer the
+// orbit centre than the minimum, never past it (the view direction is kept).
+TEST(CameraZoom, ZoomsTowardsTheCursorByABoundedFactor) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (bool ortho : {false, true})
+    for (int trial = 0; trial < 50; ++trial) {
+      Camera c = test_camera(ortho);
+      c.yaw = 6 * u(rng), c.pitch = 1.4 * (u(rng) - 0.5);
+      const Vec2 vp(900, 700), px(900 * u(rng), 700 * u(rng));
+      const Vec3 fixed = drag_target(c, c.target, px, vp).value();
+      for (double notches : {1.0, -1.0, 2.5, 3.0, 4.0, 100.0, -100.0}) {
+        Camera z = c;
+        const double f = zoom_at(z, notches, px, vp, ZoomLimits{});
+        const double want = std::pow(0.88, std::clamp(notches, -3.0, 3.0));
+        EXPECT_NEAR(f, want, 1e-12) << notches;
+        EXPECT_NEAR(z.distance, c.distance * want, 1e-12 * c.distance);
+        EXPECT_LT((project(z, fixed, vp).value() - px).norm(), 1e-6) << "ortho " << ortho << " notches " << notches;
+        EXPECT_EQ(z.yaw, c.yaw);
+        EXPECT_EQ(z.pitch, c.pitch);
+      }
+      EXPECT_NEAR(zoom_factor(3.0 + 1e-9), zoom_factor(3.0), 0.0);
+      EXPECT_LT(zoom_factor(3.0 - 1e-3), zoom_factor(2.0));  // below the bound the notches count
+      ZoomLimits lim;
+      lim.min_distance = 0.2;
+      Camera z = c;
+      for (int k = 0; k < 100; ++k) zoom_at(z, 3.0, px, vp, lim);
+      EXPECT_NEAR(z.distance, 0.2, 1e-12);
+      EXPECT_EQ(zoom_at(z, 1.0, px, vp, lim), 1.0);  // at the minimum: no further
+      EXPECT_GT(zoom_at(z, -1.0, px, vp, lim), 1.0);  // out still works
+    }
+  Camera c = test_camera(false);
+  const double d0 = c.distance;
+  EXPECT_EQ(zoom_at(c, std::nan(""), Vec2(10, 10), Vec2(100, 100), ZoomLimits{}), 1.0);
+  EXPECT_EQ(c.distance, d0);
+}
+
+// A solid between the eye and the cursor's point: zooming in stops with the eye on its surface, never
+// inside; from inside a solid only zooming out moves.
+TEST(CameraZoom, TheEyeNeverEntersASolid) {
+  Camera c = test_camera(false);
+  const Vec2 vp(800, 600), px(400, 300);  // the centre: the eye moves straight at the orbit centre
+  ZoomLimits lim;
+  const Vec3 e0 = eye(c), centre = e0 + 0.5 * (c.target - e0);
+  lim.solids.push_back({centre, 0.1});
+  for (int k = 0; k < 200; ++k) {
+    zoom_at(c, 1.0, px, vp, lim);
+    ASSERT_GE((eye(c) - centre).norm(), 0.1 - 1e-12) << k;
+  }
+  EXPECT_NEAR((eye(c) - centre).norm(), 0.1, 1e-6);  // stopped at the surface
+  EXPECT_NEAR(c.distance, 0.5 * test_camera(false).distance + 0.1, 1e-6);
+  Camera inside = test_camera(false);
+  lim.solids = {{eye(inside), 0.05}};
+  EXPECT_EQ(zoom_at(inside, 1.0, px, vp, lim), 1.0);
+  EXPECT_GT(zoom_at(inside, -1.0, px, vp, lim), 1.0);
+}
+
+std::vector<std::string> scene_presets() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes"))
+    if (e.path().extension() == ".json") out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The 3D viewport at 1280 x 800 with the side panels (studio_frame's layout: 340 px panels, a 19 px
+// menu bar and a 26.6 px status bar), and on a 390 x 844 phone without them.
+void lay_out(StudioApp& app, int w, int h, bool side_panels) {
+  const double side = side_panels ? std::min(340.0, 0.28 * w) : 0.0, top = 19.0, bottom = 19.0 * 1.4;
+  app.view.vx = static_cast<int>(side), app.view.vy = static_cast<int>(top);
+  app.view.vw = static_cast<int>(w - 2 * side), app.view.vh = static_cast<int>(h - top - bottom);
+}
+
+// Every preset opens framed on what matters: at 1280 x 800 the arm is at least 100 px long and the
+// target, the base and the obstacles on the way are inside the view; F (nothing selected) frames the
+// arm at least 300 px long; Home brings every obstacle into view. The same on a phone's view.
+TEST(CameraFraming, EveryPresetOpensWithTheArmLargeAndTheTargetInView) {
+  const std::vector<std::string> names = scene_presets();
+  ASSERT_GE(names.size(), 7u);
+  for (const auto& [w, h, panels] : {std::tuple{1280, 800, true}, std::tuple{390, 844, false}}) {
+    for (const std::string& name : names) {
+      StudioApp app;
+      app.studio = make_studio(preset(name));
+      lay_out(app, w, h, panels);
+      set_view(app, PresetView::iso);
+      const Vec2 vp(app.view.vw, app.view.vh);
+      const double arm = projected_length(app.view.camera, framing_points(app, Framing::arm), vp);
+      const Vec3 target = app.studio.doc.scene.target.point;
+      const std::optional<Vec2> t = project(app.view.camera, target, vp);
+      EXPECT_GE(arm, 100.0) << name << " at " << w << "x" << h;
+      ASSERT_TRUE(t) << name;
+      EXPECT_TRUE(t->x() > 0 && t->x() < vp.x() && t->y() > 0 && t->y() < vp.y()) << name << ": the target at " << t->transpose();
+      EXPECT_TRUE(check_fit(app.view.camera, framing_points(app, Framing::opening), vp, 0.08).all_inside) << name;
+      frame_view(app, Framing::selection);  // F with nothing selected: the arm
+      const double framed = projected_length(app.view.camera, framing_points(app, Framing::arm), vp);
+      if (panels) EXPECT_GE(framed, 300.0) << name;
+      frame_view(app, Framing::scene);  // Home
+      EXPECT_TRUE(check_fit(app.view.camera, framing_points(app, Framing::scene), vp, 0.08).all_inside) << name;
+      for (const Obstacle& o : app.studio.doc.scene.obstacles) EXPECT_TRUE(project(app.view.camera, o.center, vp)) << name;
+      std::printf("%-16s %4dx%-4d opening: arm %5.0f px; F: arm %5.0f px\n", name.c_str(), w, h, arm, framed);
+      for (PresetView v : {PresetView::front, PresetView::side, PresetView::top}) {  // the plane views fit the same points
+        set_view(app, v);
+        EXPECT_TRUE(app.view.camera.orthographic);
+        EXPECT_TRUE(check_fit(app.view.camera, framing_points(app, Framing::opening), vp, 0.08).all_inside) << name;
+      }
+    }
+  }
+}
+
+// F on a selection: an obstacle with its influence shell, or a GL point, fills the view.
+TEST(CameraFraming, FFramesTheSelection) {
+  StudioApp app;
+  app.studio = make_studio(preset("three_obstacles"));
+  lay_out(app, 1280, 800, true);
+  set_view(app, PresetView::iso);
+  const Vec2 vp(app.view.vw, app.view.vh);
+  app.view.selected_obstacle = 1;
+  frame_view(app, Framing::selection);
+  const Obstacle& o = app.studio.doc.scene.obstacles[1];
+  EXPECT_LT((project(app.view.camera, o.center, vp).value() - 0.5 * vp).norm(), 0.02 * vp.y());  // centred
+  const FitCheck k = check_fit(app.view.camera, framing_points(app, Framing::selection), vp, 0.08);
+  EXPECT_TRUE(k.all_inside);
+  EXPECT_NEAR(k.fill, 0.92, 1e-6);
+  app.view.selected_obstacle.reset(), app.view.selected_point = 3;
+  frame_view(app, Framing::selection);
+  EXPECT_LT((project(app.view.camera, app.studio.doc.shape.polygon[3], vp).value() - 0.5 * vp).norm(), 0.02 * vp.y());
+  EXPECT_NEAR(check_fit(app.view.camera, framing_points(app, Framing::selection), vp, 0.08).fill, 0.92, 1e-6);
+}
+
+// The dumped camera has exactly the agreed shape.
+TEST(CameraFraming, CameraJsonHasTheAgreedShape) {
+  Camera c = test_camera(false);
+  const OrderedJson j = camera_json(c);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"target", "distance", "yaw", "pitch", "fov"}));
+  EXPECT_EQ(j["target"][0].get<double>(), 0.3);
+  EXPECT_EQ(j["distance"].get<double>(), 1.3);
+  EXPECT_EQ(j["fov"].get<double>(), c.fov_y);
+}
+
 
 // Dragging the tip solves the IKM [3.2]: the tip goes where asked, the length stays L to round-off;
 // an interior GL point's inextensible drag keeps L too.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 namespace ph::ui {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -50,8 +52,9 @@ Mat4 view_matrix(const Camera& c) {
 
 Mat4 projection_matrix(const Camera& c, double aspect, double n, double f) {
   Mat4 p = Mat4::Zero();
-  if (c.orthographic) {
+  if (c.orthographic) {  // the depth range is symmetric about the eye: a plane view clips nothing behind it
     const double h = ortho_half_height(c), w = h * aspect;
+    n = -f;
     p(0, 0) = 1.0 / w, p(1, 1) = 1.0 / h, p(2, 2) = -2.0 / (f - n), p(2, 3) = -(f + n) / (f - n), p(3, 3) = 1.0;
   } else {
     const double t = 1.0 / std::tan(0.5 * c.fov_y);
@@ -120,6 +123,123 @@ void pan(Camera& c, double dx, double dy, double h) {
   c.target += (-dx * r + dy * u) * scale;
 }
 
-void zoom(Camera& c, double steps) { c.distance = std::clamp(c.distance * std::pow(0.88, steps), 1e-3, 1e3); }
+void zoom(Camera& c, double steps) { c.distance = std::clamp(c.distance * zoom_factor(steps), 1e-3, 1e3); }
+
+double zoom_factor(double notches) {
+  if (!std::isfinite(notches)) return 1.0;
+  return std::pow(kZoomPerNotch, std::clamp(notches, -kMaxNotchesPerEvent, kMaxNotchesPerEvent));
+}
+
+namespace {
+bool inside_solid(const Vec3& p, const ZoomLimits& lim) {
+  for (const auto& [centre, radius] : lim.solids)
+    if ((p - centre).norm() < radius) return true;
+  return false;
+}
+// The camera after scaling the distance by f about the point `fixed` (which keeps its pixel).
+Camera dolly(const Camera& c, const Vec3& fixed, double f) {
+  Camera out = c;
+  out.distance = c.distance * f;
+  out.target = fixed + (c.target - fixed) * f;  // eye' = fixed + f (eye - fixed): the same ray to `fixed`
+  return out;
+}
+}  // namespace
+
+double zoom_at(Camera& c, double notches, const Vec2& px, const Vec2& vp, const ZoomLimits& lim) {
+  const double lo = std::max(lim.min_distance, 1e-9), hi = std::max(lim.max_distance, lo);
+  const double want = std::clamp(c.distance * zoom_factor(notches), std::min(lo, c.distance), std::max(hi, c.distance));
+  double f = want / c.distance;
+  if (!(f > 0.0) || f == 1.0) return 1.0;
+  Vec3 fixed = c.target;  // the cursor's point in the plane through the orbit centre facing the camera
+  if (std::isfinite(px.x()) && std::isfinite(px.y()))
+    if (std::optional<Vec3> q = drag_target(c, c.target, px, vp)) fixed = *q;
+  const bool was_inside = inside_solid(eye(c), lim);
+  if (was_inside && f < 1.0) return 1.0;  // from inside a solid, only outwards
+  if (!was_inside && inside_solid(eye(dolly(c, fixed, f)), lim)) {
+    double ok = 1.0, bad = f;  // the eye moves along a line: bisect the step to stop outside the solid
+    for (int k = 0; k < 40; ++k) {
+      const double mid = 0.5 * (ok + bad);
+      (inside_solid(eye(dolly(c, fixed, mid)), lim) ? bad : ok) = mid;
+    }
+    f = ok;
+  }
+  if (f == 1.0) return 1.0;
+  c = dolly(c, fixed, f);
+  return f;
+}
+
+Camera fit_points(const std::vector<Vec3>& pts, const Camera& orientation, double aspect, double margin, double min_distance) {
+  Camera c = orientation;
+  if (pts.empty()) return c;
+  aspect = std::max(aspect, 1e-3);
+  margin = std::clamp(margin, 0.0, 0.9);
+  min_distance = std::max(min_distance, 1e-9);
+  Vec3 f, r, u;
+  basis(c, f, r, u);  // depends on yaw and pitch only
+  const double t = std::tan(0.5 * c.fov_y);
+  Eigen::AlignedBox3d box;  // in camera coordinates (right, up, forward)
+  for (const Vec3& p : pts) box.extend(Vec3(r.dot(p), u.dot(p), f.dot(p)));
+  const Vec3 mid = box.center();
+  if (c.orthographic) {  // the box's half extents against the half view (h * aspect, h)
+    const Vec3 half = 0.5 * box.sizes();
+    const double h = std::max(half.x() / aspect, half.y()) / (1.0 - margin);
+    c.distance = std::max(h / t, min_distance);
+    c.target = r * mid.x() + u * mid.y() + f * mid.z();
+    return c;
+  }
+  // Each point inside the shrunk frustum: |x - ex| <= tx (z - ez), |y - ey| <= ty (z - ez). The
+  // tightest eye on one axis has both side planes through a point: ex - tx ez = max(x - tx z),
+  // ex + tx ez = min(x + tx z); the eye takes the farther back of the two axes' depths.
+  const double tx = t * aspect * (1.0 - margin), ty = t * (1.0 - margin);
+  double A = -1e300, B = 1e300, C = -1e300, D = 1e300;
+  for (const Vec3& p : pts) {
+    const double x = r.dot(p), y = u.dot(p), z = f.dot(p);
+    A = std::max(A, x - tx * z), B = std::min(B, x + tx * z), C = std::max(C, y - ty * z), D = std::min(D, y + ty * z);
+  }
+  const double ex = 0.5 * (A + B), ey = 0.5 * (C + D);
+  double ez = std::min((B - A) / (2.0 * tx), (D - C) / (2.0 * ty));
+  double d = mid.z() - ez;  // the orbit centre at the depth of the box's centre
+  if (d < min_distance) ez -= min_distance - d, d = min_distance;
+  const Vec3 e = r * ex + u * ey + f * ez;
+  c.distance = d;
+  c.target = e + d * f;
+  return c;
+}
+
+double projected_length(const Camera& c, const std::vector<Vec3>& line, const Vec2& vp) {
+  double len = 0.0;
+  std::optional<Vec2> prev;
+  for (const Vec3& p : line) {
+    const std::optional<Vec2> q = project(c, p, vp);
+    if (q && prev) len += (*q - *prev).norm();
+    prev = q;
+  }
+  return len;
+}
+
+Camera opening_camera(const std::vector<Vec3>& pts, const std::vector<Vec3>& arm, double aspect, double margin, double min_distance, double preferred_yaw,
+                      double preferred_pitch) {
+  const Vec2 vp(1000.0 * std::max(aspect, 1e-3), 1000.0);
+  struct Candidate {
+    Camera c;
+    double score, off;
+  };
+  std::vector<Candidate> all;
+  Camera o;
+  for (double pitch : {0.25, 0.4, 0.55, 0.75})
+    for (int k = 0; k < 72; ++k) {
+      o.yaw = -kPi + k * (2.0 * kPi / 72.0), o.pitch = pitch;
+      const Camera c = fit_points(pts, o, aspect, margin, min_distance);
+      const double dy = std::remainder(o.yaw - preferred_yaw, 2.0 * kPi), dp = pitch - preferred_pitch;
+      all.push_back({c, projected_length(c, arm, vp), dy * dy + dp * dp});
+    }
+  double best = 0.0;
+  for (const Candidate& k : all) best = std::max(best, k.score);
+  const Candidate* pick = &all.front();
+  double off = 1e300;
+  for (const Candidate& k : all)
+    if (k.score >= 0.8 * best && k.off < off) off = k.off, pick = &k;
+  return pick->c;
+}
 
 }  // namespace ph::ui

@@ -2,6 +2,7 @@
 // The viewport's camera and the screen-space maths of picking and dragging (no GL): an orbit camera
 // about a target, perspective or orthographic, in the studio's world frame (z up).
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,6 +50,48 @@ std::optional<Vec3> drag_target(const Camera& c, const Vec3& anchor, const Vec2&
 // Mouse navigation.
 void orbit(Camera& c, double dx_px, double dy_px);            // left-drag on empty space
 void pan(Camera& c, double dx_px, double dy_px, double viewport_height_px);  // right / middle drag
-void zoom(Camera& c, double wheel_steps);                      // mouse wheel
+void zoom(Camera& c, double wheel_steps);                      // mouse wheel (about the orbit centre)
+
+// A press moves the camera only once the pointer has left a disc of this radius (display pixels)
+// around the press point: a click or a tap never orbits.
+constexpr double kDragDeadZonePx = 4.0;
+// One wheel notch scales the distance by this factor (in: 0.88, out: 1/0.88); one wheel event (or one
+// frame's wheel) counts as at most kMaxNotchesPerEvent notches, whatever the device reported.
+constexpr double kZoomPerNotch = 0.88;
+constexpr double kMaxNotchesPerEvent = 3.0;
+
+// What zoom_at may not do: come nearer the orbit centre than min_distance, go beyond max_distance, or
+// put the eye inside a solid (a sphere: centre, radius).
+struct ZoomLimits {
+  double min_distance = 1e-3, max_distance = 1e3;
+  std::vector<std::pair<Vec3, double>> solids;
+};
+// The distance factor of `notches` wheel notches (> 0: towards the scene), clamped to
+// +-kMaxNotchesPerEvent: kZoomPerNotch^notches.
+double zoom_factor(double notches);
+// Zooms towards the cursor: the point under `pixel` in the plane through the orbit centre facing the
+// camera stays under the pixel, and the distance scales by zoom_factor(notches) within the limits. The
+// eye never enters a solid (the step is shortened to stop outside it; from inside, only outwards).
+// Returns the factor applied (1: none).
+double zoom_at(Camera& c, double notches, const Vec2& pixel, const Vec2& viewport, const ZoomLimits& limits);
+
+// ---- framing: a set of points -> a camera whose view they fill -------------------------------------
+// The points' projections lie within the central (1 - margin) of the viewport on both axes, and on at
+// least one axis their bounding box spans exactly that much: the tightest fit of the view frustum
+// shrunk by the margin (perspective: the frustum's four side planes, each touching a point on the
+// tight axis; orthographic: the box). Orientation (yaw, pitch), fov and projection are kept from
+// `orientation`; the orbit centre becomes the point on the view axis at the depth of the points' box
+// centre, at least min_distance from the eye (a closer fit backs off along the view axis, which only
+// shrinks the picture). An empty set returns `orientation` unchanged.
+Camera fit_points(const std::vector<Vec3>& points, const Camera& orientation, double aspect, double margin = 0.08, double min_distance = 1e-3);
+// The camera that shows `points` (the arm, its target and the obstacles between them) with the arm as
+// large as it can be: perspective, pitch 0.25-0.75 rad above the ground, the yaw searched every 5 deg,
+// each candidate fitted with fit_points; the score is the projected length of the `arm` polyline. Of
+// the candidates within 80 % of the best score, the one nearest the preferred yaw and pitch is taken
+// (the studio prefers a three-quarter view from behind the base: the arm near, the target beyond).
+Camera opening_camera(const std::vector<Vec3>& points, const std::vector<Vec3>& arm, double aspect, double margin = 0.08, double min_distance = 1e-3,
+                      double preferred_yaw = -0.6, double preferred_pitch = 0.45);
+// The on-screen length (pixels) of a polyline (points behind the eye count as 0 length).
+double projected_length(const Camera& c, const std::vector<Vec3>& polyline, const Vec2& viewport);
 
 }  // namespace ph::ui
