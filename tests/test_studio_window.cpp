@@ -468,4 +468,38 @@ TEST(StudioHeadless, TheStatusBarElidesALongMessageAtANarrowWidth) {
   EXPECT_NE(whole.substr(whole.size() - 3), "...") << whole;
 }
 
+// Numbers typed with real key events into the Scene panel's fields (xdotool in the GLFW window): obstacle
+// 0's radius 0.8 and influence 0.33, each taken on Enter, are the doubles those digits name, and the
+// scene as written (--dump-state's scene: the scene writer) has those digits, never 0.800000011920929.
+TEST(StudioInput, TypedNumbersAreStoredAndWrittenExactly) {
+  const json& b = baseline();
+  ASSERT_TRUE(b.contains("fields") && b["fields"].contains("radius (m)") && b["fields"].contains("influence (m)")) << b["fields"].dump();
+  const auto centre = [&](const char* label) {
+    const json& r = b["fields"][label];
+    return std::to_string(int(0.5 * (r[0].get<double>() + r[2].get<double>()))) + " " + std::to_string(int(0.5 * (r[1].get<double>() + r[3].get<double>())));
+  };
+  const auto type = [](const std::string& text) {
+    std::string s;
+    for (char c : text) s += std::string("xdotool key ") + (c == '.' ? "period" : std::string(1, c)) + "; frames 2\n";
+    return s + "xdotool keydown Return; frames 2; xdotool keyup Return; frames 3\n";
+  };
+  const std::string state = temp_dir() + "/typed.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + centre("radius (m)") + "; frames 2; xdotool click 1; frames 3\n" + type("0.8") +
+                                  "xdotool mousemove --window $W " + centre("influence (m)") + "; frames 2; xdotool click 1; frames 3\n" + type("0.33"),
+                              state),
+            0);
+  const json s = read_json(state);
+  const json& o = s["scene"]["obstacles"][0];
+  EXPECT_EQ(o["radius"].get<double>(), 0.8) << o.dump();
+  EXPECT_EQ(o["influence"].get<double>(), 0.33) << o.dump();
+  std::ifstream f(state);
+  std::stringstream text;
+  text << f.rdbuf();
+  EXPECT_NE(text.str().find("\"radius\": 0.8,"), std::string::npos);
+  EXPECT_NE(text.str().find("\"influence\": 0.33"), std::string::npos);
+  EXPECT_EQ(text.str().find("0.800000011920929"), std::string::npos);
+  EXPECT_EQ(s["undo_depth"].get<int>(), b["undo_depth"].get<int>() + 2) << "one undoable edit a field";
+}
+
 }  // namespace

@@ -118,6 +118,28 @@ const char* pressure_unit_name(PressureUnit u) { return u == PressureUnit::kPa ?
 int pressure_exponent(PressureUnit u) { return u == PressureUnit::kPa ? -3 : -5; }
 double pressure_in(double pa, PressureUnit u) { return u == PressureUnit::kPa ? pa / 1e3 : pa / 1e5; }
 
+namespace {
+struct FieldRects {
+  int frame = -1;
+  std::vector<std::pair<std::string, Box>> rects;
+};
+FieldRects& field_registry() {
+  static FieldRects r;
+  return r;
+}
+void record_field(const char* label) {
+  if (label[0] == '#' && label[1] == '#') return;  // a vector's components: no name of their own
+  FieldRects& r = field_registry();
+  if (r.frame != ImGui::GetFrameCount()) r.frame = ImGui::GetFrameCount(), r.rects.clear();
+  for (const auto& [name, box] : r.rects)
+    if (name == label) return;
+  const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
+  r.rects.push_back({label, {a.x, a.y, b.x, b.y}});
+}
+}  // namespace
+
+std::vector<std::pair<std::string, Box>> field_rects() { return field_registry().rects; }
+
 bool number_field(const char* label, double& v, int k, float width, std::string& error) {
   static std::unordered_map<ImGuiID, std::string> editing;  // the text of a field being edited
   const ImGuiID id = ImGui::GetID(label);
@@ -127,6 +149,7 @@ bool number_field(const char* label, double& v, int k, float width, std::string&
   std::snprintf(buf.data(), buf.size(), "%s", shown.c_str());
   ImGui::SetNextItemWidth(width);
   ImGui::InputText(label, buf.data(), buf.size(), ImGuiInputTextFlags_CharsScientific | ImGuiInputTextFlags_AutoSelectAll);
+  record_field(label);
   const bool done = ImGui::IsItemDeactivatedAfterEdit();
   if (ImGui::IsItemActive()) editing[id] = buf.data();
   else if (it != editing.end()) editing.erase(id);

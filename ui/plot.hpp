@@ -59,6 +59,9 @@ double pressure_in(double pa, PressureUnit u);
 // exactly). The value is taken when the field is left after an edit (Enter, Tab, a click elsewhere);
 // Escape gives the old text back. Returns true when v changed; `error` gets why a typed text was refused.
 bool number_field(const char* label, double& v, int k, float width, std::string& error);
+// Where each number field was drawn in the last frame (display pixels), by label, the first of each
+// label (obstacle 0's "radius (m)"): --dump-state's "fields", for tests that click into them.
+std::vector<std::pair<std::string, Box>> field_rects();
 // Three numbers on one line (a point, a velocity), each its own field; label after them.
 bool vector_field(const char* label, double v[3], int k, float width, std::string& error);
 
