@@ -14,10 +14,11 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 # with ../shared/tools/fresh-machine). The GL ones follow the CMake targets we link: OpenGL::OpenGL is
 # libOpenGL.so (libopengl-dev), OpenGL::EGL is libEGL.so (libegl-dev), both with GL/gl.h (libgl-dev); the
 # drivers behind them at run time are Mesa's (libgl1-mesa-dri, libegl-mesa0, libglx-mesa0 under Xvfb).
-# ca-certificates: npm's registry is reached over TLS.
+# ca-certificates: npm's registry is reached over TLS. xdotool: the window tests' real mouse and key events
+# (tests/test_studio_window.cpp, StudioInput), sent to the studio's window under Xvfb.
 PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
             emscripten libimgui-dev libstb-dev libglfw3-dev libopengl-dev libgl-dev libegl-dev \
-            libgl1-mesa-dri libegl-mesa0 libglx-mesa0 xvfb xauth \
+            libgl1-mesa-dri libegl-mesa0 libglx-mesa0 xvfb xauth xdotool \
             chromium python3 xz-utils ca-certificates clang-14 libclang-rt-14-dev
 # Commands that may come from elsewhere than Debian (Node.js's own packages bring npm): installed from
 # Debian only when missing.

@@ -245,7 +245,9 @@ TEST(StudioInput, FFramesTheArmAndHomeTheScene) {
 }
 
 // Shortcut letters typed into a text field (the File menu's path) do not act: no planner step, no view
-// change; the same N outside a field steps the planner. Quick taps are all seen (the key queue).
+// change; the same N outside a field steps the planner. Quick taps are all seen (the key queue): each
+// down for 25 ms, often within one frame, and 25 ms apart (GLFW takes a release followed within 20 ms
+// by a press of the same key for the X server's auto-repeat).
 TEST(StudioInput, AShortcutTypedInATextFieldDoesNotAct) {
   const json& b = baseline();
   const std::string typed = temp_dir() + "/typed.json", taps = temp_dir() + "/taps.json";
@@ -259,7 +261,7 @@ TEST(StudioInput, AShortcutTypedInATextFieldDoesNotAct) {
   EXPECT_TRUE(s["view"]["text_input"].get<bool>()) << "the click did not focus the path field";
   EXPECT_EQ(s["planner"]["step"], 0);
   expect_same_camera(s, b, "typing in a field");
-  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key --delay 0 n n n n n; frames 14", taps), 0);
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key --delay 50 n n n n n; frames 14", taps), 0);
   const json t = read_json(taps);
   EXPECT_FALSE(t["view"]["text_input"].get<bool>());
   EXPECT_EQ(t["planner"]["step"], 5) << "five quick taps of N";
