@@ -392,11 +392,17 @@ Result<ShapeDragResult> drag_shape(const ShapeDragRequest& req) {
     D = req.tip_direction->normalized();
     if (p.planar) D = (D - D.dot(n) * n).norm() > 1e-12 ? Vec3((D - D.dot(n) * n).normalized()) : hodograph(start, 1.0).normalized();
   }
+  // the direction's residual: the tip tangent's components across D, L (t . e1, t . e2) (two rows: a third
+  // along D would make J J^T singular, |t| = 1, and hold the damping up for ever)
+  const Vec3 e1 = D.norm() > 0.0 ? D.unitOrthogonal() : Vec3::Zero(), e2 = D.cross(e1);
   const auto g = [&](const VecX& y) {
     const PhCurve c = p.curve(y);
-    VecX r(req.tip_direction ? 6 : 3);
+    VecX r(req.tip_direction ? 5 : 3);
     r.head<3>() = gl_point(c, req.index) - target;
-    if (req.tip_direction) r.tail<3>() = L * (hodograph(c, 1.0).normalized() - D);
+    if (req.tip_direction) {
+      const Vec3 t = hodograph(c, 1.0).normalized();
+      r[3] = L * t.dot(e1), r[4] = L * t.dot(e2);
+    }
     return r;
   };
   const double tol = 1e-9 * L;

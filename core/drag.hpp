@@ -71,7 +71,7 @@ struct ShapeDragRequest {
   // the hodograph q (a + b k) i (a - b k) q* = q ((a^2 - b^2) i + 2ab j) q* lies in the plane, so the
   // curve is planar exactly (zero torsion) [3.6]. The target is projected onto the plane.
   std::optional<Vec3> plane_normal;
-  int max_iterations = 60;
+  int max_iterations = 100;  // a call that runs out continues on the next ("following")
 };
 
 struct ShapeDragResult {

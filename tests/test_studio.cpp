@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <filesystem>
 #include <cstdio>
 #include <map>
+#include <filesystem>
 #include <random>
 #include <tuple>
 #include <cmath>
@@ -16,6 +16,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/drag.hpp"
+#include "core/gauss_lobatto.hpp"
 #include "core/grasp_envelope.hpp"
 #include "core/scene_json.hpp"
 #include "ui/camera.hpp"
@@ -300,7 +302,6 @@ TEST(CameraFraming, CameraJsonHasTheAgreedShape) {
   EXPECT_EQ(j["fov"].get<double>(), c.fov_y);
 }
 
-
 // Dragging the tip solves the IKM [3.2]: the tip goes where asked, the length stays L to round-off;
 // an interior GL point's inextensible drag keeps L too.
 TEST(StudioModel, DragsKeepTheLength) {
@@ -321,10 +322,11 @@ TEST(StudioModel, DragsKeepTheLength) {
   const Vec3 goal3 = r[3] + Vec3(0, 0.01, 0.01);
   EXPECT_EQ(drag_point(p, 3, goal3, DragKind::inextensible), "");
   EXPECT_NEAR(p.derived.length, L, 1e-9 * L);
-  // on the spheroid of its neighbours (the two edges keep their summed length), and nearer the goal
+  // the handle is at the goal (the shape follows it, issue 20), the base and its direction clamped
   const std::vector<Vec3>& q = p.doc.shape.polygon;
-  EXPECT_NEAR((q[3] - q[2]).norm() + (q[4] - q[3]).norm(), (r[3] - r[2]).norm() + (r[4] - r[3]).norm(), 1e-9);
-  EXPECT_LT((q[3] - goal3).norm(), (r[3] - goal3).norm() - 1e-6);
+  EXPECT_LT((q[3] - goal3).norm(), 1e-9 * L) << p.drag_reason;
+  EXPECT_EQ(q[0], r[0]);
+  EXPECT_LT(((q[1] - q[0]).normalized() - (r[1] - r[0]).normalized()).norm(), 1e-12);
   // free mode: the length follows the point
   begin_edit(s);
   drag_point(s, 5, s.derived.tip + Vec3(0.05, 0, 0), DragKind::free);
@@ -1133,6 +1135,192 @@ TEST(Script, TimelineActionsParseRunAndRefuse) {
   EXPECT_EQ(refused(R"([{"action": "export_logs", "file": "x.txt"}])"), "script[0].file");
   EXPECT_EQ(refused(R"([{"action": "overlay", "name": "trail", "on": true, "every": 1}])"), "script[0].every");
   EXPECT_EQ(refused(R"([{"action": "overlay", "name": "ghost_arms", "on": true, "every": 0}])"), "script[0].every");
+}
+
+// ---- drags that follow the hand (issue 20) -----------------------------------------------------------
+
+// The issue's drag, `phstudio cbha_table.json --script [{"action":"drag","point":1,"by":[-0.02,0,0.01],
+// "steps":20}]` (the script's steps through drag_point): it stays on its branch. Continuity, derived:
+// along a continuous path the energy and the largest curvature are Lipschitz in the drag's fraction, so
+// the same drag in 200 steps has steps about 10 times smaller than in 20; a branch jump is a step of
+// finite size whatever the step count (the issue's was 9.4 -> 800), so the largest step would not
+// shrink. Bound: the largest 200-step change at most half the largest 20-step change (10x smaller steps,
+// the slope allowed to vary 5x within a coarse step: the largest curvature is a maximum over the arc,
+// whose slope jumps where two peaks trade places, 2.9x measured here). And the two paths end on the same
+// shape to 2 % of the move: the minimum-norm path depends on the step size only to first order in it,
+// while another branch is a finite distance away.
+TEST(StudioDrag, TheCbhaTableDragStaysOnItsBranch) {
+  const auto run = [](int steps, std::vector<double>& E, std::vector<double>& K) {
+    Studio s = make_studio(preset("cbha_table"));
+    E = {s.derived.energy}, K = {s.derived.max_kappa};
+    const Vec3 from = s.doc.shape.polygon[1], by(-0.02, 0.0, 0.01);
+    begin_edit(s);
+    for (int i = 1; i <= steps; ++i) {
+      EXPECT_EQ(drag_point(s, 1, from + (double(i) / steps) * by, DragKind::inextensible), "");
+      E.push_back(s.derived.energy), K.push_back(s.derived.max_kappa);
+      EXPECT_NEAR(s.derived.length, 0.33, 1e-12);
+    }
+    return s;
+  };
+  std::vector<double> e20, k20, e200, k200;
+  const Studio a = run(20, e20, k20), b = run(200, e200, k200);
+  const auto max_step = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (std::size_t i = 1; i < v.size(); ++i) m = std::max(m, std::abs(v[i] - v[i - 1]));
+    return m;
+  };
+  EXPECT_LE(max_step(e200), 0.5 * max_step(e20));
+  EXPECT_LE(max_step(k200), 0.5 * max_step(k20));
+  const std::vector<Vec3> pa = control_points(a.doc.shape.curve), pb = control_points(b.doc.shape.curve);
+  double apart = 0.0;
+  for (std::size_t i = 0; i < pa.size(); ++i) apart = std::max(apart, (pa[i] - pb[i]).norm());
+  EXPECT_LT(apart, 0.02 * Vec3(-0.02, 0.0, 0.01).norm());
+  // and it is the same branch of the polygon's septics it started on, at a sensible energy
+  EXPECT_EQ(a.derived.branch, make_studio(preset("cbha_table")).derived.branch);
+  EXPECT_LT(e20.back(), 2.0 * e20.front());
+  // point 1 lies on the clamped base ray: the handle slides along it and says why it is off the cursor
+  EXPECT_NE(a.drag_reason.find("base ray"), std::string::npos) << a.drag_reason;
+  std::printf("cbha_table drag: E %.4g -> %.4g, max kappa %.4g -> %.4g 1/m, largest step E %.3g (20) %.3g (200), kappa %.3g %.3g; "
+              "20 vs 200 steps end %.3g mm apart\n", e20.front(), e20.back(), k20.front(), k20.back(), max_step(e20), max_step(e200), max_step(k20),
+              max_step(k200), apart * 1e3);
+}
+
+// Every GL point of every preset, dragged 40 px on screen along 4 seeded random directions in 10 moves of
+// the cursor (the default camera: iso at 1280 x 800 with the side panels; the target as the window
+// takes it, the view plane through the handle, or for a planar actuator the cursor ray's point in the
+// bending plane): after each move the handle is within 3 px of the cursor, or the studio says why
+// (drag_reason, drawn next to the handle). Never neither. The rate of handles under the cursor is printed.
+TEST(StudioDrag, EveryHandleOfEveryPresetFollowsTheCursorOrSaysWhy) {
+  std::mt19937_64 rng(2020);
+  std::uniform_real_distribution<double> angle(0.0, 2.0 * 3.14159265358979323846);
+  int moves = 0, under = 0, explained = 0;
+  std::map<std::string, int> reasons;
+  for (const std::string& name : scene_presets()) {
+    for (int k = 1; k <= 5; ++k) {
+      for (int d = 0; d < 4; ++d) {
+        StudioApp app;
+        app.studio = make_studio(preset(name));
+        lay_out(app, 1280, 800, true);
+        set_view(app, PresetView::iso);
+        Studio& s = app.studio;
+        const Camera& cam = app.view.camera;
+        const Vec2 vp(app.view.vw, app.view.vh);
+        const double a = angle(rng);
+        const Vec2 start = project(cam, s.doc.shape.polygon[k], vp).value(), dir(std::cos(a), std::sin(a));
+        begin_edit(s);
+        for (int i = 1; i <= 10; ++i) {
+          const Vec2 cursor = start + 4.0 * i * dir;
+          Vec3 to;
+          if (s.derived.bending_plane) {  // the cursor ray in the bending plane through the base
+            const Ray r = pixel_ray(cam, cursor, vp);
+            const Vec3 n = *s.derived.bending_plane, o = s.doc.shape.polygon[0];
+            to = r.origin + ((o - r.origin).dot(n) / r.direction.dot(n)) * r.direction;
+          } else {
+            to = drag_target(cam, s.doc.shape.polygon[k], cursor, vp).value();
+          }
+          ASSERT_EQ(drag_point(s, k, to, DragKind::inextensible), "");
+          ++moves;
+          const double px = (project(cam, s.doc.shape.polygon[k], vp).value() - cursor).norm();
+          if (px <= 3.0) ++under;
+          else if (!s.drag_reason.empty()) ++explained, ++reasons[s.drag_reason.substr(0, s.drag_reason.find_first_of("(:"))];
+          else ADD_FAILURE() << name << " point " << k << " dir " << d << " move " << i << ": " << px << " px off, no reason";
+          EXPECT_NEAR(s.derived.length, s.doc.scene.robot.length, 1e-9 * s.doc.scene.robot.length);
+        }
+      }
+    }
+  }
+  std::printf("handles within 3 px of the cursor: %d of %d moves (%.1f %%); explained: %d\n", under, moves, 100.0 * under / moves, explained);
+  for (const auto& [why, n] : reasons) std::printf("  %4d  %s\n", n, why.c_str());
+  EXPECT_EQ(under + explained, moves);
+  EXPECT_GT(under, 0.7 * moves);  // point 1 (on the base ray) explains itself: the rest follow
+}
+
+// A straight arm (a straight septic, the planner's first arm of a fixed base with its tip ahead) bends
+// when any interior GL point 2..4 is dragged 5 % L sideways: the handle reaches the target, the length
+// stays L, the curvature becomes nonzero, and no red stop.
+TEST(StudioDrag, AStraightArmBendsAtEveryInteriorPoint) {
+  Studio s0 = make_studio(preset("one_obstacle"));
+  const double L = s0.doc.scene.robot.length;
+  ShapeDragRequest straighten;  // the arm made straight along its base direction
+  const Vec3 d = hodograph(s0.doc.shape.curve, 0.0).normalized();
+  PhCurve c;
+  c.origin = s0.doc.shape.curve.origin;
+  for (int j = 0; j < 4; ++j) c.preimage.push_back(std::sqrt(L) * star_sqrt(d));
+  s0.doc.shape = {c, gauss_lobatto_polygon(c, 5), false};
+  update_derived(s0);
+  ASSERT_LT(s0.derived.max_kappa, 1e-9);
+  for (int k = 2; k <= 4; ++k) {
+    Studio s = s0;
+    const Vec3 side = d.unitOrthogonal();
+    EXPECT_EQ(drag_point(s, k, s.doc.shape.polygon[k] + 0.05 * L * side, DragKind::inextensible), "");
+    EXPECT_LT((s.doc.shape.polygon[k] - (s0.doc.shape.polygon[k] + 0.05 * L * side)).norm(), 1e-9 * L) << k << ": " << s.drag_reason;
+    EXPECT_FALSE(s.at_boundary) << k;
+    EXPECT_GT(s.derived.max_kappa, 0.1 / L) << k;
+    EXPECT_NEAR(s.derived.length, L, 1e-12 * L) << k;
+  }
+}
+
+// Planar actuators get planar curves: both fingers open on a curve in the bending plane (every control
+// point in it to 1e-9 L, planar_curve) with zero torsion to round-off (the torsion of a curve in a plane
+// is 0/0-free round-off: |tau| <= 1e-6 1/m against the 32 1/m of the spatial branch before), and they
+// stay planar through drags (a target off the plane is projected onto it) and planner steps. The CBHA
+// (three chambers) is not a planar actuator.
+TEST(StudioDrag, PlanarFingersHavePlanarCurves) {
+  for (const std::string name : {"finger_one", "finger_two"}) {
+    Studio s = make_studio(preset(name));
+    ASSERT_TRUE(s.derived.bending_plane) << name;
+    const Vec3 n = *s.derived.bending_plane;
+    const auto check = [&](const std::string& when) {
+      EXPECT_TRUE(s.derived.planar_curve) << name << " " << when;
+      EXPECT_LT(s.derived.max_torsion, 1e-6) << name << " " << when;
+      for (const Vec3& p : s.derived.control_points) EXPECT_LT(std::abs((p - s.derived.control_points[0]).dot(n)), 1e-9 * s.doc.scene.robot.length) << name;
+    };
+    check("opened");
+    EXPECT_EQ(drag_point(s, 3, s.doc.shape.polygon[3] + 0.05 * s.doc.scene.robot.length * (n + s.derived.tip_direction), DragKind::inextensible), "");
+    check("dragged");
+    EXPECT_EQ(turn_tip(s, s.derived.tip_direction + 0.2 * n.cross(s.derived.tip_direction)), "");
+    check("tip turned");
+    for (int i = 0; i < 5; ++i) planner_step(s);
+    check("planned");
+    EXPECT_TRUE(state_json(s)["planar_curve"].get<bool>());
+  }
+  EXPECT_FALSE(make_studio(preset("cbha_table")).derived.bending_plane);
+}
+
+// A branch switch is explicit, reported and undoable: select_branch says from which to which, undo
+// brings the curve back bit for bit, redo the switched one; a drag never changes the branch index.
+TEST(StudioDrag, ABranchSwitchIsReportedAndUndoable) {
+  Studio s = make_studio(preset("cbha_table"));
+  ASSERT_GE(s.derived.branches.size(), 2u);
+  const PhCurve before = s.doc.shape.curve;
+  const int from = s.derived.branch, to = from == 0 ? 1 : 0;
+  const std::string note = select_branch(s, to);
+  EXPECT_EQ(s.derived.branch, to);
+  EXPECT_EQ(note.rfind("branch switched " + std::to_string(from) + " -> " + std::to_string(to), 0), 0u) << note;
+  EXPECT_EQ(state_json(s)["branch_note"].get<std::string>(), note);
+  const PhCurve switched = s.doc.shape.curve;
+  undo(s);
+  EXPECT_EQ(s.doc.shape.curve.preimage.size(), before.preimage.size());
+  for (std::size_t j = 0; j < before.preimage.size(); ++j) EXPECT_EQ(norm(s.doc.shape.curve.preimage[j] - before.preimage[j]), 0.0);
+  EXPECT_EQ(s.derived.branch, from);
+  redo(s);
+  for (std::size_t j = 0; j < switched.preimage.size(); ++j) EXPECT_EQ(norm(s.doc.shape.curve.preimage[j] - switched.preimage[j]), 0.0);
+  EXPECT_EQ(select_branch(s, 99), "");  // not a branch: nothing happens
+}
+
+// The tip direction handle turns the tip tangent with the tip held (the tip drag alone cannot), on a
+// spatial preset; the handle sits 0.25 L ahead of the tip.
+TEST(StudioDrag, TheTipDirectionHandleTurnsTheTip) {
+  Studio s = make_studio(preset("one_obstacle"));
+  const double L = s.doc.scene.robot.length;
+  EXPECT_NEAR((tip_direction_handle(s) - s.derived.tip).norm(), 0.25 * L, 1e-12);
+  const Vec3 tip = s.doc.shape.polygon[5], t0 = s.derived.tip_direction;
+  const Vec3 D = Eigen::AngleAxisd(0.4, t0.unitOrthogonal()) * t0;
+  EXPECT_EQ(turn_tip(s, D), "");
+  EXPECT_LT((s.derived.tip_direction - D).norm(), 1e-6) << s.drag_reason;
+  EXPECT_LT((s.doc.shape.polygon[5] - tip).norm(), 1e-9 * L) << s.drag_reason;
+  EXPECT_NEAR(s.derived.length, L, 1e-12 * L);
+  EXPECT_EQ(turn_tip(s, Vec3::Zero()), "the tip direction must be a finite nonzero vector");
 }
 
 }  // namespace

@@ -165,6 +165,7 @@ void planner_step(Studio& s) {
   }
   const PlanStep step = plan_step(s.doc.scene, s.run.planner);
   s.doc.shape = planner_shape(step, s.run.planner);
+  planarize(s);  // a planar actuator's planar branch
   s.at_boundary = false;
   s.run.last = step;
   update_derived(s);
@@ -207,6 +208,7 @@ void scrub_to(Studio& s, int step) {
     const PlanStep first = plan_step(sc, probe);
     s.run.last = first;
     s.doc.shape = planner_shape(first, probe);
+    planarize(s);
     update_derived(s);
     return;
   }
@@ -219,6 +221,7 @@ void scrub_to(Studio& s, int step) {
   if (again.t == shown.t && again.base == shown.base && again.control_points == shown.control_points) shown.backbone = std::move(again.backbone);
   s.run.planner = tl.after[step];
   s.doc.shape = planner_shape(shown, s.run.planner);
+  planarize(s);
   s.run.last = std::move(shown);
   update_derived(s);
 }
@@ -295,7 +298,7 @@ void update_derived(Studio& s) {
   }
   d.tip = d.points.back(), d.tip_direction = d.tangents.back();
   for (double t : d.tau) d.max_torsion = std::max(d.max_torsion, std::abs(t));
-  d.bending_plane = bending_plane_normal(sc, base_direction(s));
+  d.bending_plane = bending_plane_normal(sc, sc.robot.base_direction);
   if (d.bending_plane) {  // in the plane through the base: every control point within 1e-9 L
     double off = 0.0;
     for (const Vec3& p : d.control_points) off = std::max(off, std::abs((p - d.control_points.front()).dot(*d.bending_plane)));
@@ -333,7 +336,8 @@ void update_derived(Studio& s) {
 
 namespace {
 Snapshot snapshot(const Studio& s) {
-  Snapshot x{s.doc, s.run.planner, s.run.last, s.scene_path};
+  Snapshot x;
+  x.doc = s.doc, x.planner = s.run.planner, x.last = s.run.last, x.scene_path = s.scene_path;
   x.timeline = s.run.timeline, x.playhead = s.run.playhead;
   x.at_boundary = s.at_boundary;
   for (const LogEntry& e : s.log.entries)
@@ -536,20 +540,26 @@ std::optional<Vec3> bending_plane_normal(const Scene& sc, const Vec3& base_direc
 namespace {
 // A planar actuator's shape: the planar septic nearest the given one's polygon projected onto the plane
 // (core/drag.hpp planar_septic_fit), length L. Other scenes: unchanged.
+// The plane is the clamp's: through the base, normal from the robot's base direction (the ROM's base
+// tangent can lean out of it by round-off of the planner's fit; it is taken back into the plane).
+Vec3 in_plane(const Vec3& d, const Vec3& n) {
+  const Vec3 p = d - d.dot(n) * n;
+  return p.norm() > 1e-12 * d.norm() ? Vec3(p.normalized()) : d;
+}
+
 void planarize(Studio& s) {
-  const Vec3 d = base_direction(s);
-  const std::optional<Vec3> n = bending_plane_normal(s.doc.scene, d);
+  const std::optional<Vec3> n = bending_plane_normal(s.doc.scene, s.doc.scene.robot.base_direction);
   if (!n) return;
+  const Vec3 d = in_plane(base_direction(s), *n);
   if (Result<PhCurve> c = planar_septic_fit(s.doc.shape.polygon, d, *n, s.doc.scene.robot.length))
     s.doc.shape = shape_from_curve(*c, s.doc.shape.from_planner);
 }
 
 std::string apply_shape_drag(Studio& s, ShapeDragRequest& r, int handle) {
   s.run.playing = false;
-  const Vec3 d = base_direction(s);
   r.curve = s.doc.shape.curve;
-  r.base_direction = d;
-  r.plane_normal = bending_plane_normal(s.doc.scene, d);
+  r.plane_normal = bending_plane_normal(s.doc.scene, s.doc.scene.robot.base_direction);
+  r.base_direction = r.plane_normal ? in_plane(base_direction(s), *r.plane_normal) : base_direction(s);
   Result<ShapeDragResult> res = drag_shape(r);
   if (!res) return res.error().message();
   s.doc.shape = shape_from_curve(res->curve, false);
@@ -581,6 +591,7 @@ std::string turn_tip(Studio& s, const Vec3& direction) {
   r.target = s.doc.shape.polygon[5];
   r.tip_direction = direction.normalized();
   r.length = s.doc.scene.robot.length;
+  r.max_iterations = 1000;  // a turn is one step of the handle: converge (about 10 us an iteration)
   return apply_shape_drag(s, r, 6);
 }
 
