@@ -451,7 +451,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     ui::studio_frame(*app, fw, fh);
     if (!app->host.screenshot_path.empty()) {
       const std::string e = ui::capture_png(*app, app->host.screenshot_path, fw, fh, app->screenshot_scale, app->screenshot_transparent);
-      app->host.message = e.empty() ? "wrote " + app->host.screenshot_path : e;
+      ui::notify(*app, e.empty() ? "wrote " + app->host.screenshot_path : e);  // the log too, each time
       if (!e.empty()) failure = e;
       app->host.screenshot_path.clear();
     }

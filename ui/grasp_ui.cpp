@@ -211,7 +211,7 @@ void toolbar(StudioApp& app) {
   if (ImGui::Button("Push")) {
     const double a = ui.push_azimuth * kPi / 180;
     const std::string why = grasp_push(m, Vec3(ui.push_force * std::cos(a), ui.push_force * std::sin(a), 0));
-    app.host.message = why.empty() ? "pushed the cap" : why;
+    notify(app, why.empty() ? "pushed the cap" : why);
   }
   tip("Push the cap for 1 s with this force, in this direction (degrees about z from the thumb; 180: away from it), from the clock's time in the regulation.");
 }
@@ -429,7 +429,7 @@ void envelope_panel(StudioApp& app) {
   const std::string compute = "Compute " + std::to_string(n) + " caps";
   if (ImGui::Button(compute.c_str())) {
     const std::string w = envelope_start(m);
-    app.host.message = w.empty() ? "computing the envelope: " + std::to_string(n) + " caps" : "envelope: " + w;
+    notify(app, w.empty() ? "computing the envelope: " + std::to_string(n) + " caps" : "envelope: " + w);
   }
   ImGui::EndDisabled();
 #ifdef __EMSCRIPTEN__
@@ -443,7 +443,7 @@ void envelope_panel(StudioApp& app) {
   if (e.job) {
     ImGui::SameLine();
     ImGui::BeginDisabled(e.job && !e.running());
-    if (ImGui::Button("Cancel")) envelope_cancel(m), app.host.message = "envelope: cancelled (the caps in flight finish)";
+    if (ImGui::Button("Cancel")) envelope_cancel(m), notify(app, "envelope: cancelled (the caps in flight finish)");
     ImGui::EndDisabled();
   }
   if (!why.empty()) ImGui::TextColored(ImVec4(1, 0.6f, 0.4f, 1), "%s", why.c_str());
@@ -487,7 +487,7 @@ void gripper_window(StudioApp& app) {
     const std::size_t k = static_cast<std::size_t>(ui.open_cell);
     ui.open_cell = -1;
     const std::string why = envelope_open_cell(ui.model, k);
-    app.host.message = why.empty() ? "opened the envelope's cap: " + cap_words(ui.model.sim.scene.cap) : "that cap: " + why;
+    notify(app, why.empty() ? "opened the envelope's cap: " + cap_words(ui.model.sim.scene.cap) : "that cap: " + why);
   }
   if (!ui.open) return;
   const ImGuiIO& io = ImGui::GetIO();
@@ -501,7 +501,7 @@ void gripper_window(StudioApp& app) {
   ImGui::SetNextItemWidth(240);
   if (ImGui::BeginCombo("##grasp", ui.model.loaded ? ui.model.sim.scene.name.c_str() : "choose a grasp scene")) {
     for (const std::string& p : app.host.grasp_presets)
-      if (ImGui::Selectable(p.substr(p.find_last_of('/') + 1).c_str())) app.host.message = open_grasp(app, p);
+      if (ImGui::Selectable(p.substr(p.find_last_of('/') + 1).c_str())) notify(app, open_grasp(app, p));
     ImGui::EndCombo();
   }
   if (!ui.model.loaded) {

@@ -322,7 +322,7 @@ void keyboard(StudioApp& app) {
   if (io.WantTextInput) return;
   if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
-  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) app.host.message = save_scene(app, save_target(app));
+  if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) notify(app, save_scene(app, save_target(app)));
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && !app.host.files && app.host.download)
     app.host.download(download_name(app), dump_pretty(scene_to_json(s.doc.scene)) + "\n");
   if (io.KeyCtrl) return;
@@ -413,17 +413,17 @@ void menu_bar(StudioApp& app) {
       static char open_buf[512] = "";
       ImGui::InputTextWithHint("##open", "path/to/scene.json", open_buf, sizeof open_buf);
       ImGui::SameLine();
-      if (ImGui::Button("Open")) app.host.message = open_scene(app, open_buf);
+      if (ImGui::Button("Open")) notify(app, open_scene(app, open_buf));
       tip("Open a scene file (format v1, docs/scene-format.md)");
       static char save_buf[512] = "scene.json";
       ImGui::SetNextItemWidth(260);
       ImGui::InputText("##save", save_buf, sizeof save_buf);
       ImGui::SameLine();
-      if (ImGui::Button("Save as")) app.host.message = save_scene(app, save_buf);
+      if (ImGui::Button("Save as")) notify(app, save_scene(app, save_buf));
       tip("Write the scene (robot, target, obstacles, planner, actuator) as JSON; Ctrl+S saves to the current file");
       if (ImGui::BeginMenu("Recent", !app.host.recent.empty())) {
         for (const std::string& r : app.host.recent)
-          if (ImGui::MenuItem(r.c_str())) app.host.message = open_scene(app, r);
+          if (ImGui::MenuItem(r.c_str())) notify(app, open_scene(app, r));
         ImGui::EndMenu();
       }
       if (ImGui::MenuItem("Screenshot", "F12")) app.host.screenshot_path = "phstudio.png";
@@ -433,15 +433,15 @@ void menu_bar(StudioApp& app) {
           if (ImGui::MenuItem(name)) {
             std::ofstream f(std::string("phstudio_") + name + ".csv");
             f << plot_csv(s, name);
-            app.host.message = f ? std::string("wrote phstudio_") + name + ".csv" : std::string("cannot write phstudio_") + name + ".csv";
+            notify(app, f ? std::string("wrote phstudio_") + name + ".csv" : std::string("cannot write phstudio_") + name + ".csv");
           }
         ImGui::EndMenu();
       }
     }
     if (ImGui::BeginMenu("Export run log", timeline_size(s) > 0)) {  // desktop: a file; browser: a download
-      if (ImGui::MenuItem("CSV (phstudio_run.csv)")) app.host.message = export_run_log(app, "phstudio_run.csv");
+      if (ImGui::MenuItem("CSV (phstudio_run.csv)")) notify(app, export_run_log(app, "phstudio_run.csv"));
       tip("Every step of the timeline as phstudio plan --format csv writes it: one row a step, the units in the header");
-      if (ImGui::MenuItem("JSON Lines (phstudio_run.jsonl)")) app.host.message = export_run_log(app, "phstudio_run.jsonl");
+      if (ImGui::MenuItem("JSON Lines (phstudio_run.jsonl)")) notify(app, export_run_log(app, "phstudio_run.jsonl"));
       tip("Every step of the timeline as phstudio plan writes it: one object a step (SI units), then the summary");
       ImGui::EndMenu();
     }
@@ -458,7 +458,7 @@ void menu_bar(StudioApp& app) {
     }
     if (ImGui::BeginMenu("Presets")) {
       for (const std::string& p : app.host.presets)
-        if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) app.host.message = open_scene(app, p);
+        if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) notify(app, open_scene(app, p));
       ImGui::EndMenu();
     }
     if (app.host.can_quit && ImGui::MenuItem("Quit")) app.host.quit = true;
@@ -513,7 +513,7 @@ void menu_bar(StudioApp& app) {
   if (ImGui::BeginMenu("Gripper")) {
     ImGui::MenuItem("Gripper window", "G", &app.grasp.open);
     for (const std::string& p : app.host.grasp_presets)
-      if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) app.host.message = open_grasp(app, p);
+      if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) notify(app, open_grasp(app, p));
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -758,7 +758,7 @@ void scene_panel(StudioApp& app) {
     begin_edit(s);
     if (std::optional<Error> e = set_scene(s, sc)) {
       s.history = before;  // a refused edit leaves the history as it was
-      app.host.message = e->message();
+      notify(app, e->message(), Severity::error);
     }
   }
 }
@@ -1012,7 +1012,9 @@ std::string load_scene_text(StudioApp& app, const std::string& text, const std::
   if (!sc) return path + ": " + sc.error().message();
   if (loaded) *loaded = true;
   History keep = app.studio.history;
-  keep.undo.push_back({app.studio.doc, app.studio.run.planner, app.studio.run.last, app.studio.scene_path});
+  Snapshot before;  // the scene left (its run not kept: opening a scene starts afresh)
+  before.doc = app.studio.doc, before.planner = app.studio.run.planner, before.last = app.studio.run.last, before.scene_path = app.studio.scene_path;
+  keep.undo.push_back(before);
   MessageLog log = std::move(app.studio.log);  // the log goes on across scenes
   for (LogEntry& e : log.entries) e.ended = e.ended || !e.state.empty();  // the old scene's states are over
   const double now = app.studio.now;
@@ -1128,9 +1130,12 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
 }
 
 void notify(StudioApp& app, const std::string& text, Severity severity) {
+  if (text.empty()) return;
   app.host.message = app.posted_message = text;
   post_message(app.studio, severity, text);
 }
+
+void notify(StudioApp& app, const std::string& text) { notify(app, text, notice_severity(text)); }
 
 void post_host_message(StudioApp& app) {
   Studio& s = app.studio;

@@ -138,8 +138,10 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
 // "... is not a number": an error), tied to the drag's boundary when it came during a boundary stop;
 // clears host.message when the state it was tied to has ended. studio_frame calls it each frame.
 void post_host_message(StudioApp& app);
-// A notice for the status bar and the log, now.
-void notify(StudioApp& app, const std::string& text, Severity severity = Severity::info);
+// A notice for the status bar and the log, now (posted again when the same text comes again: a second
+// save says so too); without a severity, it is judged from the words (as post_host_message does).
+void notify(StudioApp& app, const std::string& text, Severity severity);
+void notify(StudioApp& app, const std::string& text);
 
 // The CSV of a plot: a header line and one row per sample (exported by the Plots panel).
 std::string plot_csv(const Studio& s, const std::string& plot);
