@@ -45,6 +45,7 @@ struct WebStudio {
   long frames = 0;
   std::string reply;  // the last string handed to JavaScript (valid until the next call)
   std::deque<KeyEvent> keys;  // on_key, fed to ImGui by feed_keys
+  double wheel = 0.0;         // wheel notches from the page (phstudio_wheel), fed to ImGui each frame
 };
 WebStudio* g_web = nullptr;
 
@@ -126,9 +127,12 @@ void frame(void* arg) {
   io.DisplaySize = ImVec2(static_cast<float>(w.fb_w) / w.dpr, static_cast<float>(w.fb_h) / w.dpr);
   io.DisplayFramebufferScale = ImVec2(w.dpr, w.dpr);
   if (io.MousePos.x > -FLT_MAX) io.MousePos = ImVec2(io.MousePos.x / w.dpr, io.MousePos.y / w.dpr);
+  // the wheel: the page's normalised notches (web/shell.js), at most kMaxNotchesPerEvent a frame
+  io.MouseWheel = static_cast<float>(std::clamp(w.wheel, -ph::ui::kMaxNotchesPerEvent, ph::ui::kMaxNotchesPerEvent));
+  w.wheel = 0.0;
   const std::string before = w.app.host.message;
-  ph::ui::studio_frame(w.app, w.fb_w, w.fb_h);
-  if (++w.frames == 1) ph::ui::set_view(w.app, ph::ui::PresetView::iso);  // framed for the laid-out viewport
+  ph::ui::studio_frame(w.app, w.fb_w, w.fb_h);  // the first one frames the opening view for the laid-out viewport
+  ++w.frames;
   if (w.app.host.message != before && !w.app.host.message.empty()) js_message(w.app.host.message.c_str());
   const double t = now_us();
   w.app.host.frame_ms = (t - w.last_us) / 1000.0;
@@ -153,10 +157,12 @@ ph::OrderedJson screen_positions(const WebStudio& w) {
     return ph::OrderedJson::array({(q->x() + v.vx) / w.dpr, (q->y() + v.vy) / w.dpr});
   };
   const ph::ui::Studio& s = w.app.studio;
-  ph::OrderedJson gl = ph::OrderedJson::array();
+  ph::OrderedJson gl = ph::OrderedJson::array(), curve = ph::OrderedJson::array();
   for (const ph::Vec3& p : s.doc.shape.polygon) gl.push_back(css(p));
+  for (const ph::Vec3& p : s.derived.points) curve.push_back(css(p));
   ph::OrderedJson out;
   out["gl_polygon"] = gl;
+  out["curve"] = curve;  // the arm's samples, base to tip
   out["target"] = css(ph::field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target);
   out["viewport"] = {v.vx / w.dpr, v.vy / w.dpr, v.vw / w.dpr, v.vh / w.dpr};
   return out;
@@ -189,11 +195,18 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_state() {
   s["frame_ms"] = g_web->app.host.frame_ms;
   s["message"] = g_web->app.host.message;
   s["screen"] = screen_positions(*g_web);
+  s["camera"] = ph::ui::camera_json(g_web->app.view.camera);
   s["gripper"] = ph::ui::grasp_state_json(g_web->app.grasp.model);
   s["gripper"]["open"] = g_web->app.grasp.open;
   s["gripper"]["presets"] = g_web->app.host.grasp_presets;
   g_web->reply = s.dump(-1, ' ', false, ph::OrderedJson::error_handler_t::replace);  // a message cut mid-character
   return g_web->reply.c_str();
+}
+
+// Wheel notches (> 0: towards the scene), normalised by the page from the browser's wheel and pinch
+// events (web/shell.js); each call counts as at most one notch.
+EMSCRIPTEN_KEEPALIVE void phstudio_wheel(double notches) {
+  if (std::isfinite(notches)) g_web->wheel += std::clamp(notches, -1.0, 1.0);
 }
 
 // Loads a scene from its JSON text: "" when loaded, else the reason (the current scene is kept).

@@ -103,9 +103,33 @@
   }, true);
   canvas.addEventListener('contextmenu', (e) => e.preventDefault());
 
+  // The wheel. Emscripten 3.1.6's GLFW emulation hands the browser's raw deltaY to the scroll callback
+  // as notches, reversed: one pixel-mode notch (100) zoomed by 0.88^100. The page turns each wheel event
+  // into notches instead (up, towards the scene, > 0): a notch is 100 pixels, 3 lines or a page; a
+  // pinch on a trackpad (Ctrl + wheel, in pixels) scales the view by e^(-deltaY/100), as the browser's
+  // own page zoom would; one event counts as at most one notch (app/web_main.cpp), and the studio
+  // bounds a frame's again (ui/camera.hpp). The cursor is moved to the event first: zoom goes there.
+  const ZOOM_PER_NOTCH = 0.88;
+  function wheelNotches(e) {
+    if (e.ctrlKey && e.deltaMode === 0) return -e.deltaY / 100 / Math.log(1 / ZOOM_PER_NOTCH);
+    return -e.deltaY / (e.deltaMode === 1 ? 3 : e.deltaMode === 2 ? 1 : 100);
+  }
+  function wheelTo(n, at) {
+    if (!window.phstudio || !Number.isFinite(n) || n === 0) return;
+    canvas.dispatchEvent(new MouseEvent('mousemove', { bubbles: true, cancelable: true, clientX: at.clientX, clientY: at.clientY, buttons: 0 }));
+    Module._phstudio_wheel(Math.max(-1, Math.min(1, n)));
+  }
+  window.addEventListener('wheel', (e) => {
+    if (e.target !== canvas) return;
+    e.preventDefault();  // and no page zoom on Ctrl + wheel
+    e.stopPropagation();
+    wheelTo(wheelNotches(e), e);
+  }, { capture: true, passive: false });
+
   // Touch. Emscripten 3.1.6's GLFW emulation presses the button on a touch but never moves the cursor,
   // so touches become the mouse events it does follow: one finger is the left button (drag a point,
-  // an obstacle, the target, or orbit), two fingers pinch to zoom (as the wheel). Listening on the
+  // an obstacle, the target, or orbit; a tap without motion never orbits: ui/camera.hpp's dead zone),
+  // two fingers pinch to zoom towards their midpoint, the view scaling with their spread. Listening on the
   // window in the capture phase keeps the emulation's own touch handlers from seeing them.
   let pinch = null;
   const mouse = (type, t, buttons) => canvas.dispatchEvent(new MouseEvent(type, {
@@ -127,9 +151,12 @@
       mouse('mousemove', ts[0], 1);
     } else if (e.type === 'touchmove' && ts.length === 2 && pinch !== null) {
       const d = spread(ts), mid = { clientX: (ts[0].clientX + ts[1].clientX) / 2, clientY: (ts[0].clientY + ts[1].clientY) / 2 };
-      if (Math.abs(Math.log(d / pinch)) > 0.08) {  // one wheel notch per 8 % of spread
-        mouse('mousemove', mid, 0);
-        canvas.dispatchEvent(new WheelEvent('wheel', { bubbles: true, cancelable: true, clientX: mid.clientX, clientY: mid.clientY, deltaY: d > pinch ? -100 : 100, deltaMode: 0 }));
+      if (d > 0 && pinch > 0) {  // the distance divides by the spread's ratio: 0.88^n = pinch / d
+        const n = Math.log(d / pinch) / Math.log(1 / ZOOM_PER_NOTCH);
+        const step = Math.max(-1, Math.min(1, n));
+        wheelTo(step, mid);
+        pinch *= Math.pow(1 / ZOOM_PER_NOTCH, step);  // what one event could not take waits for the next
+      } else {
         pinch = d;
       }
     } else if (e.type === 'touchend' || e.type === 'touchcancel') {

@@ -206,6 +206,9 @@ test('every preset opens from its #preset= link, and a link on an open page swit
     assert.equal(s.scene.name, want.name, name);
     assert.deepEqual(s.scene.target.point, want.target.point, name);
     assert.ok(Math.abs(s.length - want.robot.length) <= 1e-9, `${name}: length ${s.length}`);
+    // framed on what matters (issue 20): the arm at least 100 px long, the target in the view
+    assert.ok(armPx(s) >= 100, `${name}: the arm is ${armPx(s)} px long`);
+    assert.ok(inView(s, s.screen.target), `${name}: the target at ${s.screen.target} is outside the view ${s.screen.viewport}`);
     assert.deepEqual(await page.evaluate(() => window.phstudio.presets()), names);
     if (name === names[0]) {
       await page.evaluate(() => { location.hash = '#preset=finger_one'; });
@@ -409,6 +412,112 @@ test('the Gripper window opens a packed grasp scene and draws the fingers and th
   const bad = await page.evaluate(() => { try { window.phstudio.script([{ action: 'grasp', request: 'open', file: '/assets/grasps/none.json' }]); return ''; } catch (e) { return e.message; } });
   assert.match(bad, /script\[0\] \(grasp\): .*none\.json/);
   assert.equal((await state(page)).gripper.summary.name, 'A 45 mm mushroom');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// ------------------------------------------------------------------ the camera (issue 20) -------------
+
+// The arm's length on the page (CSS px), from the state's projected curve samples.
+const armPx = (s) => s.screen.curve.reduce((sum, p, i, a) => (i && p && a[i - 1] ? sum + dist(p, a[i - 1]) : sum), 0);
+const inView = (s, p) => {
+  const [vx, vy, vw, vh] = s.screen.viewport;
+  return p && p[0] >= vx && p[0] <= vx + vw && p[1] >= vy && p[1] <= vy + vh;
+};
+// A wheel event as the browser would send it, at a point on the canvas.
+async function wheel(page, at, init) {
+  await page.evaluate(([at, init]) => {
+    document.getElementById('canvas').dispatchEvent(new WheelEvent('wheel', { bubbles: true, cancelable: true, clientX: at[0], clientY: at[1], ...init }));
+  }, [at, init]);
+  await frames(page, 3);
+}
+
+test('the wheel zooms by a bounded factor in pixel, line and page mode and as a pinch, keeping the arm in view', async () => {
+  const { context, page, errors } = await open();
+  let s = await state(page);
+  const mid = s.screen.curve[Math.floor(s.screen.curve.length / 2)];
+  await page.mouse.move(mid[0], mid[1]);
+  await frames(page, 2);
+  // [what, the event, the distance's factor]: a notch is 100 px, 3 lines or a page, and one event is at
+  // most one notch (0.88); a pinch (Ctrl + wheel, pixels) scales by e^(deltaY / 100)
+  const cases = [
+    ['a real pixel-mode notch up', null, 0.88],
+    ['pixel mode, one notch down', { deltaY: 100, deltaMode: 0 }, 1 / 0.88],
+    ['line mode, one notch up', { deltaY: -3, deltaMode: 1 }, 0.88],
+    ['line mode, 30 lines down (one event: one notch)', { deltaY: 30, deltaMode: 1 }, 1 / 0.88],
+    ['page mode, a page up', { deltaY: -1, deltaMode: 2 }, 0.88],
+    ['a pinch out (Ctrl + wheel)', { deltaY: -5, deltaMode: 0, ctrlKey: true }, Math.exp(-0.05)],
+    ['a pinch in (Ctrl + wheel)', { deltaY: 5, deltaMode: 0, ctrlKey: true }, Math.exp(0.05)],
+  ];
+  for (const [what, init, factor] of cases) {
+    const before = s;
+    if (init) await wheel(page, mid, init);
+    else {
+      await page.mouse.wheel(0, -100);
+      await frames(page, 3);
+    }
+    s = await state(page);
+    const f = s.camera.distance / before.camera.distance;  // to 1e-7: ImGui's wheel is a float (2^-24 of a notch)
+    assert.ok(Math.abs(f - factor) < 1e-7, `${what}: the distance changed by ${f}, not ${factor}`);
+    const size = armPx(s) / armPx(before);
+    assert.ok(size > Math.min(1, 1 / factor) * 0.97 && size < Math.max(1, 1 / factor) * 1.03, `${what}: the arm's size changed by ${size}`);
+    for (const p of s.screen.curve) assert.ok(inView(s, p), `${what}: the arm left the view (${p})`);
+  }
+  // a page reached by real Ctrl + wheel is not zoomed by the browser
+  await page.keyboard.down('Control');
+  await page.mouse.wheel(0, -5);
+  await page.keyboard.up('Control');
+  await frames(page, 3);
+  assert.deepEqual(await page.evaluate(() => [window.devicePixelRatio, window.visualViewport.scale]), [1, 1]);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a click or a tap without motion leaves the camera as it was; a drag orbits', async () => {
+  const { context, page, errors } = await open('', { hasTouch: true });
+  const s0 = await state(page);
+  const [vx, vy] = s0.screen.viewport;
+  const empty = [vx + 8, vy + 8];  // outside the framing's margin: nothing to pick there
+  await page.mouse.move(empty[0] + 150, empty[1] + 3);
+  await frames(page, 2);
+  await page.mouse.move(empty[0], empty[1]);  // the jump and the press in one frame
+  await page.mouse.down();
+  await frames(page, 2);
+  await page.mouse.up();
+  await frames(page, 2);
+  const cdp = await context.newCDPSession(page);
+  const touch = (type, p) => cdp.send('Input.dispatchTouchEvent', { type, touchPoints: p ? [{ x: p[0], y: p[1] }] : [] });
+  await touch('touchStart', [empty[0] + 100, empty[1] + 2]);  // a tap far from the last pointer position
+  await frames(page, 2);
+  await touch('touchEnd');
+  await frames(page, 2);
+  const s1 = await state(page);
+  assert.deepEqual(s1.camera, s0.camera, 'a click or a tap moved the camera');
+  await drag(page, empty, [50, 0]);
+  const s2 = await state(page);
+  assert.ok(Math.abs(s2.camera.yaw - (s0.camera.yaw - 0.008 * 50)) < 1e-9, `a 50 px drag turned the yaw from ${s0.camera.yaw} to ${s2.camera.yaw}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+test('a pinch on a phone zooms with the fingers and keeps the arm in view', async () => {
+  const { context, page, errors } = await open('', { viewport: { width: 390, height: 844 }, deviceScaleFactor: 3, isMobile: true, hasTouch: true });
+  const s0 = await state(page);
+  const cdp = await context.newCDPSession(page);
+  const c = s0.screen.curve[Math.floor(s0.screen.curve.length / 2)];
+  const fingers = (r) => [{ x: c[0] - r, y: c[1] }, { x: c[0] + r, y: c[1] }];
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: fingers(40) });
+  await frames(page, 2);
+  for (let r = 42; r <= 50; r += 2) {  // the spread grows by 25 %
+    await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: fingers(r) });
+    await frames(page, 1);
+  }
+  await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+  await frames(page, 3);
+  const s1 = await state(page);
+  const f = s1.camera.distance / s0.camera.distance;
+  assert.ok(Math.abs(f - 40 / 50) < 1e-6, `the distance changed by ${f}, the spread by 1.25`);  // five float notches
+  for (const p of s1.screen.curve) assert.ok(inView(s1, p), `the arm left the view (${p})`);
   assert.deepEqual(errors, []);
   await context.close();
 });
