@@ -1323,5 +1323,32 @@ TEST(StudioDrag, TheTipDirectionHandleTurnsTheTip) {
   EXPECT_EQ(turn_tip(s, Vec3::Zero()), "the tip direction must be a finite nonzero vector");
 }
 
+// Overlapping handles are pickable: two GL points 1 px apart on screen are both candidates, the one
+// nearer the camera first; a second click at the same spot picks the other, a third the first again; a
+// click elsewhere starts over. A handle 20 px away is not a candidate at a 14 px radius, one at 13 px is.
+TEST(StudioDrag, OverlappingHandlesCycleOnRepeatedClicks) {
+  Camera c;
+  c.target = Vec3::Zero(), c.distance = 1.0;
+  const Vec2 vp(800, 600);
+  const Vec3 towards = (eye(c) - c.target).normalized();
+  // r_1 and r_2 on one line of sight (r_2 nearer the camera), r_3 13 px and r_4 20 px to the side
+  const Vec2 centre = project(c, Vec3::Zero(), vp).value();
+  const Ray side13 = pixel_ray(c, centre + Vec2(13, 0), vp), side20 = pixel_ray(c, centre + Vec2(20, 0), vp);
+  const std::vector<Vec3> poly{Vec3(0, 0, -0.5), Vec3::Zero(), 0.1 * towards, side13.origin + 1.0 * side13.direction,
+                               side20.origin + 1.0 * side20.direction, Vec3(0, 0, 0.5)};
+  const std::vector<int> under = handles_under(c, poly, centre, vp, 14.0);
+  ASSERT_EQ(under.size(), 3u);
+  EXPECT_EQ(under[0], 2);  // nearer the camera, same pixel
+  EXPECT_EQ(under[1], 1);
+  EXPECT_EQ(under[2], 3);  // 13 px: inside the radius, after the coincident pair
+  PickCycle cycle;
+  EXPECT_EQ(pick_handle(cycle, under, centre), 2);
+  EXPECT_EQ(pick_handle(cycle, under, centre + Vec2(1, 1)), 1);  // a repeated click (within 3 px)
+  EXPECT_EQ(pick_handle(cycle, under, centre), 3);
+  EXPECT_EQ(pick_handle(cycle, under, centre), 2);  // and round again
+  EXPECT_EQ(pick_handle(cycle, under, centre + Vec2(5, 0)), 2);  // 5 px away: a new click, the first again
+  EXPECT_FALSE(pick_handle(cycle, {}, centre));
+}
+
 }  // namespace
 }  // namespace ph::ui

@@ -193,6 +193,91 @@ std::optional<int> pick_ghost(const Studio& s, const ViewState& v, const Vec2& m
   return std::nullopt;
 }
 
+}  // namespace
+
+std::vector<int> handles_under(const Camera& c, const std::vector<Vec3>& polygon, const Vec2& pixel, const Vec2& vp, double radius_px) {
+  struct Hit {
+    int k;
+    double px, depth;
+  };
+  std::vector<Hit> hits;
+  for (int k = 1; k < static_cast<int>(polygon.size()); ++k)
+    if (std::optional<Vec2> q = project(c, polygon[k], vp); q && (*q - pixel).norm() <= radius_px)
+      hits.push_back({k, (*q - pixel).norm(), (polygon[k] - eye(c)).norm()});
+  std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.px < b.px; });
+  // within 2 px of the nearest on screen: overlapping, ordered by depth (nearest the camera first)
+  std::size_t close = 0;
+  while (close < hits.size() && hits[close].px <= (hits.empty() ? 0.0 : hits[0].px) + 2.0) ++close;
+  std::sort(hits.begin(), hits.begin() + close, [](const Hit& a, const Hit& b) { return a.depth < b.depth; });
+  std::vector<int> out;
+  for (const Hit& h : hits) out.push_back(h.k);
+  return out;
+}
+
+std::optional<int> pick_handle(PickCycle& cycle, const std::vector<int>& candidates, const Vec2& pixel) {
+  if (candidates.empty()) {
+    cycle = PickCycle{};
+    return std::nullopt;
+  }
+  std::vector<int> a = candidates, b = cycle.candidates;
+  std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+  const bool again = (pixel - cycle.last).norm() <= 3.0 && a == b;
+  cycle.index = again ? (cycle.index + 1) % static_cast<int>(candidates.size()) : 0;
+  if (!again) cycle.candidates = candidates;
+  cycle.last = pixel;
+  return cycle.candidates[cycle.index];
+}
+
+namespace {
+
+// The handles' 2D overlay (issue 20): the tip direction handle (a line from the tip and a ring), the index
+// of every GL point that lies within 8 px of another on screen (coincident handles told apart; a repeated
+// click cycles through them), the reason a dragged handle is not under the cursor, written next to it,
+// and a planar actuator's label.
+void handle_overlays(const StudioApp& app) {
+  const Studio& s = app.studio;
+  const ViewState& v = app.view;
+  if (!v.overlays.gl_polygon || s.doc.shape.polygon.size() < 6) return;
+  const ImGuiIO& io = ImGui::GetIO();
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const Vec2 vp = viewport_size(v.vw, v.vh);
+  const auto screen = [&](const Vec2& q) {
+    return ImVec2(float((q.x() + v.vx) / io.DisplayFramebufferScale.x), float((q.y() + v.vy) / io.DisplayFramebufferScale.y));
+  };
+  const std::optional<Vec2> tip = project(v.camera, s.derived.tip, vp), dir = project(v.camera, tip_direction_handle(s), vp);
+  if (tip && dir) {
+    const bool hot = v.hovered_point == 6 || app.dragging == StudioApp::Dragging::tip_direction;
+    const ImU32 c = hot ? IM_COL32(255, 200, 80, 255) : IM_COL32(255, 150, 40, 220);
+    dl->AddLine(screen(*tip), screen(*dir), c, 2.0f);
+    dl->AddCircle(screen(*dir), 7.0f, c, 16, 2.5f);
+    if (hot) dl->AddText(ImVec2(screen(*dir).x + 10, screen(*dir).y - 7), c, "tip direction: drag to turn");
+  }
+  std::vector<std::optional<Vec2>> q;
+  for (const Vec3& p : s.doc.shape.polygon) q.push_back(project(v.camera, p, vp));
+  for (int k = 0; k < static_cast<int>(q.size()); ++k) {
+    if (!q[k]) continue;
+    int rank = 0;  // the k-th of a cluster: labels stacked so each index is readable
+    bool close = false;
+    for (int j = 0; j < static_cast<int>(q.size()); ++j)
+      if (j != k && q[j] && (*q[j] - *q[k]).norm() < 8.0 * io.DisplayFramebufferScale.x) close = true, rank += j < k;
+    if (close) dl->AddText(ImVec2(screen(*q[k]).x + 9, screen(*q[k]).y - 18 + 13.0f * rank), IM_COL32(255, 235, 120, 255), ("r" + std::to_string(k)).c_str());
+  }
+  if (!s.drag_reason.empty() && s.drag_handle >= 1) {
+    const Vec3 at = s.drag_handle == 6 ? tip_direction_handle(s) : s.doc.shape.polygon[std::min(s.drag_handle, 5)];
+    if (std::optional<Vec2> h = project(v.camera, at, vp)) {
+      const ImVec2 p(screen(*h).x + 14, screen(*h).y + 6);
+      const ImVec2 size = ImGui::CalcTextSize(s.drag_reason.c_str(), nullptr, false, 360.0f);
+      dl->AddRectFilled(ImVec2(p.x - 4, p.y - 2), ImVec2(p.x + size.x + 4, p.y + size.y + 2), IM_COL32(40, 20, 20, 210), 3.0f);
+      dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), p, s.at_boundary ? IM_COL32(255, 120, 100, 255) : IM_COL32(255, 220, 150, 255), s.drag_reason.c_str(), nullptr, 360.0f);
+    }
+  }
+  if (s.derived.bending_plane) {
+    const char* label = s.derived.planar_curve ? "planar actuator: planar curve" : "planar actuator: the curve leaves the bending plane";
+    dl->AddText(ImVec2(float(v.vx / io.DisplayFramebufferScale.x + 10), float(v.vy / io.DisplayFramebufferScale.y + 8)),
+                s.derived.planar_curve ? IM_COL32(140, 230, 140, 255) : IM_COL32(255, 120, 100, 255), label);
+  }
+}
+
 void viewport_input(StudioApp& app, int w, int h) {
   ImGuiIO& io = ImGui::GetIO();
   Studio& s = app.studio;
@@ -206,13 +291,21 @@ void viewport_input(StudioApp& app, int w, int h) {
   v.hovered_point.reset();
   v.osculating_sample.reset();
   if (!over_ui && app.dragging == StudioApp::Dragging::none && std::isfinite(mouse.x())) {
-    if (std::optional<int> k = pick_point(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px); k && *k > 0 && v.overlays.gl_polygon) v.hovered_point = k;
+    if (v.overlays.gl_polygon) {  // the tip direction handle (6), else the nearest GL point (a repeated click cycles)
+      if (pick_point(v.camera, {tip_direction_handle(s)}, mouse, vp, 14.0 * px)) v.hovered_point = 6;
+      else if (const std::vector<int> under = handles_under(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px); !under.empty()) v.hovered_point = under.front();
+    }
     if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0 * px)) v.osculating_sample = i;
   }
   if (!over_ui && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     v.selected_point.reset(), v.target_selected = false;
-    if (v.hovered_point) {
-      v.selected_point = v.hovered_point;
+    if (v.hovered_point == 6) {
+      app.dragging = StudioApp::Dragging::tip_direction;
+      app.pick_cycle = PickCycle{};
+      begin_edit(s);
+    } else if (v.hovered_point) {
+      v.selected_point = pick_handle(app.pick_cycle, handles_under(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px), mouse);
+      if (!v.selected_point) v.selected_point = v.hovered_point;
       app.dragging = StudioApp::Dragging::point;
       begin_edit(s);
     } else if (pick_point(v.camera, {field_at(s.doc.scene, s.run.planner.step * s.doc.scene.planner.dt).target}, mouse, vp, 14.0 * px)) {
@@ -256,9 +349,23 @@ void viewport_input(StudioApp& app, int w, int h) {
   switch (app.dragging) {
     case StudioApp::Dragging::orbit:
     case StudioApp::Dragging::pan: break;
+    case StudioApp::Dragging::tip_direction:  // the handle 0.25 L ahead of the tip turns the tip tangent
+      if (delta.norm() > 0) {
+        if (std::optional<Vec3> to = drag_target(v.camera, tip_direction_handle(s), mouse, vp, lock)) {
+          const std::string msg = turn_tip(s, *to - s.derived.tip);
+          if (!msg.empty()) app.host.message = msg;
+        }
+      }
+      break;
     case StudioApp::Dragging::point:
       if (delta.norm() > 0 && v.selected_point) {
-        if (std::optional<Vec3> to = drag_target(v.camera, s.doc.shape.polygon[*v.selected_point], mouse, vp, lock)) {
+        std::optional<Vec3> to = drag_target(v.camera, s.doc.shape.polygon[*v.selected_point], mouse, vp, lock);
+        if (s.derived.bending_plane && lock < 0) {  // a planar actuator: where the cursor's ray meets the bending plane
+          const Ray r = pixel_ray(v.camera, mouse, vp);
+          const Vec3 n = *s.derived.bending_plane, o = s.doc.shape.polygon[0];
+          if (std::abs(r.direction.dot(n)) > 1e-3) to = r.origin + ((o - r.origin).dot(n) / r.direction.dot(n)) * r.direction;
+        }
+        if (to) {
           const bool inext = app.inextensible != io.KeyCtrl;
           const double t0 = app.host.clock_us ? app.host.clock_us() : 0.0;
           const std::string msg = drag_point(s, *v.selected_point, *to, inext ? DragKind::inextensible : DragKind::free);
@@ -976,10 +1083,11 @@ void help_window(StudioApp& app) {
       "(the thesis, chapters 3-5).\n\n"
       "Mouse or touch: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
       "has the polygon); the tip point solves the IKM [3.2]. Left-drag the green target or an obstacle to move it. Left-drag "
-      "empty space to orbit, right/middle-drag to pan, wheel to zoom; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
+      "empty space to orbit, right/middle-drag to pan, wheel (or pinch) to zoom towards the cursor; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
-      "Keys: Space play/pause (at the speed in the Planner panel), Left/Right one step back/forward along the timeline, N one step, R reset, 1/2/3/4 front/side/top/perspective, P side panels, G the Gripper window, "
+      "Keys: Space play/pause (at the speed in the Planner panel), Left/Right one step back/forward along the timeline, N one step, R reset, 1/2/3/4 front/side/top/perspective, "
+      "F frame the selection (or the arm), Home frame the scene, P side panels, G the Gripper window, "
       "Delete removes the selected obstacle, Ctrl+Z / Ctrl+Y undo / redo, %s, F1 this help.\n\n"
       "Colours: the tube by curvature against kappa_max (blue low, green half, orange at the bound, magenta beyond).\n\n"
       "The Gripper window (Gripper menu): the three-finger gripper of chapter 5 grasping a mushroom cap. Drag its view to orbit; "
@@ -1320,6 +1428,7 @@ void studio_frame(StudioApp& app, int width, int height) {
                     ("E = " + fmt(s.derived.branches[b].energy)).c_str());
     }
   }
+  handle_overlays(app);
   ImGui::Render();
   app.renderer.draw(s, app.view, width, height);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());

@@ -51,6 +51,19 @@ struct GraspUi {
   int open_cell = -1;                         // the envelope's cell clicked, opened at the next frame's start
 };
 
+// Picking overlapping handles (issue 20): the GL points 1..5 within radius_px of the pixel, the nearest
+// on screen first, and among those within 2 px of each other on screen the nearest the camera first.
+std::vector<int> handles_under(const Camera& c, const std::vector<Vec3>& polygon, const Vec2& pixel, const Vec2& vp, double radius_px);
+// The handle a click picks: the first candidate, or on a repeated click (within 3 px of the last one,
+// the same candidates) the next one in turn, so coincident handles (GL points 0/1 and 4/5 of a short
+// straight arm) can all be grabbed.
+struct PickCycle {
+  Vec2 last = Vec2::Constant(-1e9);
+  std::vector<int> candidates;
+  int index = 0;
+};
+std::optional<int> pick_handle(PickCycle& cycle, const std::vector<int>& candidates, const Vec2& pixel);
+
 struct StudioApp {
   Studio studio;
   ViewState view;
@@ -61,7 +74,8 @@ struct StudioApp {
   bool side_panels = true;   // the Scene and Shape panels (off: menu and status bars only)
   bool inextensible = true;  // the drag mode (Ctrl held: the other one)
   // drag in progress (view state)
-  enum class Dragging { none, point, obstacle, target, orbit, pan } dragging = Dragging::none;
+  enum class Dragging { none, point, obstacle, target, orbit, pan, tip_direction } dragging = Dragging::none;
+  PickCycle pick_cycle;  // repeated clicks on overlapping handles cycle through them
   // camera input (view state): an orbit or a pan starts at the press and moves the camera only once
   // the pointer has left the dead zone (kDragDeadZonePx); positions in viewport pixels
   Vec2 press_px = Vec2::Zero(), last_px = Vec2::Zero();
