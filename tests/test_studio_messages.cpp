@@ -198,6 +198,10 @@ TEST(Numbers, TheFieldTextRoundTripsBitForBitAndTypedDigitsAreExact) {
   EXPECT_TRUE(same_bits(*parse_decimal("0.8"), 0.8));
   EXPECT_TRUE(same_bits(*parse_decimal("38.5", 3), 0.0385));
   EXPECT_TRUE(same_bits(*parse_decimal("2.5", -5), 250000.0));
+  EXPECT_TRUE(same_bits(*parse_decimal("250", pressure_exponent(PressureUnit::kPa)), 250000.0));
+  EXPECT_EQ(decimal_text(250000.0, pressure_exponent(PressureUnit::bar)), "2.5");
+  EXPECT_EQ(pressure_in(250000.0, PressureUnit::kPa), 250.0);
+  EXPECT_EQ(pressure_in(250000.0, PressureUnit::bar), 2.5);
   EXPECT_TRUE(same_bits(*parse_decimal(" -1.25e-2 "), -0.0125));
   for (const char* bad : {"", "abc", "1e", "1.2.3", "--1", "1e999", ".", "0x10", "1 2"}) EXPECT_FALSE(parse_decimal(bad)) << bad;
 }

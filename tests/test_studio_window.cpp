@@ -504,4 +504,18 @@ TEST(StudioInput, TypedNumbersAreStoredAndWrittenExactly) {
   EXPECT_EQ(s["undo_depth"].get<int>(), b["undo_depth"].get<int>() + 2) << "one undoable edit a field";
 }
 
+// A phone-sized display (under 720 px) draws the side panels as a drawer over the 3D view, which keeps
+// the whole width; from 720 px they are columns beside it (each min(340, 28 % of the width)).
+TEST(StudioHeadless, ANarrowDisplayHasTheSidePanelsAsADrawerOverTheView) {
+  const auto viewport_width = [&](const std::string& size) {
+    const std::string state = temp_dir() + "/drawer_" + size + ".json";
+    EXPECT_EQ(studio("env -u DISPLAY -u WAYLAND_DISPLAY", "--headless --size " + size, json::array({{{"action", "frames"}, {"count", 1}}}), state), 0) << size;
+    return read_json(state)["view"]["viewport"][2].get<int>();
+  };
+  EXPECT_EQ(viewport_width("390x844"), 390);
+  EXPECT_EQ(viewport_width("719x600"), 719);
+  EXPECT_EQ(viewport_width("720x600"), static_cast<int>(720 - 2 * (0.28f * 720)));  // the columns' 201.6 px each
+  EXPECT_EQ(viewport_width("1280x800"), 1280 - 2 * 340);
+}
+
 }  // namespace

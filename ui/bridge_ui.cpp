@@ -174,16 +174,18 @@ void bridge_panel(StudioApp& app) {
   }
   BridgeReplay& r = *b.replay;
   ImGui::Text("replay %s: %zu received, %zu sent, %.2f s", r.file.c_str(), r.recording.rx.size(), r.recording.tx.size(), r.recording.duration);
-  float t = static_cast<float>(r.t);
+  double t = r.t;
+  const double t0 = 0.0, t1 = std::max(1e-3, r.recording.duration);
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::SliderFloat("##t", &t, 0.0f, static_cast<float>(std::max(1e-3, r.recording.duration)), "t = %.3f s")) r.t = t, r.playing = false;
+  if (ImGui::SliderScalar("##t", ImGuiDataType_Double, &t, &t0, &t1, "t = %.3f s")) r.t = t, r.playing = false;
   if (ImGui::Button(r.playing ? "Pause" : "Play")) r.playing = !r.playing;
   ImGui::SameLine();
   if (ImGui::Button("Step")) r.t = next_packet_time(r.recording, r.t), r.playing = false;
   ImGui::SameLine();
   ImGui::SetNextItemWidth(80);
-  float rate = static_cast<float>(r.rate);
-  if (ImGui::SliderFloat("rate", &rate, 0.1f, 4.0f, "%.1fx")) r.rate = rate;
+  double rate = r.rate;
+  const double slow = 0.1, fast = 4.0;
+  if (ImGui::SliderScalar("rate", ImGuiDataType_Double, &rate, &slow, &fast, "%.1fx")) r.rate = rate;
   ImGui::SameLine();
   ImGui::Checkbox("loop", &r.loop);
   const Recording::Rx* x = telemetry_at(r.recording, r.t);
