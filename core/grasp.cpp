@@ -19,8 +19,8 @@ V2 radial(const FingerSpec& f) { return V2(std::cos(f.azimuth), std::sin(f.azimu
 // The regulator's command at the PI's output u: the hold's pressures moved by u along the regulation's
 // direction, within each phalange's range. Thesis mode: the goal's pressures, the proximal one scaled by
 // (1 + u) (its pressure swings the whole finger into the cap, so the FSR's force rises with it; scaling
-// the distal one too curls the tip under the cap and can lift the pad off it). Optimal mode: p* + u F_set d,
-// d the direction of the least shape change per newton at the FSR.
+// the distal one too curls the tip under the cap and can lift the pad off it). Optimal mode: p* + u D,
+// D on the proximal pressure, scaled so that a unit of u is F_set of force (regulation_direction).
 std::vector<double> command(const FingerState& f, const std::vector<RodSegment>& segs, double u) {
   std::vector<double> p;
   for (std::size_t k = 0; k < segs.size(); ++k)
@@ -264,6 +264,19 @@ constexpr double kShapeStep = 3e4;  // Pa a period
 // the rest of the finger presses harder (the flesh's give moves a hold toward it), and a PI beyond it
 // winds the pressure to its limit and shoves the cap away. The shape loop moves the centre instead.
 constexpr double kReach = 1.0;
+// A PI at the end of its reach (+kReach) while its finger's force is still below the band has passed
+// the FSR's peak: more proximal pressure only shoves the cap away from the pad (the plant's sign has
+// turned, typically under a push). The shape loop then puts its integral back to the centre instead of
+// leaving it wound up, so that the finger returns to the optimum when the disturbance ends.
+}  // namespace
+
+bool past_peak(const FingerState& f, const ControlSpec& ctl) {
+  return ctl.mode == ControlMode::optimal && f.alpha_i >= kReach && f.fsr < (1.0 - ctl.force_band) * f.setpoint;
+}
+
+namespace {
+
+
 double pi_output(const ControlSpec& ctl, double u) { return ctl.mode == ControlMode::optimal ? std::clamp(u, -kReach, kReach) : u; }
 
 void reoptimize(GraspSim& sim) {
@@ -281,6 +294,8 @@ void reoptimize(GraspSim& sim) {
   at.push = load;
   at.max_iterations = kTrackingSteps;
   at.continuation = false;
+  for (FingerState& f : sim.state)
+    if (past_peak(f, ctl)) f.alpha_i = 0.0;  // back to the centre; the move below may re-centre it
   const GraspOptimum o = optimal_grasp(sim.scene, sim.cap, goals_of(sim), at);
   if (!o.met) return;  // keep the centres: the PIs cope, and report a range they cannot
   for (std::size_t i = 0; i < sim.state.size(); ++i) {

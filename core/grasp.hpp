@@ -315,6 +315,9 @@ struct GraspSim {
 };
 
 Result<GraspSim> start_grasp(const GraspScene& scene);
+// Optimal mode: whether a finger's PI, at the end of its reach with its force still below the band, has
+// passed the FSR's peak (the shape loop then resets its integral to the centre: grasp.cpp).
+bool past_peak(const FingerState& f, const ControlSpec& ctl);
 // One regulation step: appends result.samples' next sample.
 void step_grasp(GraspSim& sim);
 // Back to the state after sample n (later samples dropped).

@@ -293,6 +293,31 @@ TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
 
 // ---- seeded random caps, random pushes -----------------------------------------------------------------
 
+// The supervisor's rule, on both sides of each of its thresholds: a PI at the end of its reach (+1) with
+// its force below the band (1 - force_band of the set point) has passed the FSR's peak; just inside the
+// band, just short of the reach, wound the other way, or in the thesis's mode, it has not.
+TEST(GraspRegulation, APiWoundToItsReachBelowTheBandHasPassedThePeak) {
+  const GraspScene s = preset("cap45_sphere");
+  const GraspSim sim = *start_grasp(s);
+  FingerState f = sim.state[0];
+  const double edge = (1.0 - s.control.force_band) * f.setpoint;
+  f.alpha_i = 1.0;
+  f.fsr = edge * (1 - 1e-9);
+  EXPECT_TRUE(past_peak(f, s.control));
+  f.fsr = edge * (1 + 1e-9);
+  EXPECT_FALSE(past_peak(f, s.control));
+  f.fsr = 0.0;
+  EXPECT_TRUE(past_peak(f, s.control));
+  f.alpha_i = 1.0 - 1e-9;
+  EXPECT_FALSE(past_peak(f, s.control));
+  f.alpha_i = -1.0;
+  EXPECT_FALSE(past_peak(f, s.control));
+  f.alpha_i = 1.0;
+  ControlSpec thesis = s.control;
+  thesis.mode = ControlMode::thesis;
+  EXPECT_FALSE(past_peak(f, thesis));
+}
+
 // 60 caps inside the envelope: diameter 30-60 mm, depth 28-36 mm, rim 120-140 deg, spheres and
 // ellipsoids (vertical semi-axis 0.6-1 of the radius) in turn, a 1 N push for 1 s from a random
 // horizontal direction. Every verdict agrees with its numbers and every failure names a physical cause;
