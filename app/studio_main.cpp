@@ -517,6 +517,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   OrderedJson fields = OrderedJson::object();  // each number field's rectangle (display px), for input tests
   for (const auto& [label, b] : ui::field_rects()) fields[label] = {b.x0, b.y0, b.x1, b.y1};
   state["fields"] = fields;
+  if (const std::optional<ui::TipPlacement> t = ui::last_tooltip())  // the tooltip shown in the last frame, and its item
+    state["tooltip"] = {{"rect", {t->tip.x0, t->tip.y0, t->tip.x1, t->tip.y1}}, {"item", {t->item.x0, t->item.y0, t->item.x1, t->item.y1}}};
+  else
+    state["tooltip"] = nullptr;
   state["bridge"] = ui::bridge_state_json(*app);
   state["gripper"] = ui::grasp_state_json(app->grasp.model);
   bridge_session.disconnect();  // vents the rig

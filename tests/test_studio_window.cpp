@@ -518,4 +518,32 @@ TEST(StudioHeadless, ANarrowDisplayHasTheSidePanelsAsADrawerOverTheView) {
   EXPECT_EQ(viewport_width("1280x800"), 1280 - 2 * 340);
 }
 
+// Tooltips with a real hover (xdotool): obstacle 0's radius field's tooltip lies beside the field, not on
+// it, and inside the window; the Gripper window's 3D view's long tooltip is wrapped to fit the window.
+TEST(StudioInput, TooltipsSitBesideTheirControlInsideTheWindow) {
+  const json& b = baseline();
+  const json& r = b["fields"]["radius (m)"];
+  const std::string at = std::to_string(int(0.5 * (r[0].get<double>() + r[2].get<double>()))) + " " + std::to_string(int(0.5 * (r[1].get<double>() + r[3].get<double>())));
+  const auto check = [](const json& s, const std::string& what) {
+    ASSERT_FALSE(s["tooltip"].is_null()) << what << ": no tooltip shown";
+    const json& t = s["tooltip"]["rect"];
+    const json& i = s["tooltip"]["item"];
+    EXPECT_GE(t[0].get<double>(), 0.0) << what;
+    EXPECT_GE(t[1].get<double>(), 0.0) << what;
+    EXPECT_LE(t[2].get<double>(), 1280.0) << what;
+    EXPECT_LE(t[3].get<double>(), 800.0) << what;
+    const bool overlaps = t[0] < i[2] && i[0] < t[2] && t[1] < i[3] && i[1] < t[3];
+    EXPECT_FALSE(overlaps) << what << ": " << s["tooltip"].dump();
+  };
+  const std::string field = temp_dir() + "/tip_field.json";
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W " + at + "; frames 3; xdotool mousemove_relative 1 0; frames 40", field), 0);
+  check(read_json(field), "the radius field");
+  EXPECT_EQ(read_json(field)["tooltip"]["item"], r) << "the tooltip describes the field hovered";
+  const std::string grasp = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_sphere.json", view = temp_dir() + "/tip_gripper.json";
+  ASSERT_EQ(studio_with_input(grasp, "xdotool mousemove --window $W 300 350; frames 3; xdotool mousemove_relative 1 1; frames 40", view), 0);
+  const json g = read_json(view);
+  check(g, "the Gripper window's view");
+  EXPECT_LT(g["tooltip"]["rect"][2].get<double>() - g["tooltip"]["rect"][0].get<double>(), 1280.0 * 0.6) << "wrapped";
+}
+
 }  // namespace

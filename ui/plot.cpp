@@ -96,6 +96,19 @@ Box item_box() {
 }
 }  // namespace
 
+namespace {
+struct ShownTip {
+  int frame = -1;
+  TipPlacement at;
+};
+ShownTip g_tip;
+}  // namespace
+
+std::optional<TipPlacement> last_tooltip() {
+  if (g_tip.frame < 0 || g_tip.frame != ImGui::GetFrameCount()) return std::nullopt;
+  return g_tip.at;
+}
+
 void item_tip(const std::string& text) {
   if (!ImGui::IsItemHovered() || text.empty()) return;
   const ImGuiIO& io = ImGui::GetIO();
@@ -103,7 +116,8 @@ void item_tip(const std::string& text) {
   const float wrap = std::max(80.0f, std::min(32.0f * ImGui::GetFontSize(), io.DisplaySize.x - 16.0f - 2 * st.WindowPadding.x));
   const ImVec2 ts = ImGui::CalcTextSize(text.c_str(), nullptr, false, wrap);
   const float w = ts.x + 2 * st.WindowPadding.x + 2, h = ts.y + 2 * st.WindowPadding.y + 2;
-  const Box at = place_beside(item_box(), w, h, {0, 0, io.DisplaySize.x, io.DisplaySize.y});
+  const Box item = item_box(), at = place_beside(item, w, h, {0, 0, io.DisplaySize.x, io.DisplaySize.y});
+  g_tip = {ImGui::GetFrameCount(), {at, item}};
   ImGui::SetNextWindowPos(ImVec2(at.x0, at.y0), ImGuiCond_Always);
   ImGui::BeginTooltip();
   ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + wrap);

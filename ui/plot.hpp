@@ -44,6 +44,12 @@ Box place_beside(const Box& item, float w, float h, const Box& display, float ga
 
 // A tooltip for the last item, beside it (place_beside), wrapped at min(32 em, display - 16 px).
 void item_tip(const std::string& text);
+// The tooltip item_tip placed in the last frame, and the item it describes (display pixels); nullopt when
+// none was shown then (--dump-state's "tooltip", for tests that hover).
+struct TipPlacement {
+  Box tip, item;
+};
+std::optional<TipPlacement> last_tooltip();
 
 // ---- numbers -------------------------------------------------------------------------------------------
 
