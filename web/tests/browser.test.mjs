@@ -521,3 +521,45 @@ test('a pinch on a phone zooms with the fingers and keeps the arm in view', asyn
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+test('the run is a timeline: scrub, arrow keys, the run log downloads as the plan CSV, 1x plays in real time', async () => {
+  const { context, page, errors } = await open();
+  await page.evaluate(() => window.phstudio.script([{ action: 'play', steps: 60 }, { action: 'scrub', time: 1.0 }]));
+  const s = await state(page);
+  assert.equal(s.planner.playhead, 20);
+  assert.equal(s.planner.timeline_steps, 60);
+  assert.equal(s.planner.shown_t, 1.0);
+  await page.focus('#canvas');
+  await page.keyboard.press('ArrowRight');
+  await frames(page, 2);
+  assert.equal((await state(page)).planner.playhead, 21);
+  await page.keyboard.press('ArrowLeft');
+  await frames(page, 1);
+  await page.keyboard.press('ArrowLeft');
+  await frames(page, 2);
+  assert.equal((await state(page)).planner.playhead, 19);
+  await page.evaluate(() => window.phstudio.script([{ action: 'scrub', step: 20 }]));
+  assert.deepEqual((await state(page)).control_points, s.control_points, 'step 20 again is not the same arm');
+  // the whole run's log, as phstudio plan --format csv writes it: the native header, a row a step, and
+  // row 20's control points are the arm shown at step 20 exactly (both the shortest round-trip digits)
+  const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate(() => window.phstudio.script([{ action: 'export_logs', file: 'run.csv' }]))]);
+  assert.equal(download.suggestedFilename(), 'run.csv');
+  const rows = fs.readFileSync(await download.path(), 'utf8').trimEnd().split('\n');
+  assert.equal(rows.length, 61);
+  const names = rows[0].split(',');
+  assert.deepEqual(names.slice(0, 5), ['t_s', 'base_x_m', 'base_y_m', 'base_z_m', 'heading_rad']);
+  assert.equal(names[names.length - 1], 'yaw_rate_rad_per_s');
+  const row = rows[21].split(',');
+  assert.equal(Number(row[0]), 1.0);
+  const cp = names.indexOf('cp0_x_m');
+  for (let k = 0; k < 8; ++k)
+    for (let c = 0; c < 3; ++c) assert.equal(Number(row[cp + 3 * k + c]), s.control_points[k][c], `cp${k}[${c}]`);
+  // 1x: the simulated time shown follows the frames' wall time within 5 % (the remainder under one dt)
+  await page.evaluate(() => window.phstudio.script([{ action: 'reset' }, { action: 'speed', value: 1 }, { action: 'play' }]));
+  await page.waitForFunction(() => JSON.parse(window.phstudio.state()).planner.playback.wall_s >= 5, null, { timeout: 60000 });
+  const p = (await state(page)).planner.playback;
+  assert.ok(Math.abs(p.sim_s / p.wall_s - 1) <= 0.05, `1x played ${p.sim_s} s over ${p.wall_s} s`);
+  console.log(`1x in Chromium: ${p.sim_s.toFixed(3)} s simulated over ${p.wall_s.toFixed(3)} s of frames, factor ${p.real_time_factor}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
