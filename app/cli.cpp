@@ -423,7 +423,8 @@ int run_grasp(const std::vector<std::string>& args, std::istream& in, std::ostre
   if (!ok) return invalid(err, "the input in " + source + " " + why);
   Result<gripper::GraspScene> scene = ui::load_grasp_text(text, source);
   if (!scene) return invalid(err, scene.error().message());
-  Result<gripper::GraspResult> r = gripper::simulate_grasp(*scene);
+  // the rated load's directions on the machine's cores (at most 8 threads; the result does not depend on it)
+  Result<gripper::GraspResult> r = gripper::simulate_grasp(*scene, static_cast<int>(std::max(1u, std::min(8u, std::thread::hardware_concurrency()))));
   if (!r) return invalid(err, r.error().message());
   OrderedJson j = gripper::grasp_summary_json(*scene, *r);
   if (samples) {
