@@ -514,6 +514,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   }
   state["message"] = app->host.message;
   state["status_bar"] = app->status_text;  // as shown in the last frame (elided to its width)
+  state["log_open"] = app->show_log;       // the message log's window (a click on the status bar)
   OrderedJson fields = OrderedJson::object();  // each number field's rectangle (display px), for input tests
   for (const auto& [label, b] : ui::field_rects()) fields[label] = {b.x0, b.y0, b.x1, b.y1};
   state["fields"] = fields;

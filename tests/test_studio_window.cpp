@@ -546,4 +546,16 @@ TEST(StudioInput, TooltipsSitBesideTheirControlInsideTheWindow) {
   EXPECT_LT(g["tooltip"]["rect"][2].get<double>() - g["tooltip"]["rect"][0].get<double>(), 1280.0 * 0.6) << "wrapped";
 }
 
+// A click on the status bar opens the message log; a second closes it (real clicks, xdotool).
+TEST(StudioInput, AClickOnTheStatusBarOpensTheMessageLog) {
+  const json& b = baseline();
+  EXPECT_FALSE(b["log_open"].get<bool>());
+  const std::string once = temp_dir() + "/log_once.json", twice = temp_dir() + "/log_twice.json";
+  const std::string bar = "xdotool mousemove --window $W 640 792; frames 3; xdotool mousedown 1; frames 2; xdotool mouseup 1; frames 3\n";
+  ASSERT_EQ(studio_with_input(kDefault, bar, once), 0);
+  EXPECT_TRUE(read_json(once)["log_open"].get<bool>());
+  ASSERT_EQ(studio_with_input(kDefault, bar + bar, twice), 0);
+  EXPECT_FALSE(read_json(twice)["log_open"].get<bool>());
+}
+
 }  // namespace

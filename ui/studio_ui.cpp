@@ -144,6 +144,17 @@ void set_view(StudioApp& app, PresetView v) {
   app.followed_base.reset();
 }
 
+void follow_arm(StudioApp& app) {
+  const Studio& s = app.studio;
+  if (!app.follow_arm) {
+    app.followed_base.reset();
+    return;
+  }
+  const Vec3 base = s.run.last ? s.run.last->base : s.run.planner.base;  // the base shown
+  if (app.followed_base) app.view.camera.target += base - *app.followed_base;
+  app.followed_base = base;
+}
+
 OrderedJson camera_json(const Camera& c) {
   OrderedJson j;
   j["target"] = {c.target.x(), c.target.y(), c.target.z()};
@@ -1015,6 +1026,7 @@ void log_window(StudioApp& app) {
   const float w = std::min(680.0f * app.host.ui_scale, io.DisplaySize.x - 16), h = std::min(320.0f * app.host.ui_scale, io.DisplaySize.y * 0.6f);
   ImGui::SetNextWindowPos(ImVec2(io.DisplaySize.x - w - 8, io.DisplaySize.y - ImGui::GetFrameHeight() * 1.4f - h - 8), ImGuiCond_Appearing);
   ImGui::SetNextWindowSize(ImVec2(w, h), ImGuiCond_Appearing);
+  ImGui::SetNextWindowBgAlpha(0.97f);
   if (!ImGui::Begin("Messages", &app.show_log)) {
     ImGui::End();
     return;
@@ -1081,8 +1093,9 @@ void help_window(StudioApp& app) {
   ImGui::TextWrapped(
       "PH Shape Studio: the whole shape of a soft arm from the control points of a length-constrained PH curve "
       "(the thesis, chapters 3-5).\n\n"
-      "Mouse or touch: left-drag a yellow GL point to reshape the arm (its length stays L; the drag stops, red, where no PH curve "
-      "has the polygon); the tip point solves the IKM [3.2]. Left-drag the green target or an obstacle to move it. Left-drag "
+      "Mouse or touch: left-drag a yellow GL point to reshape the arm: the curve follows it with its length L and never changes "
+      "branch; where it cannot follow, the reason is written next to the handle (point 1 slides along the base ray). A repeated "
+      "click on overlapping handles picks the next one. The orange ring ahead of the tip turns the tip's direction. Left-drag the green target or an obstacle to move it. Left-drag "
       "empty space to orbit, right/middle-drag to pan, wheel (or pinch) to zoom towards the cursor; Shift+wheel resizes the selected obstacle. Hold X, Y or Z "
       "while dragging to move along that axis; Ctrl while dragging: free mode (the length changes). With Other branches on, "
       "click a ghost curve to switch the arm to it.\n\n"
@@ -1120,8 +1133,9 @@ std::string load_scene_text(StudioApp& app, const std::string& text, const std::
   if (!sc) return path + ": " + sc.error().message();
   if (loaded) *loaded = true;
   History keep = app.studio.history;
-  Snapshot before;  // the scene left (its run not kept: opening a scene starts afresh)
+  Snapshot before;  // the scene left, with its run's timeline (shared, no copy): undo gives both back
   before.doc = app.studio.doc, before.planner = app.studio.run.planner, before.last = app.studio.run.last, before.scene_path = app.studio.scene_path;
+  before.timeline = app.studio.run.timeline, before.playhead = app.studio.run.playhead;
   keep.undo.push_back(before);
   MessageLog log = std::move(app.studio.log);  // the log goes on across scenes
   for (LogEntry& e : log.entries) e.ended = e.ended || !e.state.empty();  // the old scene's states are over
@@ -1352,13 +1366,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   post_host_message(app);  // before any panel reads the log: the drag's message, tied to its stop
   Studio& s = app.studio;
   playback(app);
-  if (app.follow_arm) {  // the orbit centre moves with the base shown
-    const Vec3 base = s.run.last ? s.run.last->base : s.run.planner.base;
-    if (app.followed_base) app.view.camera.target += base - *app.followed_base;
-    app.followed_base = base;
-  } else {
-    app.followed_base.reset();
-  }
+  follow_arm(app);
   bridge_frame(app);
   const ImGuiIO& io = ImGui::GetIO();
   if (!app.panels) {
