@@ -290,6 +290,28 @@ TEST(CameraFraming, FFramesTheSelection) {
   EXPECT_NEAR(check_fit(app.view.camera, framing_points(app, Framing::selection), vp, 0.08).fill, 0.92, 1e-6);
 }
 
+// Follow the arm: during a run the orbit centre moves exactly as the base shown, the direction and
+// distance stay; off, the camera stays where it is.
+TEST(CameraFraming, FollowTheArmMovesTheViewWithTheBase) {
+  for (bool on : {true, false}) {
+    StudioApp app;
+    app.studio = make_studio(preset("three_obstacles"));
+    lay_out(app, 1280, 800, true);
+    set_view(app, PresetView::iso);
+    app.follow_arm = on;
+    const Camera c0 = app.view.camera;
+    const Vec3 b0 = app.studio.run.last ? app.studio.run.last->base : app.studio.run.planner.base;
+    follow_arm(app);
+    for (int k = 0; k < 60; ++k) planner_step(app.studio), follow_arm(app);
+    const Vec3 b1 = app.studio.run.last ? app.studio.run.last->base : app.studio.run.planner.base;
+    ASSERT_GT((b1 - b0).norm(), 0.05);  // the base drove
+    const Vec3 want = on ? Vec3(c0.target + (b1 - b0)) : c0.target;
+    EXPECT_LT((app.view.camera.target - want).norm(), 1e-12) << on;
+    EXPECT_EQ(app.view.camera.distance, c0.distance);
+    EXPECT_EQ(app.view.camera.yaw, c0.yaw);
+  }
+}
+
 // The dumped camera has exactly the agreed shape.
 TEST(CameraFraming, CameraJsonHasTheAgreedShape) {
   Camera c = test_camera(false);

@@ -130,6 +130,9 @@ void frame_view(StudioApp& app, Framing what);
 // The wheel's limits: no nearer the orbit centre than L / 10, no farther than 50 scene sizes, the eye
 // never inside an obstacle.
 ZoomLimits zoom_limits(const StudioApp& app);
+// View > Follow the arm, once a frame: while on, the orbit centre moves by the shown base's motion
+// since the last frame (the view's direction and distance are kept); off, it forgets the base.
+void follow_arm(StudioApp& app);
 // {"target": [x, y, z], "distance": d, "yaw": a, "pitch": b, "fov": f} (m, rad): --dump-state's camera.
 OrderedJson camera_json(const Camera& c);
 
