@@ -1122,6 +1122,29 @@ TEST(Timeline, ExportedLogsAreThePlanCommandsOutput) {
   }
 }
 
+// Opening another scene starts a new run; undo gives back the scene left with its whole timeline and
+// the step it showed (the snapshot shares the timeline, no copy).
+TEST(Timeline, UndoPastAnOpenedSceneGivesItsRunBack) {
+  StudioApp app;
+  app.studio = make_studio(short_run("three_obstacles", 200));
+  for (int k = 0; k < 30; ++k) planner_step(app.studio);
+  scrub_to(app.studio, 10);
+  const std::string log = run_log_jsonl(app.studio), shown = shown_state(app.studio);
+  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/one_obstacle.json");
+  std::stringstream text;
+  text << f.rdbuf();
+  bool loaded = false;
+  load_scene_text(app, text.str(), "one_obstacle.json", &loaded);
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(timeline_size(app.studio), 0);
+  EXPECT_EQ(app.studio.run.playhead, -1);
+  undo(app.studio);
+  EXPECT_EQ(timeline_size(app.studio), 30);
+  EXPECT_EQ(app.studio.run.playhead, 10);
+  EXPECT_EQ(run_log_jsonl(app.studio), log);
+  EXPECT_EQ(shown_state(app.studio), shown);
+}
+
 // The script's timeline actions: scrub by time or step, step_back, speed, export_logs, the trail
 // overlays; refusals name the field.
 TEST(Script, TimelineActionsParseRunAndRefuse) {
