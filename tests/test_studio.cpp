@@ -1395,5 +1395,34 @@ TEST(StudioDrag, OverlappingHandlesCycleOnRepeatedClicks) {
   EXPECT_FALSE(pick_handle(cycle, {}, centre));
 }
 
+// The issue's script, run through the script path (what --script does): the drag ends on the branch it
+// started on with no error, at_boundary false, and the reason for point 1 in the state; turn_tip parses,
+// runs and refuses a zero direction by name.
+TEST(StudioDrag, TheIssuesScriptKeepsTheBranchAndTurnTipRuns) {
+  Studio s = make_studio(preset("cbha_table"));
+  const int branch = s.derived.branch;
+  const double e0 = s.derived.energy;
+  const auto actions = parse_script(Json::parse(R"([{"action":"drag","point":1,"by":[-0.02,0,0.01],"steps":20},
+                                                    {"action":"turn_tip","direction":[0.2,0.1,1.0]}])")).value();
+  std::string message;
+  ASSERT_TRUE(apply_model_action(s, actions[0], message));
+  EXPECT_EQ(message, "");
+  EXPECT_EQ(s.derived.branch, branch);
+  EXPECT_LT(std::abs(s.derived.energy - e0), 0.1 * e0);  // 2.750 -> 2.818 (the issue's jump was 9.4 -> 800)
+  EXPECT_FALSE(state_json(s)["at_boundary"].get<bool>());
+  EXPECT_NE(state_json(s)["drag_reason"].get<std::string>().find("base ray"), std::string::npos);
+  const Vec3 tip = s.doc.shape.polygon[5];
+  ASSERT_TRUE(apply_model_action(s, actions[1], message));
+  EXPECT_EQ(message, "") << message;
+  EXPECT_LT((s.derived.tip_direction - Vec3(0.2, 0.1, 1.0).normalized()).norm(), 1e-6) << s.drag_reason;
+  EXPECT_LT((s.doc.shape.polygon[5] - tip).norm(), 1e-9 * 0.33);
+  undo(s);  // one undo entry each
+  EXPECT_LT((s.doc.shape.polygon[5] - tip).norm(), 1e-15);
+  EXPECT_EQ(parse_script(Json::parse(R"([{"action":"turn_tip"}])")).error().message().substr(0, 9), "script[0]");
+  const auto zero = parse_script(Json::parse(R"([{"action":"turn_tip","direction":[0,0,0]}])")).value();
+  ASSERT_TRUE(apply_model_action(s, zero[0], message));
+  EXPECT_EQ(message, "the tip direction must be a finite nonzero vector");
+}
+
 }  // namespace
 }  // namespace ph::ui

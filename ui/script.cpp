@@ -118,6 +118,9 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
   } else if (a.action == "delete_obstacle" || a.action == "select_branch") {
     TRY(fields({"index"}, {"index"}));
     TRY(int_field(j, path, "index", 0, 999, a.index));
+  } else if (a.action == "turn_tip") {  // the tip direction handle (issue 20)
+    TRY(fields({"direction"}, {"direction"}));
+    TRY(point_field(j, path, "direction", a.to));
   } else if (a.action == "target") {
     TRY(fields({"to"}, {"to"}));
     TRY(point_field(j, path, "to", a.to));
@@ -206,7 +209,7 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
   } else {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
-                 "undo, redo, select_branch, view, overlay, screenshot, frames, save_scene, bridge, grasp, scrub, step_back, speed, "
+                 "undo, redo, select_branch, turn_tip, view, overlay, screenshot, frames, save_scene, bridge, grasp, scrub, step_back, speed, "
                  "export_logs)"};
   }
   return a;
@@ -280,6 +283,9 @@ bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) 
     undo(s);
   } else if (a.action == "redo") {
     redo(s);
+  } else if (a.action == "turn_tip") {
+    begin_edit(s);
+    message = turn_tip(s, a.to);
   } else if (a.action == "select_branch") {
     if (a.index >= static_cast<int>(s.derived.branches.size())) {
       message = "select_branch: no branch " + std::to_string(a.index) + " (the polygon has " + std::to_string(s.derived.branches.size()) + ")";

@@ -10,6 +10,7 @@
 //    {"action": "move_obstacle", "index": i, "to": [x, y, z]}, {"action": "resize_obstacle", "index": i, "radius": r},
 //    {"action": "delete_obstacle", "index": i}, {"action": "target", "to": [x, y, z]},
 //    {"action": "undo"}, {"action": "redo"}, {"action": "select_branch", "index": i},
+//    {"action": "turn_tip", "direction": [dx, dy, dz]}  (the tip direction handle: the tip held, length L),
 //    {"action": "view", "preset": "front"|"side"|"top"|"iso"}, {"action": "overlay", "name": "ghosts", "on": true},
 //    {"action": "screenshot", "file": "out.png"}, {"action": "frames", "count": n},
 //    {"action": "save_scene", "file": "s.json"},
