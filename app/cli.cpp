@@ -517,9 +517,14 @@ void print_help(std::ostream& out) {
   for (const Subcommand& s : kSubcommands) out << "  " << s.name << "\t" << s.summary << "\n";
   out << "\nthe studio (docs/studio.md):\n"
          "  phstudio [SCENE.json] [--script FILE] [--dump-state FILE] [--screenshot FILE] [--size WxH] [--headless] [--frames N]\n"
+         "           [--timing] [--play] [--ui-scale S] [--until FILE]\n"
          "  opens the interactive studio (default scene: assets/scenes/three_obstacles.json); without a display, or with\n"
          "  --headless, renders the same frames offscreen (EGL) and prints a summary. --script replays UI actions\n"
          "  (ui/script.hpp), --dump-state writes the final state as JSON, --frames N renders N headless frames.\n"
+         "  --timing prints the frame times (median, 99th percentile) as JSON, --play starts the planner, --ui-scale S\n"
+         "  scales the UI (HiDPI; default: the monitor's content scale), --until FILE runs on after the script until FILE\n"
+         "  exists. View: drag to orbit (past a 4 px dead zone), wheel/pinch zoom towards the cursor, F frames the\n"
+         "  selection or the arm, Home the scene.\n"
          "\nthe hardware bridge (docs/bridge-protocol.md):\n"
          "  rig-sim\ta simulated rig on a UDP port: a finger, two-phalange finger or CBHA, with fault injection\n"
          "  bridge\tthe console's closed loop to a rig without a window, logged, with a JSON summary\n";
