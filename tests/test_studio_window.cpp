@@ -267,6 +267,34 @@ TEST(StudioInput, AShortcutTypedInATextFieldDoesNotAct) {
   EXPECT_EQ(t["planner"]["step"], 5) << "five quick taps of N";
 }
 
+// The timeline with real keys (issue 21): after a run of 40 steps scrubbed to step 20, Right, Right,
+// Left in the 3D view show step 21; the same Left typed into a text field (the File menu's path) moves
+// its cursor, not the playhead; Space plays from the step shown (along the timeline) and Space pauses.
+TEST(StudioInput, ArrowKeysStepTheTimelineAndSpacePlays) {
+  const std::string script = temp_dir() + "/timeline_script.json", arrows = temp_dir() + "/arrows.json", field = temp_dir() + "/arrows_field.json",
+                    space = temp_dir() + "/space.json";
+  std::ofstream(script) << json::array({{{"action", "play"}, {"steps", 40}}, {{"action", "scrub"}, {"step", 20}}}).dump();
+  const std::string args = kDefault + " --script " + script;
+  ASSERT_EQ(studio_with_input(args, "xdotool mousemove --window $W 640 400; frames 2; xdotool key Right; frames 3; xdotool key Right; frames 3; xdotool key Left; frames 3", arrows), 0);
+  const json a = read_json(arrows);
+  EXPECT_EQ(a["planner"]["playhead"], 21);
+  EXPECT_EQ(a["planner"]["timeline_steps"], 40);
+  ASSERT_EQ(studio_with_input(args,
+                              "xdotool mousemove --window $W 18 9 click 1; frames 3\n"
+                              "xdotool mousemove --window $W 120 36 click 1; frames 3\n"
+                              "xdotool key Left; frames 3; xdotool key Left; frames 3; xdotool key Right; frames 3",
+                              field),
+            0);
+  const json f = read_json(field);
+  EXPECT_TRUE(f["view"]["text_input"].get<bool>()) << "the click did not focus the path field";
+  EXPECT_EQ(f["planner"]["playhead"], 20);
+  ASSERT_EQ(studio_with_input(args, "xdotool mousemove --window $W 640 400; frames 2; xdotool key space; frames 30; xdotool key space; frames 3", space), 0);
+  const json p = read_json(space);
+  EXPECT_FALSE(p["planner"]["playing"].get<bool>());
+  EXPECT_GT(p["planner"]["playhead"].get<int>(), 20);
+  EXPECT_GT(p["planner"]["playback"]["sim_s"].get<double>(), 0.0);
+}
+
 // HiDPI: --ui-scale 2 draws the UI twice as large (the menu bar, so the viewport's top, doubles).
 TEST(StudioInput, TheUiScalesForHiDpi) {
   const json& b = baseline();
@@ -556,6 +584,42 @@ TEST(StudioInput, AClickOnTheStatusBarOpensTheMessageLog) {
   EXPECT_TRUE(read_json(once)["log_open"].get<bool>());
   ASSERT_EQ(studio_with_input(kDefault, bar + bar, twice), 0);
   EXPECT_FALSE(read_json(twice)["log_open"].get<bool>());
+}
+
+// A real drag of a GL point (xdotool under Xvfb, issue 20): press on GL point 3 of the default preset's
+// opening arm, move 40 px right in 8 frames, release. The handle ends within 3 px of the cursor, or the
+// studio says why (drag_reason, written next to the handle); the length stays L, the camera does not
+// move.
+TEST(StudioInput, ARealDragKeepsTheHandleUnderTheCursor) {
+  const json& b = baseline();
+  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
+  const ph::ui::Camera c = camera_of(b);
+  const ph::ui::Vec2 vp = viewport_size(b);
+  const ph::ui::Vec2 p0 = ph::ui::project(c, points_of(b["gl_polygon"])[3], vp).value();
+  const std::string at = std::to_string(vx + int(std::lround(p0.x()))) + " " + std::to_string(vy + int(std::lround(p0.y())));
+  const std::string state = temp_dir() + "/point_drag.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + at + "; frames 2\n"
+                              "xdotool mousedown 1; frames 2\n"
+                              "for i in 1 2 3 4 5 6 7 8; do xdotool mousemove_relative 5 0; frames 1; done\n"
+                              "frames 2; xdotool mouseup 1; frames 2",
+                              state),
+            0);
+  const json s = read_json(state);
+  expect_same_camera(s, b, "a handle drag does not orbit");
+  const ph::ui::Vec2 cursor(std::lround(p0.x()) + 40.0, std::lround(p0.y()));
+  const double off = (ph::ui::project(c, points_of(s["gl_polygon"])[3], vp).value() - cursor).norm();
+  std::printf("real drag of GL point 3: the handle %.2f px from the cursor; reason: '%s'\n", off, s["drag_reason"].get<std::string>().c_str());
+  EXPECT_TRUE(off <= 3.0 || !s["drag_reason"].get<std::string>().empty()) << off << " px";
+  EXPECT_GT((points_of(s["gl_polygon"])[3] - points_of(b["gl_polygon"])[3]).norm(), 0.0) << "the point moved";
+  EXPECT_NEAR(s["length"].get<double>(), s["prescribed_length"].get<double>(), 1e-9);
+  // The opening arm is nearly straight (max curvature 0.11 1/m, kappa L = 0.04): there the septics of
+  // its polygon cluster around the straight one (docs/gl.md, "nearly straight arms") and the branch
+  // index, the nearest of them in energy order, is not an identity; the drag is continuous (drag_shape),
+  // and the index is compared only for an arm bent past kappa_max L = 0.1.
+  std::printf("opening max curvature %.3g 1/m, branch %d -> %d of %d, energy %.4g -> %.4g\n", b["max_curvature"].get<double>(), b["branch"].get<int>(),
+              s["branch"].get<int>(), s["branches"].get<int>(), b["energy"].get<double>(), s["energy"].get<double>());
+  if (b["max_curvature"].get<double>() * b["prescribed_length"].get<double>() > 0.1) EXPECT_EQ(s["branch"], b["branch"]);
 }
 
 }  // namespace
