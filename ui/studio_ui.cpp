@@ -302,9 +302,12 @@ void viewport_input(StudioApp& app, int w, int h) {
   v.hovered_point.reset();
   v.osculating_sample.reset();
   if (!over_ui && app.dragging == StudioApp::Dragging::none && std::isfinite(mouse.x())) {
-    if (v.overlays.gl_polygon) {  // the tip direction handle (6), else the nearest GL point (a repeated click cycles)
-      if (pick_point(v.camera, {tip_direction_handle(s)}, mouse, vp, 14.0 * px)) v.hovered_point = 6;
-      else if (const std::vector<int> under = handles_under(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px); !under.empty()) v.hovered_point = under.front();
+    if (v.overlays.gl_polygon) {  // the nearest GL point (a repeated click cycles), or the tip direction handle (6) if nearer
+      const std::vector<int> under = handles_under(v.camera, s.doc.shape.polygon, mouse, vp, 14.0 * px);
+      if (!under.empty()) v.hovered_point = under.front();
+      const std::optional<Vec2> ring = project(v.camera, tip_direction_handle(s), vp);
+      const std::optional<Vec2> nearest = under.empty() ? std::nullopt : project(v.camera, s.doc.shape.polygon[under.front()], vp);
+      if (ring && (*ring - mouse).norm() <= 14.0 * px && (!nearest || (*ring - mouse).norm() < (*nearest - mouse).norm())) v.hovered_point = 6;
     }
     if (std::optional<int> i = pick_point(v.camera, s.derived.points, mouse, vp, 24.0 * px)) v.osculating_sample = i;
   }
@@ -769,9 +772,9 @@ bool edit_double(StudioApp& app, const char* label, double& v, double lo, double
   std::string error;
   double x = v;
   const bool changed = number_field(label, x, k, 120.0f * app.host.ui_scale, error);
-  tip(help);
   std::string name = label;
   name = name.substr(0, name.find("##"));
+  tip((std::string(help) + "\n\n" + name + ": " + decimal_text(v, k)).c_str());  // every digit, however narrow the field
   if (!error.empty()) notify(app, error, Severity::error);
   if (!changed) return false;
   if (!(x >= lo && x <= hi)) {
@@ -786,7 +789,8 @@ bool edit_vec(StudioApp& app, const char* label, Vec3& v, const char* help) {
   std::string error;
   double f[3] = {v.x(), v.y(), v.z()};
   const bool changed = vector_field(label, f, 0, 210.0f * app.host.ui_scale, error);
-  tip(help);
+  std::string name = label;
+  tip((std::string(help) + "\n\n" + name.substr(0, name.find("##")) + ": " + decimal_text(v.x()) + ", " + decimal_text(v.y()) + ", " + decimal_text(v.z())).c_str());
   if (!error.empty()) notify(app, error, Severity::error);
   if (changed) v = Vec3(f[0], f[1], f[2]);
   return changed;
