@@ -48,13 +48,14 @@ void BM_GraspOptimum(benchmark::State& state) {
 }
 BENCHMARK(BM_GraspOptimum)->Unit(benchmark::kMillisecond);
 
-// A whole `phstudio grasp` of the 45 mm preset: start, 8 s of regulation (the shape loop included), the
-// verdict and the rated load in 8 directions.
+// A whole `phstudio grasp` of a preset (0: the 45 mm sphere, 1: the 60 mm one, the slowest): start, 8 s
+// of regulation (the shape loop included), the verdict and the rated load in 8 directions, on 1 or 2
+// threads (the CLI uses the machine's cores for the rated load's directions).
 void BM_GraspWhole(benchmark::State& state) {
-  const ph::gripper::GraspScene s = preset("cap45_sphere");
-  for (auto _ : state) benchmark::DoNotOptimize(ph::gripper::simulate_grasp(s));
+  const ph::gripper::GraspScene s = preset(state.range(0) == 0 ? "cap45_sphere" : "cap60_sphere");
+  for (auto _ : state) benchmark::DoNotOptimize(ph::gripper::simulate_grasp(s, static_cast<int>(state.range(1))));
 }
-BENCHMARK(BM_GraspWhole)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_GraspWhole)->ArgNames({"preset", "threads"})->Args({0, 1})->Args({0, 2})->Args({1, 1})->Args({1, 2})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // One finger against the cap from the free shape (no warm start).
 void BM_FingerContactCold(benchmark::State& state) {
