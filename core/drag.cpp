@@ -411,7 +411,7 @@ Result<ShapeDragResult> drag_shape(const ShapeDragRequest& req) {
   out.curve = p.curve(lm.x);
   out.polygon = gauss_lobatto_polygon(out.curve, 5);
   out.miss = lm.miss, out.iterations = lm.iterations;
-  out.reached = lm.miss <= tol;
+  out.reached = lm.miss <= 1e-6 * L;  // iterated to 1e-9 L; 1e-6 L (0.33 um on a 330 mm arm) is 1e-3 px: there
   for (const Quat& a : out.curve.preimage)
     if (!std::isfinite(norm(a))) return Error{"curve", "", "the drag diverged (no finite preimage)"};
   out.stopped = !out.reached && lm.stuck;

@@ -78,7 +78,7 @@ struct ShapeDragResult {
   PhCurve curve;
   std::vector<Vec3> polygon;  // its GL polygon r_0..r_5
   double miss = 0.0;          // |g| at the end (m): how far the handle is from its target
-  bool reached = false;       // miss <= 1e-9 L
+  bool reached = false;       // miss <= 1e-6 L (the iteration aims at 1e-9 L)
   bool stopped = false;       // not reached and no further step helps: the nearest reachable shape
   std::string reason;         // why not, when not reached
   int iterations = 0;

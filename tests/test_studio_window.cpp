@@ -622,4 +622,34 @@ TEST(StudioInput, ARealDragKeepsTheHandleUnderTheCursor) {
   if (b["max_curvature"].get<double>() * b["prescribed_length"].get<double>() > 0.1) EXPECT_EQ(s["branch"], b["branch"]);
 }
 
+// The tip direction ring, dragged for real: 30 px up in 6 frames turns the tip's tangent with the tip
+// point held (to 1e-6 L, drag_shape's "reached": 1e-3 px here) and the length L; the camera does not move.
+TEST(StudioInput, ARealDragOfTheTipRingTurnsTheTip) {
+  const json& b = baseline();
+  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
+  const ph::ui::Camera c = camera_of(b);
+  const ph::ui::Vec2 vp = viewport_size(b);
+  const std::vector<ph::Vec3> h = points_of(json::array({b["tip_direction_handle"]}));
+  const ph::ui::Vec2 p0 = ph::ui::project(c, h[0], vp).value();
+  const std::string at = std::to_string(vx + int(std::lround(p0.x()))) + " " + std::to_string(vy + int(std::lround(p0.y())));
+  const std::string state = temp_dir() + "/ring_drag.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + at + "; frames 2\n"
+                              "xdotool mousedown 1; frames 2\n"
+                              "for i in 1 2 3 4 5 6; do xdotool mousemove_relative 0 -5; frames 1; done\n"
+                              "frames 2; xdotool mouseup 1; frames 2",
+                              state),
+            0);
+  const json s = read_json(state);
+  expect_same_camera(s, b, "a ring drag does not orbit");
+  const double L = s["prescribed_length"].get<double>();
+  const ph::Vec3 t0 = points_of(json::array({b["tip_direction"]}))[0], t1 = points_of(json::array({s["tip_direction"]}))[0];
+  const ph::Vec3 tip0 = points_of(json::array({b["tip"]}))[0], tip1 = points_of(json::array({s["tip"]}))[0];
+  std::printf("ring drag: the tip turned %.3f rad, moved %.3g m; reason '%s'\n", std::acos(std::clamp(t0.dot(t1), -1.0, 1.0)), (tip1 - tip0).norm(),
+              s["drag_reason"].get<std::string>().c_str());
+  EXPECT_GT(std::acos(std::clamp(t0.dot(t1), -1.0, 1.0)), 0.05);
+  EXPECT_LT((tip1 - tip0).norm(), 1e-6 * L) << s["drag_reason"];
+  EXPECT_NEAR(s["length"].get<double>(), L, 1e-9);
+}
+
 }  // namespace

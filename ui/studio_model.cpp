@@ -673,6 +673,8 @@ OrderedJson state_json(const Studio& s) {
   j["branch"] = d.branch;
   j["at_boundary"] = s.at_boundary;
   j["drag_reason"] = s.drag_reason;
+  j["tip_direction"] = vec_json(d.tip_direction);
+  j["tip_direction_handle"] = vec_json(tip_direction_handle(s));
   j["branch_energy"] = d.branch >= 0 && d.branch < static_cast<int>(d.branches.size()) ? OrderedJson(d.branches[d.branch].energy) : OrderedJson(nullptr);
   j["branch_note"] = s.branch_note;
   j["max_torsion"] = d.max_torsion;
