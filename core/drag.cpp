@@ -393,7 +393,8 @@ Result<ShapeDragResult> drag_shape(const ShapeDragRequest& req) {
     if (p.planar) D = (D - D.dot(n) * n).norm() > 1e-12 ? Vec3((D - D.dot(n) * n).normalized()) : hodograph(start, 1.0).normalized();
   }
   // the direction's residual: the tip tangent's components across D, L (t . e1, t . e2) (two rows: a third
-  // along D would make J J^T singular, |t| = 1, and hold the damping up for ever)
+  // along D would make J J^T singular, |t| = 1). Its Jacobian grows like 1 / |p'(1)|: a large turn takes
+  // several hundred iterations (the minimum-norm steps slow the tip to turn it; 0.4 rad: ~900, 10 ms).
   const Vec3 e1 = D.norm() > 0.0 ? D.unitOrthogonal() : Vec3::Zero(), e2 = D.cross(e1);
   const auto g = [&](const VecX& y) {
     const PhCurve c = p.curve(y);
