@@ -309,12 +309,24 @@ Vec3 gl_point(const PhCurve& c, int k) {  // r_k [3.32]
 
 }  // namespace
 
+// The bending plane's normal: finite, nonzero, and not along the base direction (the plane must hold
+// the base tangent: its part across the base direction is kept, at least 1e-9 of |normal|).
+// `base_direction` is already checked finite and nonzero.
+static std::optional<Error> plane_normal_error(const Vec3& normal, const Vec3& base_direction) {
+  if (!normal.allFinite()) return Error{"plane_normal", format_vec(normal), "must be finite"};
+  if (normal.norm() == 0.0) return Error{"plane_normal", format_vec(normal), "must be nonzero (a zero vector is no plane)"};
+  const Vec3 d = base_direction.normalized();
+  if ((normal - normal.dot(d) * d).norm() < 1e-9 * normal.norm())
+    return Error{"plane_normal", format_vec(normal), "must not be along the base direction " + format_vec(base_direction) + " (the plane must contain it)"};
+  return std::nullopt;
+}
+
 Result<PhCurve> planar_septic_fit(const std::vector<Vec3>& polygon, const Vec3& base_direction, const Vec3& normal,
-                                  std::optional<double> length) {
+                                  std::optional<double> length, double* miss) {
   if (auto e = validate_gl_polygon(polygon)) return *e;
   if (!base_direction.allFinite() || base_direction.norm() == 0.0) return Error{"base_direction", format_vec(base_direction), "must be a nonzero vector"};
-  if (!normal.allFinite() || (normal - normal.dot(base_direction.normalized()) * base_direction.normalized()).norm() < 1e-9 * normal.norm())
-    return Error{"plane_normal", format_vec(normal), "must be nonzero and not along the base direction"};
+  if (auto e = plane_normal_error(normal, base_direction)) return *e;
+  if (length && !(std::isfinite(*length) && *length > 0.0)) return Error{"length", format_rounded(*length, 6), "must be positive"};
   const Param p = make_param(polygon[0], base_direction, length, normal);
   const Vec3 e1 = p.d, e2 = rotate(p.q, Vec3::UnitY()), n = rotate(p.q, Vec3::UnitZ());
   std::vector<Vec3> target(polygon.size());
@@ -350,6 +362,7 @@ Result<PhCurve> planar_septic_fit(const std::vector<Vec3>& polygon, const Vec3& 
   const PhCurve c = p.curve(fit.x);
   for (const Quat& a : c.preimage)
     if (!std::isfinite(norm(a))) return Error{"polygon", "", "no planar septic fits it (the fit diverged)"};
+  if (miss) *miss = fit.miss;
   return c;
 }
 
@@ -358,7 +371,9 @@ Result<ShapeDragResult> drag_shape(const ShapeDragRequest& req) {
   if (req.index < 1 || req.index > 5) return Error{"index", std::to_string(req.index), "must be 1 to 5 (r_0 is the clamped base)"};
   if (!req.target.allFinite()) return Error{"target", format_vec(req.target), "must be finite"};
   if (!req.base_direction.allFinite() || req.base_direction.norm() == 0.0) return Error{"base_direction", format_vec(req.base_direction), "must be a nonzero vector"};
-  if (req.length && !(std::isfinite(*req.length) && *req.length > 0.0)) return Error{"length", std::to_string(*req.length), "must be positive"};
+  if (req.length && !(std::isfinite(*req.length) && *req.length > 0.0)) return Error{"length", format_rounded(*req.length, 6), "must be positive"};
+  if (req.plane_normal)
+    if (auto e = plane_normal_error(*req.plane_normal, req.base_direction)) return *e;
   if (req.tip_direction && (!req.tip_direction->allFinite() || req.tip_direction->norm() == 0.0))
     return Error{"tip_direction", format_vec(*req.tip_direction), "must be a nonzero vector"};
   if (req.tip_direction && req.index != 5) return Error{"index", std::to_string(req.index), "must be 5 (the tip) with a tip direction"};

@@ -90,7 +90,10 @@ Result<ShapeDragResult> drag_shape(const ShapeDragRequest& request);
 // projection onto the plane, base and base direction clamped, length L when given: the planar PH branch
 // of a planar actuator. Started from the planar star roots of the projected edges with their half
 // angles unwrapped (a continuous sign pattern), fitted by least squares [3.41], then Gauss-Newton.
+// `miss`, when given, gets the fit's residual |GL polygon - projected polygon| (m, the 15-vector's norm):
+// the fit is least squares, so a polygon no planar septic has is fitted with a miss > 0.
+// Refused: a plane_normal that is not finite, is zero, or is along the base direction.
 Result<PhCurve> planar_septic_fit(const std::vector<Vec3>& polygon, const Vec3& base_direction, const Vec3& plane_normal,
-                                  std::optional<double> length);
+                                  std::optional<double> length, double* miss = nullptr);
 
 }  // namespace ph

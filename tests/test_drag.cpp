@@ -315,5 +315,82 @@ TEST(DragShape, StopsWithAReasonAndTurnsTheTip) {
   EXPECT_EQ(drag_shape(bad).error().message().substr(0, 6), "target");
 }
 
+// Refusals name the field, the value (%g: 1e-20 is not "0.000000") and the reason; a plane normal that
+// is not finite, zero, or along the base direction is refused by the drag and by the planar fit.
+TEST(DragShape, RefusesBadLengthDirectionsAndPlaneNormals) {
+  const double L = 0.1;
+  ShapeDragRequest r;
+  r.curve = straight_septic(L, Vec3::UnitX()), r.index = 3, r.length = L, r.target = Vec3(0.5 * L, 0.1 * L, 0.0);
+  ASSERT_TRUE(drag_shape(r).ok());
+  const auto refused = [&](ShapeDragRequest b) { return drag_shape(b).error().message(); };
+  ShapeDragRequest b = r;
+  b.length = -1e-20;
+  EXPECT_EQ(refused(b), "length: must be positive, got -1e-20");  // %g, not std::to_string's "-0.000000"
+  b.length = -0.1;
+  EXPECT_EQ(refused(b), "length: must be positive, got -0.1");
+  b.length = 0.0;
+  EXPECT_EQ(refused(b), "length: must be positive, got 0");
+  b = r, b.base_direction = Vec3::Zero();
+  EXPECT_EQ(refused(b), "base_direction: must be a nonzero vector, got [0, 0, 0]");
+  b = r, b.index = 5, b.tip_direction = Vec3::Zero();
+  EXPECT_EQ(refused(b), "tip_direction: must be a nonzero vector, got [0, 0, 0]");
+  b = r, b.index = 3, b.tip_direction = Vec3::UnitY();
+  EXPECT_EQ(refused(b).substr(0, 6), "index:");
+  b = r, b.plane_normal = Vec3::Zero();
+  EXPECT_EQ(refused(b), "plane_normal: must be nonzero (a zero vector is no plane), got [0, 0, 0]");
+  b = r, b.plane_normal = Vec3(0.0, std::nan(""), 1.0);
+  EXPECT_EQ(refused(b), "plane_normal: must be finite, got [0, nan, 1]");
+  b = r, b.plane_normal = Vec3(2.0, 0.0, 0.0);  // along the base direction x
+  EXPECT_EQ(refused(b), "plane_normal: must not be along the base direction [1, 0, 0] (the plane must contain it), got [2, 0, 0]");
+  b = r, b.plane_normal = Vec3(1.0, 1e-6, 0.0);  // nearly along it, but a plane: accepted
+  EXPECT_TRUE(drag_shape(b).ok());
+  b = r, b.plane_normal = Vec3::UnitZ();
+  EXPECT_TRUE(drag_shape(b).ok());
+  // the planar fit: the same refusals (a zero normal passed its old test, 0 < 1e-9 * 0 being false)
+  const std::vector<Vec3> poly = gauss_lobatto_polygon(r.curve, 5);
+  EXPECT_EQ(planar_septic_fit(poly, Vec3::UnitX(), Vec3::Zero(), L).error().message(),
+            "plane_normal: must be nonzero (a zero vector is no plane), got [0, 0, 0]");
+  EXPECT_EQ(planar_septic_fit(poly, Vec3::UnitX(), Vec3(std::nan(""), 0, 0), L).error().message().substr(0, 26), "plane_normal: must be fini");
+  EXPECT_EQ(planar_septic_fit(poly, Vec3::UnitX(), Vec3(-3.0, 0, 0), L).error().message().substr(0, 41), "plane_normal: must not be along the base ");
+  EXPECT_EQ(planar_septic_fit(poly, Vec3::UnitX(), Vec3::UnitZ(), -1e-20).error().message(), "length: must be positive, got -1e-20");
+  double miss = -1.0;
+  ASSERT_TRUE(planar_septic_fit(poly, Vec3::UnitX(), Vec3::UnitZ(), L, &miss).ok());
+  EXPECT_GE(miss, 0.0);
+  EXPECT_LT(miss, 1e-9 * L);  // a straight arm is planar: fitted exactly
+}
+
+// The tip's reach, both sides: 0.999 L from the base is reached (a bent arm of length L gets there);
+// beyond L is out of reach. `reached` is miss <= 1e-6 L: a straight arm (the nearest shape to a target
+// past its tip on its axis) misses by exactly the overshoot, reached at 0.5e-6 L past, not at 2e-6 L.
+TEST(DragShape, ReachAndReachedThresholdsBothSides) {
+  const double L = 0.1;
+  ShapeDragRequest r;
+  r.curve = straight_septic(L, Vec3::UnitX()), r.index = 5, r.length = L, r.max_iterations = 2000;
+  r.target = Vec3(0.9 * L, 0.3 * L, 0.0);
+  const ShapeDragResult bent = drag_shape(r).value();
+  ASSERT_TRUE(bent.reached) << bent.reason;
+  r.curve = bent.curve;
+  r.target = 0.999 * L * Vec3(std::cos(0.2), std::sin(0.2), 0.0);
+  const ShapeDragResult near = drag_shape(r).value();
+  EXPECT_TRUE(near.reached) << near.reason;
+  EXPECT_LE(near.miss, 1e-6 * L);
+  r.target = 1.001 * L * Vec3(std::cos(0.2), std::sin(0.2), 0.0);
+  const ShapeDragResult beyond = drag_shape(r).value();
+  EXPECT_FALSE(beyond.reached);
+  EXPECT_TRUE(beyond.stopped);
+  EXPECT_EQ(beyond.reason.rfind("out of reach", 0), 0u) << beyond.reason;
+  // reached tolerance, both sides, on the straight arm's axis
+  r.curve = straight_septic(L, Vec3::UnitX());
+  r.target = Vec3((1.0 + 0.5e-6) * L, 0.0, 0.0);
+  const ShapeDragResult in = drag_shape(r).value();
+  EXPECT_NEAR(in.miss, 0.5e-6 * L, 1e-9 * L);
+  EXPECT_TRUE(in.reached) << in.reason;
+  r.target = Vec3((1.0 + 2e-6) * L, 0.0, 0.0);
+  const ShapeDragResult out = drag_shape(r).value();
+  EXPECT_NEAR(out.miss, 2e-6 * L, 1e-9 * L);
+  EXPECT_FALSE(out.reached);
+  EXPECT_EQ(out.reason.rfind("out of reach", 0), 0u) << out.reason;
+}
+
 }  // namespace
 }  // namespace ph
