@@ -157,7 +157,7 @@ TEST(Render, AWrongRenderFailsTheComparison) {
 }
 
 // Independent of golden files: where the scene says things are, the frame shows them. The target
-// marker is green at its projected pixel; every sample of the curve projects inside the bounding box
+// marker is green at its projected pixel (where the tip's handle does not cover it); every sample of the curve projects inside the bounding box
 // of its projected control points (the convex hull property of Bezier curves) and lands on a drawn
 // pixel, not the background.
 TEST(Render, SemanticChecksOnRenderedFrames) {
@@ -175,7 +175,10 @@ TEST(Render, SemanticChecksOnRenderedFrames) {
       // the target: green dominates at its pixel
       ASSERT_TRUE(m["target"].is_array());
       const int tx = static_cast<int>(std::lround(m["target"][0].get<double>())), ty = static_cast<int>(std::lround(m["target"][1].get<double>()));
-      if (tx >= 0 && ty >= 0 && tx < im.w && ty < im.h) {
+      // (unless the tip is on the target: its handle, drawn on top, 0.025 L in radius, covers the marker)
+      const json& tip = m["control_points"].back();
+      const bool under_tip = std::hypot(tip[0].get<double>() - m["target"][0].get<double>(), tip[1].get<double>() - m["target"][1].get<double>()) < 12.0;
+      if (tx >= 0 && ty >= 0 && tx < im.w && ty < im.h && !under_tip) {
         const unsigned char* t = im.at(tx, ty);
         EXPECT_GT(t[1], t[0] + 40) << scene << " " << view;
         EXPECT_GT(t[1], t[2] + 40) << scene << " " << view;
