@@ -928,6 +928,52 @@ TEST(Timeline, AnEditAtAScrubbedTimeRestartsFromThereAndUndoRestoresTheRun) {
   EXPECT_EQ(timeline_size(s), 22);
 }
 
+// Undo costs the timeline no copy (issue 21 review): 50 edits during a run, each followed by a step,
+// leave one Timeline object shared by the run and every undo entry (the steps appended in place, each
+// entry seeing its prefix); each undo gives back its run bit for bit (phstudio plan's log of that many
+// steps, the planner's state after the last). A new step after an undo to an earlier prefix (the run
+// diverges) makes a new timeline from the prefix; the entries' timeline is untouched and redo gives it back.
+TEST(Timeline, UndoEntriesShareOneAppendOnlyTimeline) {
+  const Scene sc = short_run("three_obstacles", 60);
+  const CliRun cli = cli_plan(sc);
+  ASSERT_GE(cli.steps.size(), 52u);
+  Studio s = make_studio(sc);
+  planner_step(s);
+  const Timeline* const one = s.run.timeline.get();
+  std::vector<std::string> logs;  // the run's log when each entry was taken
+  for (int k = 0; k < 50; ++k) {
+    logs.push_back(run_log_jsonl(s));
+    begin_edit(s);
+    drag_point(s, 3, s.doc.shape.polygon[3] + Vec3(0, 0.002, 0), DragKind::inextensible);  // no scene edit: the run goes on
+    planner_step(s);
+  }
+  ASSERT_EQ(timeline_size(s), 51);
+  EXPECT_EQ(s.run.timeline.get(), one);  // appended in place: never copied
+  EXPECT_EQ(s.run.timeline.use_count(), 51);  // the run and the 50 entries
+  for (const Snapshot& x : s.history.undo) EXPECT_EQ(x.timeline.get(), one);
+  EXPECT_EQ(s.run.timeline_bytes, s.run.timeline->bytes);
+  const std::string whole = run_log_jsonl(s);
+  for (int k = 49; k >= 0; --k) {
+    undo(s);
+    ASSERT_EQ(timeline_size(s), k + 1) << k;
+    EXPECT_EQ(run_log_jsonl(s), logs[k]) << k;
+    expect_same_state(s.run.planner, cli.after[k], "undo " + std::to_string(k));
+    EXPECT_EQ(s.run.timeline.get(), one);
+  }
+  EXPECT_EQ(one->steps.size(), 51u);  // the timeline holds the whole run still
+  // diverging: a new step from the 1-step prefix makes a new timeline (redo's entries keep the old)
+  planner_step(s);
+  EXPECT_NE(s.run.timeline.get(), one);
+  EXPECT_EQ(timeline_size(s), 2);
+  EXPECT_EQ(s.run.timeline->steps.size(), 2u);
+  EXPECT_EQ(plan_step_to_json(s.run.timeline->steps[1]).dump(), plan_step_to_json(cli.steps[1]).dump());
+  EXPECT_EQ(one->steps.size(), 51u);
+  for (int k = 0; k < 50; ++k) redo(s);
+  EXPECT_EQ(s.run.timeline.get(), one);
+  EXPECT_EQ(run_log_jsonl(s), whole);
+  expect_same_state(s.run.planner, cli.after[50], "redone");
+}
+
 // The timeline's bytes are what its steps hold; at the cap the run stops with a message, one step
 // short of it it does not; Reset and an edit that drops steps lift it.
 TEST(Timeline, TheCapStopsTheRunWithAMessage) {
@@ -1091,6 +1137,7 @@ TEST(Trail, PointsAreThePlansBaseAndTip) {
     p.control_points.assign(8, Vec3(i, 0, 0));
     t.steps.push_back(p), t.after.emplace_back(), t.samples.emplace_back();
   }
+  l.run.timeline_steps = t.steps.size();
   l.run.playhead = 10000;
   const Trail tr = build_trail(l, 0.0);
   EXPECT_LE(tr.steps.size(), static_cast<std::size_t>(kTrailMaxPoints) + 1);

@@ -71,21 +71,43 @@ void compute_pressures(Studio& s, Derived& d) {
   d.pressures = *inv;
 }
 
-// The timeline, written: the run's own copy first when an undo snapshot shares it.
-Timeline& writable_timeline(Run& r) {
-  if (!r.timeline) r.timeline = std::make_shared<Timeline>();
-  else if (r.timeline.use_count() > 1) r.timeline = std::make_shared<Timeline>(*r.timeline);
+// What the first n steps of a timeline hold.
+std::size_t prefix_bytes(const Timeline& t, std::size_t n) {
+  std::size_t b = 0;
+  for (std::size_t i = 0; i < n; ++i) b += timeline_step_bytes(t.steps[i], t.after[i], t.samples[i]);
+  return b;
+}
+
+// The timeline, to append the run's next step to: appended in place when the run's prefix is the whole
+// timeline (shared or not: a snapshot's prefix does not change); when it is shorter (an edit at a
+// scrubbed step, an undo), cut in place if nothing else holds it, else a new one from the prefix.
+Timeline& appendable_timeline(Run& r) {
+  if (!r.timeline) r.timeline = std::make_shared<Timeline>(), r.timeline_steps = 0, r.timeline_bytes = 0;
+  Timeline& t = *r.timeline;
+  const std::size_t n = r.timeline_steps;
+  if (t.steps.size() > n) {
+    if (r.timeline.use_count() == 1) {
+      t.steps.resize(n), t.after.resize(n), t.samples.resize(n);
+      t.bytes = r.timeline_bytes;
+    } else {
+      auto c = std::make_shared<Timeline>();
+      c->steps.assign(t.steps.begin(), t.steps.begin() + n);
+      c->after.assign(t.after.begin(), t.after.begin() + n);
+      c->samples.assign(t.samples.begin(), t.samples.begin() + n);
+      c->bytes = r.timeline_bytes;
+      r.timeline = std::move(c);
+    }
+  }
   return *r.timeline;
 }
 
-// The steps after the playhead are dropped: the run restarts from the step shown.
+// The steps after the playhead are dropped from the run (its prefix; the timeline itself is cut or
+// copied only when a new step is computed): the run restarts from the step shown.
 void truncate_timeline(Studio& s) {
-  if (s.run.playhead + 1 >= timeline_size(s)) return;
-  Timeline& t = writable_timeline(s.run);
   const std::size_t keep = static_cast<std::size_t>(s.run.playhead + 1);
-  t.steps.resize(keep), t.after.resize(keep), t.samples.resize(keep);
-  t.bytes = 0;
-  for (std::size_t i = 0; i < keep; ++i) t.bytes += timeline_step_bytes(t.steps[i], t.after[i], t.samples[i]);
+  if (keep >= s.run.timeline_steps) return;
+  s.run.timeline_steps = keep;
+  s.run.timeline_bytes = prefix_bytes(*s.run.timeline, keep);
   s.run.full = false;
 }
 
@@ -100,11 +122,12 @@ void record_time_sample(Studio& s, const PlanStep& step) {
     for (const SegmentInverse& g : s.derived.pressures->segments) t.pressures.insert(t.pressures.end(), g.pressures.begin(), g.pressures.end());
   PlanStep kept = step;
   kept.backbone = Backbone{};  // recomputed when scrubbed to (scrub_to)
-  Timeline& tl = writable_timeline(s.run);
+  Timeline& tl = appendable_timeline(s.run);
   tl.bytes += timeline_step_bytes(kept, s.run.planner, t);
   tl.steps.push_back(std::move(kept));
   tl.after.push_back(s.run.planner);
   tl.samples.push_back(std::move(t));
+  s.run.timeline_steps = tl.steps.size(), s.run.timeline_bytes = tl.bytes;
   s.run.playhead = static_cast<int>(tl.steps.size()) - 1;
   if (tl.bytes >= s.run.cap_bytes) {
     s.run.full = true;
@@ -142,7 +165,7 @@ void planarize(Studio& s);
 void planner_reset(Studio& s) {
   s.at_boundary = false;  // the shape is the planner's again: the last drag's boundary has ended
   s.run.planner = initial_state(s.doc.scene);
-  s.run.timeline = std::make_shared<Timeline>();
+  s.run.timeline = std::make_shared<Timeline>(), s.run.timeline_steps = 0, s.run.timeline_bytes = 0;
   s.run.playhead = -1, s.run.carry = 0.0, s.run.full = false;
   PlannerState probe = s.run.planner;
   const PlanStep first = plan_step(s.doc.scene, probe);  // the arm at t = 0, no step taken
@@ -177,11 +200,11 @@ void planner_step_back(Studio& s) {
   if (s.run.playhead >= 0) scrub_to(s, s.run.playhead - 1);
 }
 
-int timeline_size(const Studio& s) { return s.run.timeline ? static_cast<int>(s.run.timeline->steps.size()) : 0; }
+int timeline_size(const Studio& s) { return s.run.timeline ? static_cast<int>(s.run.timeline_steps) : 0; }
 
-const std::vector<TimeSample>& run_samples(const Studio& s) {
-  static const std::vector<TimeSample> none;
-  return s.run.timeline ? s.run.timeline->samples : none;
+std::span<const TimeSample> run_samples(const Studio& s) {
+  if (!s.run.timeline) return {};
+  return {s.run.timeline->samples.data(), static_cast<std::size_t>(timeline_size(s))};
 }
 
 std::size_t timeline_step_bytes(const PlanStep& p, const PlannerState& a, const TimeSample& t) {
@@ -252,18 +275,18 @@ void RealTimeMeter::add(double wall_s, double sim_s) {
 }
 
 std::string run_log_jsonl(const Studio& s) {
-  if (timeline_size(s) == 0) return "";
+  const int n = timeline_size(s);
+  if (n == 0) return "";
   const Timeline& tl = *s.run.timeline;
   std::string o;
-  for (const PlanStep& p : tl.steps) o += plan_step_to_json(p).dump() + "\n";
-  o += plan_summary_to_json(summarize(s.doc.scene, tl.after.back(), tl.steps.back())).dump() + "\n";
+  for (int i = 0; i < n; ++i) o += plan_step_to_json(tl.steps[i]).dump() + "\n";
+  o += plan_summary_to_json(summarize(s.doc.scene, tl.after[n - 1], tl.steps[n - 1])).dump() + "\n";
   return o;
 }
 
 std::string run_log_csv(const Studio& s) {
   std::string o = plan_csv_header();
-  if (s.run.timeline)
-    for (const PlanStep& p : s.run.timeline->steps) o += plan_step_csv_row(p);
+  for (int i = 0, n = timeline_size(s); i < n; ++i) o += plan_step_csv_row(s.run.timeline->steps[i]);
   return o;
 }
 
@@ -338,7 +361,7 @@ namespace {
 Snapshot snapshot(const Studio& s) {
   Snapshot x;
   x.doc = s.doc, x.planner = s.run.planner, x.last = s.run.last, x.scene_path = s.scene_path;
-  x.timeline = s.run.timeline, x.playhead = s.run.playhead;
+  x.timeline = s.run.timeline, x.timeline_steps = s.run.timeline_steps, x.timeline_bytes = s.run.timeline_bytes, x.playhead = s.run.playhead;
   x.at_boundary = s.at_boundary;
   for (const LogEntry& e : s.log.entries)
     if (e.state == "boundary" && !e.ended) x.boundary_messages.push_back(e);
@@ -347,8 +370,9 @@ Snapshot snapshot(const Studio& s) {
 void restore(Studio& s, const Snapshot& x) {
   s.doc = x.doc, s.run.planner = x.planner, s.run.last = x.last, s.scene_path = x.scene_path;
   s.run.timeline = x.timeline ? x.timeline : std::make_shared<Timeline>();
+  s.run.timeline_steps = x.timeline ? x.timeline_steps : 0, s.run.timeline_bytes = x.timeline ? x.timeline_bytes : 0;
   s.run.playhead = std::min(x.playhead, timeline_size(s) - 1);
-  s.run.full = s.run.timeline->bytes >= s.run.cap_bytes;
+  s.run.full = s.run.timeline_bytes >= s.run.cap_bytes;
   s.run.playing = false;
   s.at_boundary = false, s.drag_reason.clear(), s.drag_handle = -1, s.branch_note.clear();
   s.at_boundary = x.at_boundary;
@@ -692,7 +716,7 @@ OrderedJson state_json(const Studio& s) {
   pl["playing"] = s.run.playing;
   pl["playhead"] = s.run.playhead;  // the timeline step shown (-1: the start); its t is shown_t
   pl["timeline_steps"] = timeline_size(s);
-  pl["timeline_bytes"] = s.run.timeline ? s.run.timeline->bytes : 0;
+  pl["timeline_bytes"] = s.run.timeline_bytes;  // the run's prefix (the timeline, shared with undo, may hold more)
   pl["timeline_full"] = s.run.full;
   pl["speed"] = s.run.speed == kSpeedMax ? OrderedJson("max") : OrderedJson(s.run.speed);
   pl["playback"] = {{"wall_s", s.run.meter.total_wall}, {"sim_s", s.run.meter.total_sim}, {"real_time_factor", s.run.meter.factor}};

@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,11 @@ struct TimeSample {
 
 // The run as a timeline (issue 21): every step computed, as phstudio plan reports it (the PlanStep,
 // its backbone left out: 257 samples x 96 bytes, recomputed by scrub_to), the planner's state after it
-// (what a restart from there continues) and the time plots' sample. Shared between the run and the undo
-// snapshots (copied on the first write after a snapshot took it), so an undo entry costs no copy.
+// (what a restart from there continues) and the time plots' sample. Append-only and shared between the
+// run and the undo snapshots: each holds {timeline, steps} and sees the prefix [0, steps). A new step is
+// appended in place (even when shared: a snapshot's prefix does not change); only a run whose prefix is
+// shorter than the timeline (an edit at a scrubbed step, an undo) and that computes a new step makes a new
+// timeline from its prefix (or cuts it in place when nothing else holds it). An undo entry costs no copy.
 struct Timeline {
   std::vector<PlanStep> steps;       // steps[i]: phstudio plan's line i (t = i dt)
   std::vector<PlannerState> after;   // the planner's state after steps[i]
@@ -72,6 +76,8 @@ struct Run {
   std::optional<PlanStep> last;
   bool playing = false;
   std::shared_ptr<Timeline> timeline = std::make_shared<Timeline>();
+  std::size_t timeline_steps = 0;  // the run's steps: the prefix [0, timeline_steps) of *timeline
+  std::size_t timeline_bytes = 0;  // what that prefix holds (timeline_step_bytes summed)
   int playhead = -1;        // the timeline step shown; -1: the scene's start (no step taken)
   double speed = 1.0;       // playback: simulated seconds per wall second (kSpeedMax: max)
   double carry = 0.0;       // playback: the simulated time owed but not yet a whole step (s, < dt)
@@ -129,7 +135,8 @@ struct Snapshot {
   PlannerState planner;
   std::optional<PlanStep> last;
   std::string scene_path;  // undoing past an opened scene gives back the previous scene's file name
-  std::shared_ptr<Timeline> timeline;  // the run as it was (shared, never written through; null: empty)
+  std::shared_ptr<Timeline> timeline;  // the run as it was: its prefix [0, timeline_steps) (shared; null: empty)
+  std::size_t timeline_steps = 0, timeline_bytes = 0;
   int playhead = -1;
   bool at_boundary = false;             // the drag state it returns to, and the messages tied to it
   std::vector<LogEntry> boundary_messages;
@@ -207,7 +214,7 @@ void planner_reset(Studio& s);
 void scrub_to(Studio& s, int step);
 void planner_step_back(Studio& s);
 int timeline_size(const Studio& s);
-const std::vector<TimeSample>& run_samples(const Studio& s);
+std::span<const TimeSample> run_samples(const Studio& s);  // the run's prefix of the timeline's samples
 // The step shown at simulated time t (the nearest, clamped to the timeline; -1 when it is empty).
 int step_at_time(const Studio& s, double t);
 

@@ -931,7 +931,7 @@ void plots_panel(StudioApp& app) {
     plot("sigma", bs, {{&b.sigma, IM_COL32(220, 90, 90, 255), "|sigma|"}}, "s (m)", "|sigma| (J/m)", ImVec2(w, h));
     tip("The sliding variable sigma = |grad Phi| T + grad Phi along the backbone [3.53]: 0 when the tangent points down the potential. Phi is taken as an energy in J (k_att in J/m^2), so sigma is in J/m = N");
   }
-  const std::vector<TimeSample>& hist = run_samples(s);
+  const std::span<const TimeSample> hist = run_samples(s);
   // a click on a time plot shows that time (the timeline's step); the playhead is the white line
   const auto time_plot_click = [&](double t0, double t1) {
     const Box area = last_plot_area();  // the plot's axes (ui/plot.cpp's plot_layout)
@@ -1140,6 +1140,7 @@ std::string load_scene_text(StudioApp& app, const std::string& text, const std::
   Snapshot before;  // the scene left, with its run's timeline (shared, no copy): undo gives both back
   before.doc = app.studio.doc, before.planner = app.studio.run.planner, before.last = app.studio.run.last, before.scene_path = app.studio.scene_path;
   before.timeline = app.studio.run.timeline, before.playhead = app.studio.run.playhead;
+  before.timeline_steps = app.studio.run.timeline_steps, before.timeline_bytes = app.studio.run.timeline_bytes;
   keep.undo.push_back(before);
   MessageLog log = std::move(app.studio.log);  // the log goes on across scenes
   for (LogEntry& e : log.entries) e.ended = e.ended || !e.state.empty();  // the old scene's states are over
@@ -1289,7 +1290,7 @@ std::string plot_csv(const Studio& s, const std::string& name) {
     for (std::size_t i = 0; i < d.s.size(); ++i) o << d.s[i] << "," << d.kappa[i] << "," << d.tau[i] << "\n";
     return o.str();
   }
-  const std::vector<TimeSample>& h = run_samples(s);
+  const std::span<const TimeSample> h = run_samples(s);
   if (name == "energy" || name == "tip_error" || name == "clearance") {
     o << "t_s," << (name == "energy" ? "energy_per_m" : name == "tip_error" ? "tip_error_m" : "clearance_m") << "\n";
     for (const TimeSample& x : h) o << x.t << "," << (name == "energy" ? x.energy : name == "tip_error" ? x.tip_error : x.clearance) << "\n";
