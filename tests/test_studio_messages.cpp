@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -176,7 +177,7 @@ TEST(Numbers, TheFieldTextRoundTripsBitForBitAndTypedDigitsAreExact) {
     if (i % 2) {
       const std::uint64_t bits = rng();
       std::memcpy(&v, &bits, sizeof v);
-      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(v) || (v != 0 && std::abs(v) < std::numeric_limits<double>::min())) continue;  // subnormals are refused (below)
     } else {
       v = std::ldexp(std::uniform_real_distribution<double>(-1, 1)(rng), std::uniform_int_distribution<int>(-40, 40)(rng));
     }
@@ -203,7 +204,11 @@ TEST(Numbers, TheFieldTextRoundTripsBitForBitAndTypedDigitsAreExact) {
   EXPECT_EQ(pressure_in(250000.0, PressureUnit::kPa), 250.0);
   EXPECT_EQ(pressure_in(250000.0, PressureUnit::bar), 2.5);
   EXPECT_TRUE(same_bits(*parse_decimal(" -1.25e-2 "), -0.0125));
-  for (const char* bad : {"", "abc", "1e", "1.2.3", "--1", "1e999", ".", "0x10", "1 2"}) EXPECT_FALSE(parse_decimal(bad)) << bad;
+  for (const char* bad : {"", "abc", "1e", "1.2.3", "--1", "1e999", ".", "0x10", "1 2", "nan", "inf", "-inf", "1e-400", "1e-310"}) EXPECT_FALSE(parse_decimal(bad)) << bad;
+  // the edges of a double's normal range: its least normal number and its largest are taken, exactly
+  EXPECT_TRUE(same_bits(*parse_decimal("2.2250738585072014e-308"), std::numeric_limits<double>::min()));
+  EXPECT_TRUE(same_bits(*parse_decimal("1.7976931348623157e308"), std::numeric_limits<double>::max()));
+  EXPECT_TRUE(same_bits(*parse_decimal("0e-400"), 0.0));
 }
 
 // The scene writer and reader: typed 0.8, 0.33 and 0.05 are written as those digits, and a seeded set of

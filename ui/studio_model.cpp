@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -527,7 +528,7 @@ std::optional<double> parse_decimal(const std::string& text, int k) {
   if (i != end) return std::nullopt;
   const std::string shifted = mantissa + "e" + std::to_string(exponent - k);  // one rounding, by strtod
   const double v = std::strtod(shifted.c_str(), nullptr);
-  if (!std::isfinite(v)) return std::nullopt;
+  if (!std::isfinite(v) || errno == ERANGE) return std::nullopt;  // beyond a double's range, or under its normal range (lost digits)
   return v;
 }
 
@@ -536,6 +537,7 @@ void undo(Studio& s) {
   s.history.redo.push_back(snapshot(s));
   const Snapshot x = s.history.undo.back();
   s.history.undo.pop_back();
+  errno = 0;
   restore(s, x);
 }
 
