@@ -1061,8 +1061,15 @@ TEST(Playback, StepsFollowWallTimeAtEverySpeedWithinOneDt) {
       EXPECT_EQ(trace, trace2);
     }
   }
-  double carry = 0.0;
-  EXPECT_EQ(playback_steps(2.0, 1.0, dt, carry), 5);  // a 2 s hitch: 0.25 s counted
+  double carry = 0.0, dropped = -1.0;
+  EXPECT_EQ(playback_steps(2.0, 1.0, dt, carry, &dropped), 5);  // a 2 s hitch: 0.25 s counted
+  EXPECT_DOUBLE_EQ(dropped, 1.75);                              // the rest dropped, and reported
+  carry = 0.0;
+  EXPECT_EQ(playback_steps(0.4, 2.0, dt, carry, &dropped), 10);  // 2x: 0.5 s owed, 0.3 s dropped
+  EXPECT_NEAR(dropped, 0.3, 1e-15);
+  EXPECT_EQ(playback_steps(kMaxFrameWall, 1.0, dt, carry, &dropped), 5);  // at the bound: nothing dropped
+  EXPECT_EQ(dropped, 0.0);
+  carry = 0.0;
   EXPECT_EQ(playback_steps(0.016, kSpeedMax, dt, carry), -1);
   carry = 0.0;
   EXPECT_EQ(playback_steps(std::nan(""), 1.0, dt, carry), 0);
@@ -1098,6 +1105,15 @@ TEST(Trail, PointsAreThePlansBaseAndTip) {
     }
     ASSERT_EQ(tr.ghosts.size(), static_cast<std::size_t>(shown / 20 + 1));  // every 1 s = 20 steps of 0.05 s
     for (std::size_t g = 0; g < tr.ghosts.size(); ++g) {
+  // the accounting: owed = sim + dropped + carry (drop_carry moves the carry into dropped)
+  ph::ui::Run r;
+  r.carry = 0.03;
+  drop_carry(r);
+  EXPECT_EQ(r.carry, 0.0);
+  EXPECT_EQ(r.meter.total_dropped, 0.03);
+  r.meter.add(0.1, 0.05, 0.1, 0.05);
+  EXPECT_DOUBLE_EQ(r.meter.total_owed, 0.1);
+  EXPECT_DOUBLE_EQ(r.meter.total_dropped, 0.08);
       EXPECT_EQ(tr.ghosts[g].front(), cli.steps[20 * g].control_points.front());
       EXPECT_EQ(tr.ghosts[g].back(), cli.steps[20 * g].control_points.back());
     }

@@ -260,7 +260,7 @@ bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) 
     }
     scrub_to(s, a.by_time ? step_at_time(s, a.time) : a.index);
   } else if (a.action == "speed") {
-    s.run.speed = a.speed, s.run.carry = 0.0;
+    s.run.speed = a.speed, drop_carry(s.run);
   } else if (a.action == "reset") {
     planner_reset(s);
   } else if (a.action == "add_obstacle") {

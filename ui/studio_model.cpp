@@ -167,7 +167,8 @@ void planner_reset(Studio& s) {
   s.at_boundary = false;  // the shape is the planner's again: the last drag's boundary has ended
   s.run.planner = initial_state(s.doc.scene);
   s.run.timeline = std::make_shared<Timeline>(), s.run.timeline_steps = 0, s.run.timeline_bytes = 0;
-  s.run.playhead = -1, s.run.carry = 0.0, s.run.full = false;
+  drop_carry(s.run);
+  s.run.playhead = -1, s.run.full = false;
   PlannerState probe = s.run.planner;
   const PlanStep first = plan_step(s.doc.scene, probe);  // the arm at t = 0, no step taken
   s.run.last = first;
@@ -258,10 +259,12 @@ int step_at_time(const Studio& s, double t) {
   return static_cast<int>(std::clamp(std::lround(t / dt), 0L, static_cast<long>(n - 1)));
 }
 
-int playback_steps(double wall, double speed, double dt, double& carry) {
+int playback_steps(double wall, double speed, double dt, double& carry, double* dropped) {
+  if (dropped) *dropped = 0.0;
   if (speed == kSpeedMax) return -1;
   if (!(wall > 0) || !(speed > 0) || !(dt > 0) || !std::isfinite(wall) || !std::isfinite(speed)) return 0;
   const double owed = carry + speed * std::min(wall, kMaxFrameWall);
+  if (dropped) *dropped = speed * (wall - std::min(wall, kMaxFrameWall));
   int k = static_cast<int>(std::floor(owed / dt));
   carry = owed - k * dt;
   if (carry >= dt) ++k, carry -= dt;  // round-off at a whole number of steps
@@ -269,10 +272,16 @@ int playback_steps(double wall, double speed, double dt, double& carry) {
   return k;
 }
 
-void RealTimeMeter::add(double wall_s, double sim_s) {
+void drop_carry(Run& r) {
+  r.meter.total_dropped += r.carry;
+  r.carry = 0.0;
+}
+
+void RealTimeMeter::add(double wall_s, double sim_s, double owed_s, double dropped_s) {
   wall += wall_s, sim += sim_s;
   total_wall += wall_s, total_sim += sim_s;
   if (wall >= 0.5) factor = sim / wall, wall = sim = 0.0;
+  total_owed += owed_s, total_dropped += dropped_s;
 }
 
 std::string run_log_jsonl(const Studio& s) {
@@ -721,7 +730,8 @@ OrderedJson state_json(const Studio& s) {
   pl["timeline_bytes"] = s.run.timeline_bytes;  // the run's prefix (the timeline, shared with undo, may hold more)
   pl["timeline_full"] = s.run.full;
   pl["speed"] = s.run.speed == kSpeedMax ? OrderedJson("max") : OrderedJson(s.run.speed);
-  pl["playback"] = {{"wall_s", s.run.meter.total_wall}, {"sim_s", s.run.meter.total_sim}, {"real_time_factor", s.run.meter.factor}};
+  pl["playback"] = {{"wall_s", s.run.meter.total_wall}, {"sim_s", s.run.meter.total_sim}, {"owed_s", s.run.meter.total_owed},
+                    {"dropped_s", s.run.meter.total_dropped}, {"carry_s", s.run.carry}, {"real_time_factor", s.run.meter.factor}};
   j["planner"] = pl;
   if (d.pressures) {
     OrderedJson p = OrderedJson::array();

@@ -64,11 +64,16 @@ constexpr double kPlaybackSpeeds[] = {0.1, 0.25, 0.5, 1.0, 2.0, 5.0, kSpeedMax};
 constexpr double kMaxFrameWall = 0.25;
 
 // The achieved real-time factor: simulated over wall seconds, over windows of at least 0.5 s of wall time.
+// The playback's accounting over the whole of it: the simulated time the frames' wall time owed
+// (speed x wall) is what it simulated, plus what it chose not to (dropped: wall past kMaxFrameWall, the
+// owed steps a frame's budget did not hold, the rest when the run ended), plus the remainder carried
+// (under one dt): total_owed = total_sim + total_dropped + carry, a test's exact identity.
 struct RealTimeMeter {
   double wall = 0.0, sim = 0.0;
   double factor = -1.0;  // the last full window's (-1: none yet)
   double total_wall = 0.0, total_sim = 0.0;  // over the whole playback (--dump-state planner.playback)
-  void add(double wall_s, double sim_s);
+  double total_owed = 0.0, total_dropped = 0.0;  // (s; at kSpeedMax nothing is owed or dropped)
+  void add(double wall_s, double sim_s, double owed_s = 0.0, double dropped_s = 0.0);
 };
 
 struct Run {
@@ -222,7 +227,10 @@ int step_at_time(const Studio& s, double t);
 // up to kMaxFrameWall), at `speed` simulated seconds per wall second: whole steps of dt from the owed
 // time `carry` + speed wall, the remainder carried to the next frame (0 <= carry < dt). Pure and
 // deterministic; kSpeedMax returns -1 (the caller steps as long as its frame budget lasts).
-int playback_steps(double wall, double speed, double dt, double& carry);
+// `dropped` (optional) gets the simulated time the frame's wall past kMaxFrameWall would have owed.
+int playback_steps(double wall, double speed, double dt, double& carry, double* dropped = nullptr);
+// The carried remainder given up (a pause, a speed change, Reset): counted as dropped (RealTimeMeter).
+void drop_carry(Run& r);
 
 // The run's logs for the whole timeline: phstudio plan's JSON Lines (one plan_step_to_json a step, then
 // the summary line without planning_time: the studio times no run) and its CSV (plan --format csv).
