@@ -541,6 +541,29 @@ TEST(StudioInput, TypedNumbersAreStoredAndWrittenExactly) {
   EXPECT_EQ(s["undo_depth"].get<int>(), b["undo_depth"].get<int>() + 2) << "one undoable edit a field";
 }
 
+// Standard text editing in a field, with real keys: Ctrl+A selects the field's whole text, so what is
+// typed next replaces it (without it, "1" then "0.7" would read 10.7), and BackSpace edits it.
+TEST(StudioInput, CtrlASelectsAFieldsTextAndTypingReplacesIt) {
+  const json& b = baseline();
+  ASSERT_TRUE(b.contains("fields") && b["fields"].contains("radius (m)")) << b["fields"].dump();
+  const json& r = b["fields"]["radius (m)"];
+  const std::string centre = std::to_string(int(0.5 * (r[0].get<double>() + r[2].get<double>()))) + " " + std::to_string(int(0.5 * (r[1].get<double>() + r[3].get<double>())));
+  const auto keys = [](const std::string& text) {
+    std::string s;
+    for (char c : text) s += std::string("xdotool key ") + (c == '.' ? "period" : std::string(1, c)) + "; frames 2\n";
+    return s;
+  };
+  const std::string state = temp_dir() + "/ctrl_a.json";
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W " + centre + "; frames 2; xdotool click 1; frames 3\n" + keys("1") +
+                                  "xdotool key ctrl+a; frames 2\n" + keys("0.79") + "xdotool key BackSpace; frames 2\n" + keys("5") +
+                                  "xdotool keydown Return; frames 2; xdotool keyup Return; frames 3\n",
+                              state),
+            0);
+  const json s = read_json(state);
+  EXPECT_EQ(s["scene"]["obstacles"][0]["radius"].get<double>(), 0.75) << s["scene"]["obstacles"][0].dump();
+}
+
 // A phone-sized display (under 720 px) draws the side panels as a drawer over the 3D view, which keeps
 // the whole width; from 720 px they are columns beside it (each min(340, 28 % of the width)).
 TEST(StudioHeadless, ANarrowDisplayHasTheSidePanelsAsADrawerOverTheView) {
