@@ -56,8 +56,10 @@ Result<DragResult> drag_gl_point(const DragRequest& request, const GlInverseOpti
 // rotation that turns the base tangent A_0 i A_0* onto the base direction, then (inextensible) the
 // scale |A| -> sqrt(L / arc length) |A| [3.9]. The polygon is always the curve's own, so every shape is
 // exact; the minimum-norm step never moves the preimage along the gauge A Q(theta) or further than it
-// must, and each step is capped at 5 % of |A|, so the curve varies continuously with the cursor: it
-// stays on its branch (no branch is ever chosen; a switch is select_branch's, in the studio). Where the
+// must, and each step is capped at 5 % of |A|, so the curve varies continuously with the cursor: no
+// branch is ever chosen (a switch is select_branch's, in the studio). The guarantee is per step; a call
+// of max_iterations steps is not capped as a whole (up to 100 x 5 % of |A|), so a large jump of the
+// target in one call may end on another branch of the new polygon; small moves keep it. Where the
 // target cannot be reached the damped steps stop at the nearest shape they reach (a local minimum of
 // |g|), and the result says why.
 struct ShapeDragRequest {

@@ -82,6 +82,29 @@ TEST(Camera, DragTargetsTheViewPlaneOrTheLockedAxis) {
   }
 }
 
+// The planar drag's ray/plane point: on the plane and on the ray ahead of the eye; none behind the eye
+// (t <= 0) or for a ray within |cos| <= 0.05 of the plane, both sides of each threshold.
+TEST(Camera, RayPlanePointIsAheadAndNotGrazing) {
+  const Vec3 o(0.1, 0.2, 0.3), n = Vec3::UnitZ();
+  const auto ray_at = [&](double c, double height) {  // from `height` above the plane, |d . n| = c, going down
+    return Ray{o + Vec3(0.0, 0.0, height), Vec3(std::sqrt(1.0 - c * c), 0.0, -c)};
+  };
+  for (double c : {1.0, 0.5, 0.06, 0.051}) {
+    const Ray r = ray_at(c, 0.4);
+    const std::optional<Vec3> p = ray_plane_point(r, o, n);
+    ASSERT_TRUE(p) << c;
+    EXPECT_NEAR((*p - o).dot(n), 0.0, 1e-15) << c;                                       // on the plane
+    EXPECT_NEAR(((*p - r.origin) - (*p - r.origin).dot(r.direction) * r.direction).norm(), 0.0, 1e-14) << c;  // on the ray
+    EXPECT_GT((*p - r.origin).dot(r.direction), 0.0) << c;                               // ahead
+    EXPECT_NEAR((*p - r.origin).norm(), 0.4 / c, 1e-12 / c) << c;                        // t = h / cos
+  }
+  for (double c : {0.049, 0.02, 0.0}) EXPECT_FALSE(ray_plane_point(ray_at(c, 0.4), o, n)) << c;  // grazing
+  EXPECT_FALSE(ray_plane_point(ray_at(0.5, -0.4), o, n));  // below the plane going down: it is behind the eye
+  EXPECT_TRUE(ray_plane_point(Ray{o - Vec3(0, 0, 0.4), Vec3(0.0, 0.0, 1.0)}, o, n));  // below, going up: ahead
+  EXPECT_FALSE(ray_plane_point(Ray{o, Vec3(0.6, 0.0, 0.8)}, o, n));  // t = 0: the eye on the plane
+  EXPECT_FALSE(ray_plane_point(ray_at(0.5, 0.4), o, n, 0.6));  // the cutoff is the caller's
+}
+
 TEST(Camera, PickingTakesTheNearestWithinTheRadius) {
   const Vec2 vp(800, 600);
   const Camera c = test_camera(false);
@@ -1301,7 +1324,7 @@ TEST(StudioDrag, TheCbhaTableDragStaysOnItsBranch) {
 TEST(StudioDrag, EveryHandleOfEveryPresetFollowsTheCursorOrSaysWhy) {
   std::mt19937_64 rng(2020);
   std::uniform_real_distribution<double> angle(0.0, 2.0 * 3.14159265358979323846);
-  int moves = 0, under = 0, explained = 0;
+  int moves = 0, under = 0, explained = 0, unexplained = 0;
   std::map<std::string, int> reasons;
   for (const std::string& name : scene_presets()) {
     for (int k = 1; k <= 5; ++k) {
@@ -1318,26 +1341,27 @@ TEST(StudioDrag, EveryHandleOfEveryPresetFollowsTheCursorOrSaysWhy) {
         begin_edit(s);
         for (int i = 1; i <= 10; ++i) {
           const Vec2 cursor = start + 4.0 * i * dir;
-          Vec3 to;
-          if (s.derived.bending_plane) {  // the cursor ray in the bending plane through the base
-            const Ray r = pixel_ray(cam, cursor, vp);
-            const Vec3 n = *s.derived.bending_plane, o = s.doc.shape.polygon[0];
-            to = r.origin + ((o - r.origin).dot(n) / r.direction.dot(n)) * r.direction;
-          } else {
-            to = drag_target(cam, s.doc.shape.polygon[k], cursor, vp).value();
-          }
+          // as the window takes it: the bending plane's point when ahead and not grazing, else the view plane's
+          Vec3 to = drag_target(cam, s.doc.shape.polygon[k], cursor, vp).value();
+          if (s.derived.bending_plane)
+            if (std::optional<Vec3> on = ray_plane_point(pixel_ray(cam, cursor, vp), s.doc.shape.polygon[0], *s.derived.bending_plane)) to = *on;
           ASSERT_EQ(drag_point(s, k, to, DragKind::inextensible), "");
           ++moves;
           const double px = (project(cam, s.doc.shape.polygon[k], vp).value() - cursor).norm();
+          // an explanation is a stop (base ray, out of reach, cannot follow, cannot turn): "following: N mm
+          // to go" is no reason for being off the cursor, it is still on its way
+          const std::string why = s.drag_reason.substr(0, s.drag_reason.find_first_of("(:"));
+          const bool stop = !s.drag_reason.empty() && s.drag_reason.rfind("following", 0) != 0;
           if (px <= 3.0) ++under;
-          else if (!s.drag_reason.empty()) ++explained, ++reasons[s.drag_reason.substr(0, s.drag_reason.find_first_of("(:"))];
-          else ADD_FAILURE() << name << " point " << k << " dir " << d << " move " << i << ": " << px << " px off, no reason";
+          else if (stop) ++explained, ++reasons[why];
+          else ++unexplained, ++reasons["(none) " + why], ADD_FAILURE() << name << " point " << k << " dir " << d << " move " << i << ": " << px << " px off, reason '" << s.drag_reason << "'";
           EXPECT_NEAR(s.derived.length, s.doc.scene.robot.length, 1e-9 * s.doc.scene.robot.length);
         }
       }
     }
   }
-  std::printf("handles within 3 px of the cursor: %d of %d moves (%.1f %%); explained: %d\n", under, moves, 100.0 * under / moves, explained);
+  std::printf("handles within 3 px of the cursor: %d of %d moves (%.1f %%); off and stopped with a reason: %d (%.1f %%); off, no stop: %d\n", under,
+              moves, 100.0 * under / moves, explained, 100.0 * explained / moves, unexplained);
   for (const auto& [why, n] : reasons) std::printf("  %4d  %s\n", n, why.c_str());
   EXPECT_EQ(under + explained, moves);
   EXPECT_GT(under, 0.7 * moves);  // point 1 (on the base ray) explains itself: the rest follow
@@ -1388,8 +1412,12 @@ TEST(StudioDrag, PlanarFingersHavePlanarCurves) {
     check("dragged");
     EXPECT_EQ(turn_tip(s, s.derived.tip_direction + 0.2 * n.cross(s.derived.tip_direction)), "");
     check("tip turned");
-    for (int i = 0; i < 5; ++i) planner_step(s);
+    double worst = s.planar_fit_miss;
+    for (int i = 0; i < 5; ++i) planner_step(s), worst = std::max(worst, s.planar_fit_miss);
     check("planned");
+    // the shown arm is the planar fit of the planner's: it fits within its tolerance on these presets
+    EXPECT_LE(worst, kPlanarFitTolerance * s.doc.scene.robot.length) << name;
+    std::printf("%s: planar fit miss over 5 steps <= %.3g mm (tolerance %.3g mm)\n", name.c_str(), 1e3 * worst, 1e3 * kPlanarFitTolerance * s.doc.scene.robot.length);
     EXPECT_TRUE(state_json(s)["planar_curve"].get<bool>());
   }
   EXPECT_FALSE(make_studio(preset("cbha_table")).derived.bending_plane);
@@ -1404,7 +1432,8 @@ TEST(StudioDrag, ABranchSwitchIsReportedAndUndoable) {
   const int from = s.derived.branch, to = from == 0 ? 1 : 0;
   const std::string note = select_branch(s, to);
   EXPECT_EQ(s.derived.branch, to);
-  EXPECT_EQ(note.rfind("branch switched " + std::to_string(from) + " -> " + std::to_string(to), 0), 0u) << note;
+  // 1-based, as the Shape panel's "branch i+1" list
+  EXPECT_EQ(note.rfind("branch switched " + std::to_string(from + 1) + " -> " + std::to_string(to + 1) + " of ", 0), 0u) << note;
   EXPECT_EQ(state_json(s)["branch_note"].get<std::string>(), note);
   const PhCurve switched = s.doc.shape.curve;
   undo(s);
@@ -1414,6 +1443,54 @@ TEST(StudioDrag, ABranchSwitchIsReportedAndUndoable) {
   redo(s);
   for (std::size_t j = 0; j < switched.preimage.size(); ++j) EXPECT_EQ(norm(s.doc.shape.curve.preimage[j] - switched.preimage[j]), 0.0);
   EXPECT_EQ(select_branch(s, 99), "");  // not a branch: nothing happens
+}
+
+// The planar fit's miss is checked: a planner shape far out of the bending plane (finger_one with its
+// target lifted 0.6 L off the plane: the planner's arm leans out, its projection is short of L) cannot be
+// fitted within kPlanarFitTolerance L; the planner's shape is then kept (not planar) and one warning says
+// by how much the fit missed. The in-plane preset fits (PlanarFingersHavePlanarCurves).
+TEST(StudioDrag, APlanarFitThatMissesKeepsThePlannersShapeAndWarns) {
+  Scene sc = preset("finger_one");
+  const double L = sc.robot.length;
+  Studio probe = make_studio(sc);
+  ASSERT_TRUE(probe.derived.bending_plane);
+  sc.target.point += 0.6 * L * *probe.derived.bending_plane;
+  Studio s = make_studio(sc);
+  double worst = s.planar_fit_miss;
+  for (int i = 0; i < 40 && worst <= kPlanarFitTolerance * L; ++i) planner_step(s), worst = std::max(worst, s.planar_fit_miss);
+  std::printf("finger_one, target 0.6 L off the plane: planar fit miss %.3g mm (tolerance %.3g mm)\n", 1e3 * worst, 1e3 * kPlanarFitTolerance * L);
+  ASSERT_GT(worst, kPlanarFitTolerance * L) << "the case does not exercise a missing fit";
+  EXPECT_GT(s.planar_fit_miss, kPlanarFitTolerance * L);
+  EXPECT_FALSE(s.derived.planar_curve);  // the planner's own (spatial) shape is shown
+  int warned = 0;
+  for (const LogEntry& e : s.log.entries) warned += e.severity == Severity::warning && e.text.rfind("the planar fit of the planner's shape misses", 0) == 0;
+  EXPECT_EQ(warned, 1);  // once, not every step
+}
+
+// A scripted branch switch is said in the message log (the dumped state's log), 1-based, not only kept
+// in branch_note; it is not a script error (the message out-parameter stays empty).
+TEST(StudioDrag, AScriptedBranchSwitchIsInTheMessageLog) {
+  Studio s = make_studio(preset("cbha_table"));
+  ASSERT_GE(s.derived.branches.size(), 2u);
+  const int from = s.derived.branch, to = from == 0 ? 1 : 0;
+  Result<std::vector<ScriptAction>> a = parse_script(Json::parse(R"([{"action": "select_branch", "index": )" + std::to_string(to) + "}]"));
+  ASSERT_TRUE(a) << a.error().message();
+  const std::size_t n0 = s.log.entries.size();
+  std::string m;
+  EXPECT_TRUE(apply_model_action(s, (*a)[0], m));
+  EXPECT_EQ(m, "");
+  EXPECT_EQ(s.derived.branch, to);
+  ASSERT_GT(s.log.entries.size(), n0);
+  const std::string said = s.log.entries.back().text;
+  EXPECT_EQ(said, s.branch_note);
+  EXPECT_EQ(said.rfind("branch switched " + std::to_string(from + 1) + " -> " + std::to_string(to + 1) + " of " + std::to_string(s.derived.branches.size()), 0), 0u) << said;
+  EXPECT_EQ(s.log.entries.back().severity, Severity::info);
+  const auto log = state_json(s)["log"];
+  ASSERT_TRUE(log.is_array());
+  EXPECT_EQ(log.back()["text"].get<std::string>(), said);
+  int switches = 0;
+  for (const LogEntry& e : s.log.entries) switches += e.text.rfind("branch switched", 0) == 0;
+  EXPECT_EQ(switches, 1);
 }
 
 // The tip direction handle turns the tip tangent with the tip held (the tip drag alone cannot), on a
@@ -1429,6 +1506,15 @@ TEST(StudioDrag, TheTipDirectionHandleTurnsTheTip) {
   EXPECT_LT((s.doc.shape.polygon[5] - tip).norm(), 1e-9 * L) << s.drag_reason;
   EXPECT_NEAR(s.derived.length, L, 1e-12 * L);
   EXPECT_EQ(turn_tip(s, Vec3::Zero()), "the tip direction must be a finite nonzero vector");
+  // the ring's drag, both sides of its dead zone (0.05 L): 0.049 L from the tip, across the tangent, is
+  // ignored (no change); 0.051 L turns the tip toward it
+  const Vec3 across = s.derived.tip_direction.unitOrthogonal();
+  const PhCurve held = s.doc.shape.curve;
+  EXPECT_EQ(turn_tip_toward(s, s.derived.tip + 0.049 * L * across), "");
+  for (std::size_t j = 0; j < held.preimage.size(); ++j) EXPECT_EQ(norm(s.doc.shape.curve.preimage[j] - held.preimage[j]), 0.0);
+  const Vec3 toward = s.derived.tip + 0.051 * L * (s.derived.tip_direction + across).normalized();
+  EXPECT_EQ(turn_tip_toward(s, toward), "");
+  EXPECT_LT((s.derived.tip_direction - (toward - s.doc.shape.polygon[5]).normalized()).norm(), 1e-6) << s.drag_reason;
 }
 
 // Overlapping handles are pickable: two GL points 1 px apart on screen are both candidates, the one

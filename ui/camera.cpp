@@ -93,6 +93,14 @@ std::optional<int> pick_point(const Camera& c, const std::vector<Vec3>& points, 
   return best;
 }
 
+std::optional<Vec3> ray_plane_point(const Ray& ray, const Vec3& origin, const Vec3& normal, double min_cos) {
+  const double c = ray.direction.dot(normal);
+  if (!(std::abs(c) > min_cos)) return std::nullopt;  // grazing (or NaN)
+  const double t = (origin - ray.origin).dot(normal) / c;
+  if (!(t > 0.0)) return std::nullopt;  // behind the eye
+  return Vec3(ray.origin + t * ray.direction);
+}
+
 std::optional<Vec3> drag_target(const Camera& c, const Vec3& anchor, const Vec2& px, const Vec2& vp, int axis_lock) {
   const Ray ray = pixel_ray(c, px, vp);
   if (axis_lock >= 0 && axis_lock <= 2) {  // the point of the axis line nearest the ray

@@ -47,6 +47,12 @@ std::optional<int> pick_point(const Camera& c, const std::vector<Vec3>& points, 
 // nearest the cursor's ray).
 std::optional<Vec3> drag_target(const Camera& c, const Vec3& anchor, const Vec2& pixel, const Vec2& viewport, int axis_lock = -1);
 
+// Where the ray meets the plane through `origin` with unit normal `normal` (a planar actuator's drag:
+// the bending plane): origin + t d with t = (o - origin) . n / (d . n). None when the plane is behind
+// the eye (t <= 0) or the ray grazes it, |d . n| <= min_cos (the point would run off to the horizon;
+// 0.05 is a ray within 2.9 degrees of the plane): the caller falls back to drag_target.
+std::optional<Vec3> ray_plane_point(const Ray& ray, const Vec3& origin, const Vec3& normal, double min_cos = 0.05);
+
 // Mouse navigation.
 void orbit(Camera& c, double dx_px, double dy_px);            // left-drag on empty space
 void pan(Camera& c, double dx_px, double dy_px, double viewport_height_px);  // right / middle drag

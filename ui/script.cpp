@@ -291,7 +291,7 @@ bool apply_model_action(Studio& s, const ScriptAction& a, std::string& message) 
       message = "select_branch: no branch " + std::to_string(a.index) + " (the polygon has " + std::to_string(s.derived.branches.size()) + ")";
       return true;
     }
-    select_branch(s, a.index);
+    post_message(s, Severity::info, select_branch(s, a.index));  // reported in the log, as the UI's switch is
   } else {
     return false;
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "core/backbone.hpp"
 #include "core/drag.hpp"
@@ -586,8 +587,19 @@ void planarize(Studio& s) {
   const std::optional<Vec3> n = bending_plane_normal(s.doc.scene, s.doc.scene.robot.base_direction);
   if (!n) return;
   const Vec3 d = in_plane(base_direction(s), *n);
-  if (Result<PhCurve> c = planar_septic_fit(s.doc.shape.polygon, d, *n, s.doc.scene.robot.length))
+  const double L = s.doc.scene.robot.length, was = s.planar_fit_miss;
+  double miss = 0.0;
+  Result<PhCurve> c = planar_septic_fit(s.doc.shape.polygon, d, *n, L, &miss);
+  s.planar_fit_miss = c ? miss : std::numeric_limits<double>::infinity();
+  if (c && miss <= kPlanarFitTolerance * L) {
     s.doc.shape = shape_from_curve(*c, s.doc.shape.from_planner);
+    return;
+  }
+  // the unfitted shape is kept; said once when the fit goes bad (not on every step that stays bad)
+  if (was <= kPlanarFitTolerance * L)
+    post_message(s, Severity::warning,
+                 "the planar fit of the planner's shape misses its polygon by " + (c ? format_rounded(1e3 * miss, 3) + " mm" : c.error().message()) +
+                     " (over " + format_rounded(1e3 * kPlanarFitTolerance * L, 3) + " mm): the planner's shape is shown, not in the bending plane");
 }
 
 std::string apply_shape_drag(Studio& s, ShapeDragRequest& r, int handle) {
@@ -630,6 +642,12 @@ std::string turn_tip(Studio& s, const Vec3& direction) {
   return apply_shape_drag(s, r, 6);
 }
 
+std::string turn_tip_toward(Studio& s, const Vec3& point) {
+  const Vec3 d = point - s.derived.tip;
+  if (!(d.norm() >= kTipTurnDeadZone * s.doc.scene.robot.length)) return "";  // too near the tip (or not finite)
+  return turn_tip(s, d);
+}
+
 Vec3 tip_direction_handle(const Studio& s) { return s.derived.tip + 0.25 * s.doc.scene.robot.length * s.derived.tip_direction; }
 
 std::string select_branch(Studio& s, int index) {
@@ -641,7 +659,8 @@ std::string select_branch(Studio& s, int index) {
   s.doc.shape.from_planner = false;
   s.at_boundary = false, s.drag_reason.clear(), s.drag_handle = -1;
   update_derived(s);
-  s.branch_note = "branch switched " + std::to_string(from) + " -> " + std::to_string(s.derived.branch) + " of " + std::to_string(s.derived.branches.size()) +
+  // 1-based, as the Shape panel lists them ("branch 1" is branches[0])
+  s.branch_note = "branch switched " + std::to_string(from + 1) + " -> " + std::to_string(s.derived.branch + 1) + " of " + std::to_string(s.derived.branches.size()) +
                   ": energy " + format_rounded(e0, 4) + " -> " + format_rounded(s.derived.energy, 4) + " 1/m (undo to go back)";
   return s.branch_note;
 }

@@ -162,6 +162,10 @@ struct Studio {
   int drag_handle = -1;
   Vec3 drag_wanted = Vec3::Zero();
   std::string drag_reason;
+  // A planar actuator's shape is the planar fit of the planner's (planarize, core/drag.hpp
+  // planar_septic_fit): its miss |GL polygon - projected polygon| (m). Above kPlanarFitTolerance L the fit
+  // is not used (the planner's shape is shown) and a warning says so.
+  double planar_fit_miss = 0.0;
   std::string branch_note;  // the last branch switch, reported ("" when none since the last edit)
   std::optional<IkmSolution> tip_ikm;  // the tip drag's branch, continued while it lasts
   MessageLog log;            // the messages (post_message), state-tied ones synced by sync_state_messages
@@ -189,6 +193,11 @@ enum class DragKind { inextensible, free };
 std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind);
 // The tip direction handle: turns the tip tangent toward `direction`, the tip point held, length L.
 std::string turn_tip(Studio& s, const Vec3& direction);
+// The ring's drag: turns the tip toward `point` (where the handle is dragged to), unless `point` is within
+// kTipTurnDeadZone L of the tip, where the direction to it flips with any small cursor move: ignored ("").
+inline constexpr double kTipTurnDeadZone = 0.05;
+inline constexpr double kPlanarFitTolerance = 1e-2;  // of L (0.87 mm on finger_one's 87 mm): a least-squares fit, 1.7e-3 L there
+std::string turn_tip_toward(Studio& s, const Vec3& point);
 // The direction handle's position: the tip plus 0.25 L along the tip tangent.
 Vec3 tip_direction_handle(const Studio& s);
 // Switches to another septic with the same GL polygon (a ghost branch): the only way the branch changes.

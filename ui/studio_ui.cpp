@@ -331,7 +331,7 @@ void viewport_input(StudioApp& app, int w, int h) {
       app.dragging = StudioApp::Dragging::obstacle;
       begin_edit(s);
     } else if (std::optional<int> b = pick_ghost(s, v, mouse, vp)) {
-      select_branch(s, *b);  // a click on a ghost curve switches the arm to it
+      notify(app, select_branch(s, *b), Severity::info);  // a click on a ghost curve switches the arm to it, said in the log
     } else {
       v.selected_obstacle.reset();
       app.dragging = StudioApp::Dragging::orbit;
@@ -366,7 +366,7 @@ void viewport_input(StudioApp& app, int w, int h) {
     case StudioApp::Dragging::tip_direction:  // the handle 0.25 L ahead of the tip turns the tip tangent
       if (delta.norm() > 0) {
         if (std::optional<Vec3> to = drag_target(v.camera, tip_direction_handle(s), mouse, vp, lock)) {
-          const std::string msg = turn_tip(s, *to - s.derived.tip);
+          const std::string msg = turn_tip_toward(s, *to);  // ignored within 0.05 L of the tip (the direction would flip)
           if (!msg.empty()) app.host.message = msg;
         }
       }
@@ -374,10 +374,8 @@ void viewport_input(StudioApp& app, int w, int h) {
     case StudioApp::Dragging::point:
       if (delta.norm() > 0 && v.selected_point) {
         std::optional<Vec3> to = drag_target(v.camera, s.doc.shape.polygon[*v.selected_point], mouse, vp, lock);
-        if (s.derived.bending_plane && lock < 0) {  // a planar actuator: where the cursor's ray meets the bending plane
-          const Ray r = pixel_ray(v.camera, mouse, vp);
-          const Vec3 n = *s.derived.bending_plane, o = s.doc.shape.polygon[0];
-          if (std::abs(r.direction.dot(n)) > 1e-3) to = r.origin + ((o - r.origin).dot(n) / r.direction.dot(n)) * r.direction;
+        if (s.derived.bending_plane && lock < 0) {  // a planar actuator: where the cursor's ray meets the bending plane (ahead, not grazing)
+          if (std::optional<Vec3> on = ray_plane_point(pixel_ray(v.camera, mouse, vp), s.doc.shape.polygon[0], *s.derived.bending_plane)) to = on;
         }
         if (to) {
           const bool inext = app.inextensible != io.KeyCtrl;
@@ -688,7 +686,7 @@ void shape_panel(StudioApp& app) {
     for (std::size_t i = 0; i < d.branches.size(); ++i) {
       ImGui::PushID(static_cast<int>(i));
       const std::string label = (static_cast<int>(i) == d.branch ? "* " : "  ") + std::string("branch ") + std::to_string(i + 1) + ": E = " + fmt(d.branches[i].energy);
-      if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == d.branch)) select_branch(s, static_cast<int>(i));
+      if (ImGui::Selectable(label.c_str(), static_cast<int>(i) == d.branch)) notify(app, select_branch(s, static_cast<int>(i)), Severity::info);
       tip("Switch the arm to this curve (same GL polygon, same length, another energy)");
       ImGui::PopID();
     }
@@ -1167,7 +1165,10 @@ std::string save_scene(StudioApp& app, const std::string& path) {
 }
 
 bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& message) {
-  if (apply_model_action(app.studio, a, message)) return true;
+  if (apply_model_action(app.studio, a, message)) {
+    if (a.action == "select_branch" && message.empty()) app.host.message = app.posted_message = app.studio.branch_note;  // the status bar too (posted once)
+    return true;
+  }
   if (a.action == "view") {
     set_view(app, a.view);
   } else if (a.action == "export_logs") {
