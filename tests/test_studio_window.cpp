@@ -618,40 +618,61 @@ TEST(StudioInput, AClickOnTheStatusBarOpensTheMessageLog) {
   EXPECT_FALSE(read_json(twice)["log_open"].get<bool>());
 }
 
-// A real drag of a GL point (xdotool under Xvfb, issue 20): press on GL point 3 of the default preset's
-// opening arm, move 40 px right in 8 frames, release. The handle ends within 3 px of the cursor, or the
-// studio says why (drag_reason, written next to the handle); the length stays L, the camera does not
-// move.
-TEST(StudioInput, ARealDragKeepsTheHandleUnderTheCursor) {
-  const json& b = baseline();
-  const int vx = b["view"]["viewport"][0], vy = b["view"]["viewport"][1];
-  const ph::ui::Camera c = camera_of(b);
-  const ph::ui::Vec2 vp = viewport_size(b);
-  const ph::ui::Vec2 p0 = ph::ui::project(c, points_of(b["gl_polygon"])[3], vp).value();
+// A real drag of GL point 3 (xdotool under Xvfb, issue 20): press on it in the opened scene, move 40 px
+// right in 8 frames, release. Returns the opened state, the state after, and the handle's distance from
+// the cursor (px).
+struct RealPointDrag {
+  json before, after;
+  double off = 0.0;
+};
+RealPointDrag real_point_drag(const std::string& scene, const json& before, const std::string& name) {
+  const int vx = before["view"]["viewport"][0], vy = before["view"]["viewport"][1];
+  const ph::ui::Camera c = camera_of(before);
+  const ph::ui::Vec2 vp = viewport_size(before);
+  const ph::ui::Vec2 p0 = ph::ui::project(c, points_of(before["gl_polygon"])[3], vp).value();
   const std::string at = std::to_string(vx + int(std::lround(p0.x()))) + " " + std::to_string(vy + int(std::lround(p0.y())));
-  const std::string state = temp_dir() + "/point_drag.json";
-  ASSERT_EQ(studio_with_input(kDefault,
+  const std::string state = temp_dir() + "/" + name + ".json";
+  EXPECT_EQ(studio_with_input(scene,
                               "xdotool mousemove --window $W " + at + "; frames 2\n"
                               "xdotool mousedown 1; frames 2\n"
                               "for i in 1 2 3 4 5 6 7 8; do xdotool mousemove_relative 5 0; frames 1; done\n"
                               "frames 2; xdotool mouseup 1; frames 2",
                               state),
             0);
-  const json s = read_json(state);
-  expect_same_camera(s, b, "a handle drag does not orbit");
+  RealPointDrag r;
+  r.before = before, r.after = read_json(state);
   const ph::ui::Vec2 cursor(std::lround(p0.x()) + 40.0, std::lround(p0.y()));
-  const double off = (ph::ui::project(c, points_of(s["gl_polygon"])[3], vp).value() - cursor).norm();
-  std::printf("real drag of GL point 3: the handle %.2f px from the cursor; reason: '%s'\n", off, s["drag_reason"].get<std::string>().c_str());
-  EXPECT_TRUE(off <= 3.0 || !s["drag_reason"].get<std::string>().empty()) << off << " px";
-  EXPECT_GT((points_of(s["gl_polygon"])[3] - points_of(b["gl_polygon"])[3]).norm(), 0.0) << "the point moved";
-  EXPECT_NEAR(s["length"].get<double>(), s["prescribed_length"].get<double>(), 1e-9);
-  // The opening arm is nearly straight (max curvature 0.11 1/m, kappa L = 0.04): there the septics of
-  // its polygon cluster around the straight one (docs/gl.md, "nearly straight arms") and the branch
-  // index, the nearest of them in energy order, is not an identity; the drag is continuous (drag_shape),
-  // and the index is compared only for an arm bent past kappa_max L = 0.1.
-  std::printf("opening max curvature %.3g 1/m, branch %d -> %d of %d, energy %.4g -> %.4g\n", b["max_curvature"].get<double>(), b["branch"].get<int>(),
-              s["branch"].get<int>(), s["branches"].get<int>(), b["energy"].get<double>(), s["energy"].get<double>());
-  if (b["max_curvature"].get<double>() * b["prescribed_length"].get<double>() > 0.1) EXPECT_EQ(s["branch"], b["branch"]);
+  r.off = (ph::ui::project(c, points_of(r.after["gl_polygon"])[3], vp).value() - cursor).norm();
+  std::printf("real drag of GL point 3 (%s): the handle %.2f px from the cursor; reason: '%s'; max curvature %.3g 1/m, branch %d -> %d of %d\n",
+              name.c_str(), r.off, r.after["drag_reason"].get<std::string>().c_str(), before["max_curvature"].get<double>(), before["branch"].get<int>(),
+              r.after["branch"].get<int>(), r.after["branches"].get<int>());
+  return r;
+}
+
+// On the default preset the handle ends within 3 px of the cursor (it is reachable: no reason excuses
+// it); the length stays L, the camera does not move.
+TEST(StudioInput, ARealDragKeepsTheHandleUnderTheCursor) {
+  const json& b = baseline();
+  const RealPointDrag d = real_point_drag(kDefault, b, "point_drag");
+  expect_same_camera(d.after, b, "a handle drag does not orbit");
+  EXPECT_LE(d.off, 3.0) << "reason: " << d.after["drag_reason"];
+  EXPECT_GT((points_of(d.after["gl_polygon"])[3] - points_of(b["gl_polygon"])[3]).norm(), 0.0) << "the point moved";
+  EXPECT_NEAR(d.after["length"].get<double>(), d.after["prescribed_length"].get<double>(), 1e-9);
+}
+
+// The default preset's opening arm is nearly straight (kappa L = 0.04): there the septics of its polygon
+// cluster around the straight one (docs/gl.md, "nearly straight arms") and the branch index, the nearest
+// of them in energy order, is no identity. On a bent arm (kappa L > 0.1, checked) a real drag keeps the
+// branch index: the drag is continuous (drag_shape) and never picks another.
+TEST(StudioInput, ARealDragOfABentArmKeepsItsBranch) {
+  const std::string scene = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/cbha_table.json", opened = temp_dir() + "/bent_opened.json";
+  ASSERT_EQ(studio_with_input(scene, "frames 2", opened), 0);
+  const json b = read_json(opened);
+  ASSERT_GT(b["max_curvature"].get<double>() * b["prescribed_length"].get<double>(), 0.1) << "the preset's arm is bent";
+  const RealPointDrag d = real_point_drag(scene, b, "bent_drag");
+  EXPECT_GT((points_of(d.after["gl_polygon"])[3] - points_of(b["gl_polygon"])[3]).norm(), 0.0) << "the point moved";
+  EXPECT_EQ(d.after["branch"], b["branch"]);
+  EXPECT_NEAR(d.after["length"].get<double>(), d.after["prescribed_length"].get<double>(), 1e-9);
 }
 
 // The tip direction ring, dragged for real: 30 px up in 6 frames turns the tip's tangent with the tip
