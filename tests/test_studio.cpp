@@ -997,6 +997,52 @@ TEST(Timeline, UndoEntriesShareOneAppendOnlyTimeline) {
   expect_same_state(s.run.planner, cli.after[50], "redone");
 }
 
+// A Scene panel edit at a scrubbed time (issue 21 review): an actuator-only edit (E, p_max: not the
+// planner's) keeps the whole timeline and the playhead, the pressures shown the new actuator's; a planner
+// field (k_att) drops the steps after the playhead (the run goes on from there); L or the base's start
+// (the arm at t = 0) restarts the run from t = 0. Undo gives each run back.
+TEST(Timeline, APanelEditAtAScrubbedTimeKeepsCutsOrRestartsTheRun) {
+  const Scene sc = short_run("three_obstacles", 40);
+  ASSERT_TRUE(sc.actuator.has_value());
+  Studio s = make_studio(sc);
+  for (int k = 0; k < 40; ++k) planner_step(s);
+  ASSERT_EQ(timeline_size(s), 40);
+  scrub_to(s, 20);
+  const std::string whole = run_log_jsonl(s);
+  const int route = s.run.planner.route_step;
+  ASSERT_TRUE(s.derived.pressures.has_value());
+  const std::vector<double> p0 = s.derived.pressures->segments[0].pressures;
+  Scene a = s.doc.scene;
+  a.actuator->segments[0].E *= 2.0, a.actuator->segments[0].pressure_max *= 1.5;
+  begin_edit(s);
+  ASSERT_FALSE(set_scene(s, a).has_value());
+  EXPECT_EQ(timeline_size(s), 40);  // kept
+  EXPECT_EQ(s.run.playhead, 20);
+  EXPECT_EQ(s.run.planner.route_step, route);
+  EXPECT_EQ(run_log_jsonl(s), whole);
+  ASSERT_TRUE(s.derived.pressures.has_value());
+  EXPECT_NE(s.derived.pressures->segments[0].pressures, p0);  // the new actuator's
+  Scene k = s.doc.scene;
+  k.planner.k_att *= 1.5;
+  begin_edit(s);
+  ASSERT_FALSE(set_scene(s, k).has_value());
+  EXPECT_EQ(timeline_size(s), 21);  // cut after the playhead
+  EXPECT_EQ(s.run.playhead, 20);
+  Scene l = s.doc.scene;
+  l.robot.base_point += Vec3(0.01, 0.0, 0.0);  // (L must stay the actuator's segments' sum: the same path)
+  begin_edit(s);
+  ASSERT_FALSE(set_scene(s, l).has_value());
+  EXPECT_EQ(timeline_size(s), 0);  // restarted from t = 0
+  EXPECT_EQ(s.run.playhead, -1);
+  undo(s), undo(s);
+  EXPECT_EQ(timeline_size(s), 40);
+  EXPECT_EQ(s.run.playhead, 20);
+  EXPECT_EQ(run_log_jsonl(s), whole);
+  undo(s);
+  EXPECT_EQ(s.doc.scene.actuator->segments[0].E, sc.actuator->segments[0].E);
+  EXPECT_EQ(run_log_jsonl(s), whole);
+}
+
 // The timeline's bytes are what its steps hold; at the cap the run stops with a message, one step
 // short of it it does not; Reset and an edit that drops steps lift it.
 TEST(Timeline, TheCapStopsTheRunWithAMessage) {

@@ -702,9 +702,15 @@ std::optional<Error> set_scene(Studio& s, const Scene& scene) {
   if (!checked) return checked.error();
   const bool arm_changed = checked->robot.length != s.doc.scene.robot.length || checked->robot.base_point != s.doc.scene.robot.base_point ||
                            checked->robot.base_direction != s.doc.scene.robot.base_direction || checked->robot.heading != s.doc.scene.robot.heading;
+  // The actuator (E, I, Psi, p_max, chambers) and the name are not the planner's: the run and its
+  // timeline stay (the pressures shown from now on are the new actuator's).
+  OrderedJson was = scene_to_json(s.doc.scene), now = scene_to_json(*checked);
+  for (OrderedJson* j : {&was, &now}) j->erase("actuator"), j->erase("name");
+  const bool planner_changed = was != now;
   s.doc.scene = *checked;
-  if (arm_changed) planner_reset(s);
-  else scene_edited(s);
+  if (arm_changed) planner_reset(s);  // the arm at t = 0 (L, the base's start): the run starts again
+  else if (planner_changed) scene_edited(s);
+  else update_derived(s);
   return std::nullopt;
 }
 
