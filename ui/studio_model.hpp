@@ -186,8 +186,8 @@ void redo(Studio& s);
 enum class DragKind { inextensible, free };
 // Drags GL point k (1..5) toward `target` (world) by core/drag.hpp's drag_shape: the preimage moves by
 // minimum-norm steps so that the curve's own GL point k goes to the target, base and base direction
-// clamped; inextensible: the length stays exactly L. The shape varies continuously with the target, so a
-// drag never changes branch; a straight arm bends; a planar actuator's curve stays in its bending plane
+// clamped; inextensible: the length stays exactly L. The shape varies continuously with the target (each
+// step at most 5 % of |A|; a call is not capped as a whole): no branch is chosen; a straight arm bends; a planar actuator's curve stays in its bending plane
 // (the target is projected onto it). Where the target cannot be reached it stops at the nearest shape
 // (at_boundary) and drag_reason says why. Returns an error message or "".
 std::string drag_point(Studio& s, int k, const Vec3& target, DragKind kind);
