@@ -1231,6 +1231,22 @@ TEST(Trail, PointsAreThePlansBaseAndTip) {
   EXPECT_EQ(tr.steps.back(), 10000);
   EXPECT_EQ(tr.base.back(), Vec3(10000, 0, 0));
   EXPECT_TRUE(tr.ghosts.empty());
+  // the ghost arms are at most kTrailMaxGhosts: every 1 s (20 steps) while that fits, the spacing raised
+  // to ceil((shown + 1) / 200) steps past it (both sides of the bound: 200 ghosts at step 3980, not 201 at 4000)
+  ASSERT_EQ(sc.planner.dt, 0.05);
+  const auto ghosts = [&](int shown) {
+    l.run.playhead = shown;
+    return build_trail(l, 1.0);
+  };
+  const Trail at = ghosts(3980), past = ghosts(4000), far = ghosts(10000);
+  EXPECT_EQ(at.ghosts.size(), 200u);
+  EXPECT_EQ(at.ghost_steps[1], 20);
+  EXPECT_EQ(past.ghost_steps[1], 21);  // ceil(4001 / 200)
+  EXPECT_EQ(past.ghosts.size(), 191u);  // floor(4000 / 21) + 1
+  EXPECT_EQ(far.ghost_steps[1], 51);   // ceil(10001 / 200)
+  EXPECT_EQ(far.ghosts.size(), 197u);
+  EXPECT_EQ(far.ghosts[1].front(), Vec3(51, 0, 0));  // the arm at that step
+  for (const Trail* x : {&at, &past, &far}) EXPECT_LE(x->ghosts.size(), static_cast<std::size_t>(kTrailMaxGhosts));
 }
 
 // The run's logs are phstudio plan's: its JSON Lines (planning_time aside: the studio times no run)

@@ -176,8 +176,10 @@ Trail build_trail(const Studio& s, double ghost_every) {
   for (int i : tr.steps) tr.base.push_back(steps[i].base), tr.tip.push_back(steps[i].tip), tr.tip_error.push_back(steps[i].tip_error);
   const double dt = s.doc.scene.planner.dt;
   if (ghost_every > 0 && dt > 0) {
-    const int every = std::max(1, static_cast<int>(std::lround(ghost_every / dt)));
+    const int asked = std::max(1, static_cast<int>(std::min(std::round(ghost_every / dt), 1e9)));
+    const int every = std::max(asked, (shown + kTrailMaxGhosts) / kTrailMaxGhosts);  // ceil((shown + 1) / max)
     for (int i = 0; i <= shown; i += every) {
+      tr.ghost_steps.push_back(i);
       const std::vector<Vec3>& P = steps[i].control_points;
       std::vector<Vec3> curve;
       for (int j = 0; j <= 64 && !P.empty(); ++j) {  // de Casteljau on the Bezier points

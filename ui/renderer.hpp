@@ -77,13 +77,17 @@ class Renderer {
 // The trail (issue 21): the plan's base and tip at the timeline's steps 0..playhead (every step while
 // they are at most kTrailMaxPoints, else every k-th and the step shown), the tip error at each, and the
 // ghost arms: the ROM curve (its 8 Bezier points [3.26], 65 points along it) at the steps t = 0, N, 2N, ...
+// (N: ghost_every in steps, raised to ceil((playhead + 1) / kTrailMaxGhosts) so there are at most
+// kTrailMaxGhosts of them).
 struct Trail {
   std::vector<int> steps;
   std::vector<Vec3> base, tip;
   std::vector<double> tip_error;
   std::vector<std::vector<Vec3>> ghosts;
+  std::vector<int> ghost_steps;  // the step of each ghost
 };
 constexpr int kTrailMaxPoints = 4000;
+constexpr int kTrailMaxGhosts = 200;
 Trail build_trail(const Studio& s, double ghost_every);  // ghost_every <= 0: no ghost arms
 // The tip trail's colour: green within the planner's tolerance, yellow at 10 x, red from 100 x (log scale).
 std::array<float, 4> tip_error_color(double error, double tolerance);
