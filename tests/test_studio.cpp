@@ -1555,6 +1555,25 @@ TEST(StudioDrag, AScriptedBranchSwitchIsInTheMessageLog) {
   EXPECT_EQ(switches, 1);
 }
 
+// In the app (--script, the web page) the switch is in the status bar too, and posted once: the frame's
+// post_host_message does not log the status bar's text again.
+TEST(StudioDrag, AnAppBranchSwitchIsInTheStatusBarOnce) {
+  StudioApp app;
+  app.studio = make_studio(preset("cbha_table"));
+  ASSERT_GE(app.studio.derived.branches.size(), 2u);
+  Result<std::vector<ScriptAction>> a = parse_script(Json::parse(R"([{"action": "select_branch", "index": 1}])"));
+  ASSERT_TRUE(a) << a.error().message();
+  std::string m;
+  EXPECT_TRUE(apply_app_action(app, (*a)[0], m));
+  EXPECT_EQ(m, "");
+  EXPECT_EQ(app.host.message, app.studio.branch_note);
+  EXPECT_EQ(app.host.message.rfind("branch switched ", 0), 0u) << app.host.message;
+  post_host_message(app);
+  int logged = 0;
+  for (const LogEntry& e : app.studio.log.entries) logged += e.text == app.studio.branch_note;
+  EXPECT_EQ(logged, 1);
+}
+
 // The tip direction handle turns the tip tangent with the tip held (the tip drag alone cannot), on a
 // spatial preset; the handle sits 0.25 L ahead of the tip.
 TEST(StudioDrag, TheTipDirectionHandleTurnsTheTip) {
