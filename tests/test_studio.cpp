@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <filesystem>
 #include <random>
 #include <tuple>
@@ -1041,6 +1042,27 @@ TEST(Timeline, APanelEditAtAScrubbedTimeKeepsCutsOrRestartsTheRun) {
   undo(s);
   EXPECT_EQ(s.doc.scene.actuator->segments[0].E, sc.actuator->segments[0].E);
   EXPECT_EQ(run_log_jsonl(s), whole);
+}
+
+// The scrubber's label tells the start (no step, playhead -1) from step 0, both at t = 0 (issue 21
+// review), and every step of a run from every other.
+TEST(Timeline, TheScrubberLabelsTheStartAndEveryStepApart) {
+  Studio s = make_studio(short_run("one_obstacle", 30));
+  for (int k = 0; k < 30; ++k) planner_step(s);
+  ASSERT_EQ(timeline_size(s), 30);
+  std::set<std::string> labels;
+  for (int k = -1; k < 30; ++k) {
+    scrub_to(s, k);
+    ASSERT_EQ(s.run.playhead, k);
+    labels.insert(timeline_label(s));
+  }
+  EXPECT_EQ(labels.size(), 31u);
+  scrub_to(s, -1);
+  EXPECT_EQ(timeline_label(s), "start (no step), t = 0.00 s");
+  scrub_to(s, 0);
+  EXPECT_EQ(timeline_label(s), "step 1 of 30, t = 0.00 s");
+  scrub_to(s, 29);
+  EXPECT_EQ(timeline_label(s), "step 30 of 30, t = 1.45 s");
 }
 
 // The timeline's bytes are what its steps hold; at the cap the run stops with a message, one step

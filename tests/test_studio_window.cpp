@@ -295,6 +295,29 @@ TEST(StudioInput, ArrowKeysStepTheTimelineAndSpacePlays) {
   EXPECT_GT(p["planner"]["playback"]["sim_s"].get<double>(), 0.0);
 }
 
+// The scrubber under the view reaches the start (issue 21 review: a float slider over t could not show
+// step -1): a real drag (xdotool) from its middle past its left end shows the start (playhead -1, no step),
+// past its right end the last step; the timeline is kept either way. (At 1280x800 the bar under the view
+// spans x 447-782 at y 760, from the screenshot.)
+TEST(StudioInput, TheScrubberReachesTheStartAndTheEnd) {
+  const std::string script = temp_dir() + "/scrubber_script.json", left = temp_dir() + "/scrub_left.json", right = temp_dir() + "/scrub_right.json";
+  std::ofstream(script) << json::array({{{"action", "play"}, {"steps", 40}}, {{"action", "scrub"}, {"step", 20}}}).dump();
+  const std::string args = kDefault + " --script " + script;
+  const auto drag = [](int to) {
+    return "xdotool mousemove --window $W 615 760; frames 3; xdotool mousedown 1; frames 3; xdotool mousemove --window $W " + std::to_string((615 + to) / 2) +
+           " 760; frames 3; xdotool mousemove --window $W " + std::to_string(to) + " 760; frames 3; xdotool mouseup 1; frames 3";
+  };
+  ASSERT_EQ(studio_with_input(args, drag(250), left), 0);
+  const json l = read_json(left);
+  EXPECT_EQ(l["planner"]["playhead"], -1);
+  EXPECT_EQ(l["planner"]["timeline_steps"], 40);
+  EXPECT_EQ(l["planner"]["shown_t"], 0.0);
+  ASSERT_EQ(studio_with_input(args, drag(930), right), 0);
+  const json r = read_json(right);
+  EXPECT_EQ(r["planner"]["playhead"], 39);
+  EXPECT_EQ(r["planner"]["timeline_steps"], 40);
+}
+
 // HiDPI: --ui-scale 2 draws the UI twice as large (the menu bar, so the viewport's top, doubles).
 TEST(StudioInput, TheUiScalesForHiDpi) {
   const json& b = baseline();

@@ -203,6 +203,13 @@ void planner_step_back(Studio& s) {
   if (s.run.playhead >= 0) scrub_to(s, s.run.playhead - 1);
 }
 
+std::string timeline_label(const Studio& s) {
+  char b[96];
+  if (s.run.playhead < 0) std::snprintf(b, sizeof b, "start (no step), t = %.2f s", shown_t(s));
+  else std::snprintf(b, sizeof b, "step %d of %d, t = %.2f s", s.run.playhead + 1, timeline_size(s), shown_t(s));
+  return b;
+}
+
 int timeline_size(const Studio& s) { return s.run.timeline ? static_cast<int>(s.run.timeline_steps) : 0; }
 
 std::span<const TimeSample> run_samples(const Studio& s) {

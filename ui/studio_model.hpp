@@ -228,6 +228,9 @@ void planner_reset(Studio& s);
 void scrub_to(Studio& s, int step);
 void planner_step_back(Studio& s);
 int timeline_size(const Studio& s);
+// The scrubber's label: "start (no step), t = 0.00 s" at the scene's start (playhead -1), else
+// "step k of n, t = ... s" (k = playhead + 1), so the start and step 0 (both at t = 0) differ.
+std::string timeline_label(const Studio& s);
 std::span<const TimeSample> run_samples(const Studio& s);  // the run's prefix of the timeline's samples
 // The step shown at simulated time t (the nearest, clamped to the timeline; -1 when it is empty).
 int step_at_time(const Studio& s, double t);

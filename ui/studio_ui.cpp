@@ -708,17 +708,17 @@ void speed_combo(Studio& s) {
 // The timeline's scrubber: the run's time in s; dragging it shows that step (the playback pauses).
 void timeline_scrubber(Studio& s, float width) {
   const int n = timeline_size(s);
-  const double dt = s.doc.scene.planner.dt;
-  float t = static_cast<float>(std::max(0, s.run.playhead) * dt), end = static_cast<float>(std::max(0, n - 1) * dt);
+  int v = s.run.playhead + 1;  // over the steps: 0 the start (playhead -1), k the timeline's step k - 1
+  std::string label = timeline_label(s);
+  for (std::size_t i = label.find('%'); i != std::string::npos; i = label.find('%', i + 2)) label.insert(i, "%");  // a format
   ImGui::SetNextItemWidth(width);
   ImGui::BeginDisabled(n == 0);
-  if (ImGui::SliderFloat("##timeline", &t, 0.0f, std::max(end, 1e-6f), "t = %.2f s", ImGuiSliderFlags_AlwaysClamp)) {
+  if (ImGui::SliderInt("##timeline", &v, 0, std::max(n, 1), label.c_str(), ImGuiSliderFlags_AlwaysClamp)) {
     s.run.playing = false;
-    const int k = step_at_time(s, t);
-    if (k != s.run.playhead) scrub_to(s, k);
+    if (v - 1 != s.run.playhead) scrub_to(s, v - 1);
   }
   ImGui::EndDisabled();
-  tip("The run's timeline: every step computed is kept; drag to show the arm, the base, the obstacles and every panel at that time");
+  tip("The run's timeline, a step a notch from the start (no step taken) to the last step computed: every step is kept; drag to show the arm, the base, the obstacles and every panel at that step");
 }
 
 void planner_panel(StudioApp& app) {
