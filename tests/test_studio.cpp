@@ -1173,6 +1173,74 @@ TEST(Playback, StepsFollowWallTimeAtEverySpeedWithinOneDt) {
   EXPECT_DOUBLE_EQ(m.factor, 1.0);
   m.add(0.5, 0.25);
   EXPECT_DOUBLE_EQ(m.factor, 0.5);
+  // the accounting: owed = sim + dropped + carry (drop_carry moves the carry into dropped)
+  ph::ui::Run r;
+  r.carry = 0.03;
+  drop_carry(r);
+  EXPECT_EQ(r.carry, 0.0);
+  EXPECT_EQ(r.meter.total_dropped, 0.03);
+  r.meter.add(0.1, 0.05, 0.1, 0.05);
+  EXPECT_DOUBLE_EQ(r.meter.total_owed, 0.1);
+  EXPECT_DOUBLE_EQ(r.meter.total_dropped, 0.08);
+}
+
+// A frame of playback accounts for all the time it owes (issue 21 review), deterministically: frames of
+// seeded wall times (8-40 ms, every 17th a 0.3 s hitch) with a budget of 3 steps a frame on every 5th,
+// a pause, a speed change and the run's end: after every frame owed = sim + dropped + carry (round-off),
+// and a controlled frame drops exactly its hitch and the steps its budget did not hold.
+TEST(Playback, AFrameAccountsForTheTimeItDoesNotSimulate) {
+  Studio s = make_studio(short_run("concave_trap", 120));
+  const double dt = s.doc.scene.planner.dt;
+  s.run.speed = 1.0, s.run.playing = true;
+  int budget = 0;  // steps a frame's budget holds (0: no limit)
+  int in_frame = 0;
+  const std::function<bool()> over = [&] { return budget > 0 && ++in_frame >= budget; };
+  const auto frame = [&](double wall) {
+    in_frame = 0;
+    playback_frame(s, wall, over);
+  };
+  const auto identity = [&](const std::string& where) {
+    const RealTimeMeter& m = s.run.meter;
+    EXPECT_NEAR(m.total_sim + m.total_dropped + s.run.carry, m.total_owed, 1e-9) << where;
+    EXPECT_NEAR(m.total_sim, (s.run.playhead + 1) * dt, 1e-9) << where;
+  };
+  // a controlled frame: 0.3 s at 1x is 0.25 s counted (5 steps), a budget of 2: 0.05 + 3 dt dropped
+  budget = 2;
+  frame(0.3);
+  EXPECT_EQ(s.run.playhead, 1);
+  EXPECT_NEAR(s.run.meter.total_dropped, 0.05 + 3 * dt, 1e-12);
+  EXPECT_EQ(s.run.carry, 0.0);
+  identity("controlled");
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> wall(0.008, 0.040);
+  int frames = 0;
+  double dropped_before = s.run.meter.total_dropped;
+  bool dropped_by_budget = false;
+  while ((s.run.playing || frames == 40) && frames < 20000) {  // (paused in frame 40 only)
+    ++frames;
+    budget = frames % 5 == 0 ? 3 : 0;
+    if (frames == 40) s.run.playing = false;  // a pause of one frame: its carry is dropped
+    if (frames == 41) s.run.playing = true;
+    if (frames == 60) s.run.speed = 2.0, drop_carry(s.run);
+    frame(frames % 17 == 0 ? 0.3 : wall(rng));
+    if (budget > 0 && s.run.meter.total_dropped > dropped_before + 1e-12) dropped_by_budget = true;
+    dropped_before = s.run.meter.total_dropped;
+    identity("frame " + std::to_string(frames));
+  }
+  EXPECT_FALSE(s.run.playing);  // the run ended (120 steps: max_steps)
+  EXPECT_EQ(timeline_size(s), 120);
+  EXPECT_GT(frames, 60);  // the pause and the speed change happened during the run
+  EXPECT_TRUE(dropped_by_budget);
+  frame(0.016);  // a frame after the end: the carry left is dropped
+  EXPECT_EQ(s.run.carry, 0.0);
+  identity("after the end");
+  // max without a clock: one step a frame, nothing owed or dropped
+  Studio m = make_studio(short_run("three_obstacles", 10));
+  m.run.speed = kSpeedMax, m.run.playing = true;
+  playback_frame(m, 0.016, nullptr);
+  EXPECT_EQ(m.run.playhead, 0);
+  EXPECT_EQ(m.run.meter.total_owed, 0.0);
+  EXPECT_EQ(m.run.meter.total_dropped, 0.0);
 }
 
 // The trail's points are the plan's base and tip at every step up to the one shown, its colour the

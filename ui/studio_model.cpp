@@ -285,6 +285,29 @@ void drop_carry(Run& r) {
   r.carry = 0.0;
 }
 
+void playback_frame(Studio& s, double wall, const std::function<bool()>& over_budget) {
+  if (!s.run.playing) {
+    drop_carry(s.run);
+    return;
+  }
+  const double dt = s.doc.scene.planner.dt;
+  double dropped = 0.0;  // the simulated time owed and not simulated (RealTimeMeter)
+  const int owed = playback_steps(wall, s.run.speed, dt, s.run.carry, &dropped);
+  const int before = s.run.playhead;
+  for (int k = 0; s.run.playing && (owed < 0 || k < owed); ++k) {
+    if (k > 0 && over_budget && over_budget()) break;
+    if (owed < 0 && !over_budget && k > 0) break;  // max without a clock: a step a frame
+    planner_step(s);
+  }
+  const int taken = s.run.playhead - before;
+  if (owed >= 0 && taken < owed) {  // over budget, or the run ended: the rest of the debt is dropped
+    dropped += (owed - taken) * dt;
+    drop_carry(s.run);
+  }
+  // owed: this frame's speed x wall (the carry that came in was owed by an earlier frame)
+  s.run.meter.add(wall, taken * dt, owed >= 0 ? s.run.speed * wall : 0.0, owed >= 0 ? dropped : 0.0);
+}
+
 void RealTimeMeter::add(double wall_s, double sim_s, double owed_s, double dropped_s) {
   wall += wall_s, sim += sim_s;
   total_wall += wall_s, total_sim += sim_s;

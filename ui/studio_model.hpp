@@ -243,6 +243,12 @@ int step_at_time(const Studio& s, double t);
 int playback_steps(double wall, double speed, double dt, double& carry, double* dropped = nullptr);
 // The carried remainder given up (a pause, a speed change, Reset): counted as dropped (RealTimeMeter).
 void drop_carry(Run& r);
+// One frame of real-time playback, `wall` seconds after the last: the steps playback_steps owes, each
+// after the first only while over_budget() says no (the UI: 33 ms of computing; null: no clock, and max
+// then takes one step a frame); the owed time not simulated (over budget, the run ended) is dropped, and
+// the meter gets wall, the simulated time, the owed (speed x wall) and the dropped. Not playing: the
+// carry is dropped.
+void playback_frame(Studio& s, double wall, const std::function<bool()>& over_budget);
 
 // The run's logs for the whole timeline: phstudio plan's JSON Lines (one plan_step_to_json a step, then
 // the summary line without planning_time: the studio times no run) and its CSV (plan --format csv).

@@ -1324,30 +1324,10 @@ namespace {
 // drops the debt rather than freezing the window); max: steps for the whole budget. The achieved
 // real-time factor is measured over the simulated time actually shown.
 void playback(StudioApp& app) {
-  Studio& s = app.studio;
-  if (!s.run.playing) {
-    drop_carry(s.run);
-    return;
-  }
-  const double wall = app.host.frame_ms / 1000.0, dt = s.doc.scene.planner.dt;
-  double dropped = 0.0;  // the simulated time owed and not simulated (RealTimeMeter)
-  const int owed = playback_steps(wall, s.run.speed, dt, s.run.carry, &dropped);
   const double start = app.host.clock_us ? app.host.clock_us() : 0.0, budget_us = 1e6 / 30.0;
-  const auto over_budget = [&] { return app.host.clock_us && app.host.clock_us() - start > budget_us; };
-  const int before = s.run.playhead;
-  for (int k = 0; s.run.playing && (owed < 0 || k < owed); ++k) {
-    if (k > 0 && over_budget()) break;
-    if (owed < 0 && !app.host.clock_us && k > 0) break;  // max without a clock: a step a frame
-    planner_step(s);
-  }
-  const int taken = s.run.playhead - before;
-  if (owed >= 0 && taken < owed) {  // over budget, or the run ended: the rest of the debt is dropped
-    dropped += (owed - taken) * dt;
-    drop_carry(s.run);
-  }
-  // owed: this frame's speed x wall (the carry that came in was owed by an earlier frame)
-  const double owed_s = owed >= 0 ? s.run.speed * wall : 0.0;
-  s.run.meter.add(wall, taken * dt, owed_s, owed >= 0 ? dropped : 0.0);
+  std::function<bool()> over_budget;
+  if (app.host.clock_us) over_budget = [&] { return app.host.clock_us() - start > budget_us; };
+  playback_frame(app.studio, app.host.frame_ms / 1000.0, over_budget);
 }
 }  // namespace
 
