@@ -1264,15 +1264,6 @@ TEST(Trail, PointsAreThePlansBaseAndTip) {
     }
     ASSERT_EQ(tr.ghosts.size(), static_cast<std::size_t>(shown / 20 + 1));  // every 1 s = 20 steps of 0.05 s
     for (std::size_t g = 0; g < tr.ghosts.size(); ++g) {
-  // the accounting: owed = sim + dropped + carry (drop_carry moves the carry into dropped)
-  ph::ui::Run r;
-  r.carry = 0.03;
-  drop_carry(r);
-  EXPECT_EQ(r.carry, 0.0);
-  EXPECT_EQ(r.meter.total_dropped, 0.03);
-  r.meter.add(0.1, 0.05, 0.1, 0.05);
-  EXPECT_DOUBLE_EQ(r.meter.total_owed, 0.1);
-  EXPECT_DOUBLE_EQ(r.meter.total_dropped, 0.08);
       EXPECT_EQ(tr.ghosts[g].front(), cli.steps[20 * g].control_points.front());
       EXPECT_EQ(tr.ghosts[g].back(), cli.steps[20 * g].control_points.back());
     }

@@ -271,8 +271,8 @@ int playback_steps(double wall, double speed, double dt, double& carry, double* 
   if (dropped) *dropped = 0.0;
   if (speed == kSpeedMax) return -1;
   if (!(wall > 0) || !(speed > 0) || !(dt > 0) || !std::isfinite(wall) || !std::isfinite(speed)) return 0;
-  const double owed = carry + speed * std::min(wall, kMaxFrameWall);
   if (dropped) *dropped = speed * (wall - std::min(wall, kMaxFrameWall));
+  const double owed = carry + speed * std::min(wall, kMaxFrameWall);
   int k = static_cast<int>(std::floor(owed / dt));
   carry = owed - k * dt;
   if (carry >= dt) ++k, carry -= dt;  // round-off at a whole number of steps
@@ -311,8 +311,8 @@ void playback_frame(Studio& s, double wall, const std::function<bool()>& over_bu
 void RealTimeMeter::add(double wall_s, double sim_s, double owed_s, double dropped_s) {
   wall += wall_s, sim += sim_s;
   total_wall += wall_s, total_sim += sim_s;
-  if (wall >= 0.5) factor = sim / wall, wall = sim = 0.0;
   total_owed += owed_s, total_dropped += dropped_s;
+  if (wall >= 0.5) factor = sim / wall, wall = sim = 0.0;
 }
 
 std::string run_log_jsonl(const Studio& s) {
@@ -567,6 +567,7 @@ std::optional<double> parse_decimal(const std::string& text, int k) {
   }
   if (i != end) return std::nullopt;
   const std::string shifted = mantissa + "e" + std::to_string(exponent - k);  // one rounding, by strtod
+  errno = 0;
   const double v = std::strtod(shifted.c_str(), nullptr);
   if (!std::isfinite(v) || errno == ERANGE) return std::nullopt;  // beyond a double's range, or under its normal range (lost digits)
   return v;
@@ -577,7 +578,6 @@ void undo(Studio& s) {
   s.history.redo.push_back(snapshot(s));
   const Snapshot x = s.history.undo.back();
   s.history.undo.pop_back();
-  errno = 0;
   restore(s, x);
 }
 
