@@ -403,6 +403,7 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
+  ui::WidgetScope widgets;  // the widgets' state, this context's (ui/plot.hpp)
   ImGui::GetIO().IniFilename = nullptr;  // deterministic layout: no imgui.ini
   ImGui::StyleColorsDark();
   std::unique_ptr<Platform> platform;
@@ -607,6 +608,7 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
   for (int k = 0; k < steps; ++k) ui::planner_step(app->studio);
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
+  ui::WidgetScope widgets;  // the widgets' state, this context's (ui/plot.hpp)
   ImGui::GetIO().IniFilename = nullptr;
   ImGui::StyleColorsDark();
   auto platform = std::make_unique<EglPlatform>();

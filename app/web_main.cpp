@@ -298,6 +298,7 @@ int main(int argc, char** argv) {
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
+  static ph::ui::WidgetScope widgets;  // the widgets' state (ui/plot.hpp), as long as the page, like `web`
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in a browser
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(web.window, true);

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -256,6 +257,7 @@ class FieldTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ImGui::CreateContext();
+    widgets_ = std::make_unique<WidgetScope>();
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = nullptr;
     io.DisplaySize = ImVec2(800, 600);
@@ -265,7 +267,11 @@ class FieldTest : public ::testing::Test {
     int w = 0, h = 0;
     io.Fonts->GetTexDataAsRGBA32(&px, &w, &h);
   }
-  void TearDown() override { ImGui::DestroyContext(); }
+  void TearDown() override {
+    widgets_.reset();
+    ImGui::DestroyContext();
+  }
+  std::unique_ptr<WidgetScope> widgets_;
   // One frame with the field; `focus` puts the keyboard on it first.
   bool frame(double& v, int k, std::string& error, bool focus = false) {
     ImGui::NewFrame();
@@ -313,6 +319,30 @@ TEST_F(FieldTest, TypedDigitsAreStoredExactly) {
   EXPECT_FALSE(type(v, 0, "1e", error));
   EXPECT_TRUE(same_bits(v, keep));
   EXPECT_NE(error.find("radius (m): '1e' is not a number"), std::string::npos) << error;
+}
+
+// The widgets' state is its ImGui context's (WidgetScope), not the program's: a field drawn in one context
+// is in that context's field_rects and not in another's; each context keeps its own.
+TEST_F(FieldTest, EachContextKeepsItsOwnWidgetState) {
+  std::string error;
+  double v = 0.25;
+  frame(v, 0, error);
+  ASSERT_EQ(field_rects().size(), 1u);
+  ImGuiContext* first = ImGui::GetCurrentContext();
+  ImGuiContext* second = ImGui::CreateContext(ImGui::GetIO().Fonts);
+  ImGui::SetCurrentContext(second);
+  {
+    WidgetScope scope;
+    EXPECT_TRUE(field_rects().empty()) << "the second context sees the first's fields";
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui::GetIO().DisplaySize = ImVec2(800, 600);
+    ImGui::GetIO().DeltaTime = 1.0f / 60.0f;
+    frame(v, 0, error);
+    EXPECT_EQ(field_rects().size(), 1u);
+  }
+  ImGui::DestroyContext(second);
+  ImGui::SetCurrentContext(first);
+  EXPECT_EQ(field_rects().size(), 1u);
 }
 
 // ------------------------------------------------------------------ layout -----------------------------

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <unordered_map>
 
@@ -101,12 +102,40 @@ struct ShownTip {
   int frame = -1;
   TipPlacement at;
 };
-ShownTip g_tip;
+struct FieldRects {
+  int frame = -1;
+  std::vector<std::pair<std::string, Box>> rects;
+};
+}  // namespace
+
+struct WidgetState {
+  ShownTip tip;
+  FieldRects fields;
+  std::unordered_map<ImGuiID, std::string> editing;  // the text of each field being edited
+  Box last_area;
+};
+
+WidgetScope::WidgetScope() : state_(new WidgetState) { ImGui::GetIO().UserData = state_; }
+WidgetScope::~WidgetScope() {
+  if (ImGui::GetCurrentContext() && ImGui::GetIO().UserData == state_) ImGui::GetIO().UserData = nullptr;
+  delete state_;
+}
+
+namespace {
+WidgetState& widgets() {
+  void* p = ImGui::GetCurrentContext() ? ImGui::GetIO().UserData : nullptr;
+  if (!p) {
+    std::fprintf(stderr, "phstudio: internal error: a widget drawn without a WidgetScope (ui/plot.hpp)\n");
+    std::abort();
+  }
+  return *static_cast<WidgetState*>(p);
+}
 }  // namespace
 
 std::optional<TipPlacement> last_tooltip() {
-  if (g_tip.frame < 0 || g_tip.frame != ImGui::GetFrameCount()) return std::nullopt;
-  return g_tip.at;
+  const ShownTip& tip = widgets().tip;
+  if (tip.frame < 0 || tip.frame != ImGui::GetFrameCount()) return std::nullopt;
+  return tip.at;
 }
 
 void item_tip(const std::string& text) {
@@ -117,7 +146,7 @@ void item_tip(const std::string& text) {
   const ImVec2 ts = ImGui::CalcTextSize(text.c_str(), nullptr, false, wrap);
   const float w = ts.x + 2 * st.WindowPadding.x + 2, h = ts.y + 2 * st.WindowPadding.y + 2;
   const Box item = item_box(), at = place_beside(item, w, h, {0, 0, io.DisplaySize.x, io.DisplaySize.y});
-  g_tip = {ImGui::GetFrameCount(), {at, item}};
+  widgets().tip = {ImGui::GetFrameCount(), {at, item}};
   ImGui::SetNextWindowPos(ImVec2(at.x0, at.y0), ImGuiCond_Always);
   ImGui::BeginTooltip();
   ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + wrap);
@@ -133,14 +162,7 @@ int pressure_exponent(PressureUnit u) { return u == PressureUnit::kPa ? -3 : -5;
 double pressure_in(double pa, PressureUnit u) { return u == PressureUnit::kPa ? pa / 1e3 : pa / 1e5; }
 
 namespace {
-struct FieldRects {
-  int frame = -1;
-  std::vector<std::pair<std::string, Box>> rects;
-};
-FieldRects& field_registry() {
-  static FieldRects r;
-  return r;
-}
+FieldRects& field_registry() { return widgets().fields; }
 void record_field(const char* label) {
   if (label[0] == '#' && label[1] == '#') return;  // a vector's components: no name of their own
   FieldRects& r = field_registry();
@@ -155,7 +177,7 @@ void record_field(const char* label) {
 std::vector<std::pair<std::string, Box>> field_rects() { return field_registry().rects; }
 
 bool number_field(const char* label, double& v, int k, float width, std::string& error) {
-  static std::unordered_map<ImGuiID, std::string> editing;  // the text of a field being edited
+  std::unordered_map<ImGuiID, std::string>& editing = widgets().editing;
   const ImGuiID id = ImGui::GetID(label);
   const auto it = editing.find(id);
   const std::string shown = it != editing.end() ? it->second : decimal_text(v, k);
@@ -197,11 +219,7 @@ bool vector_field(const char* label, double v[3], int k, float width, std::strin
 
 // ------------------------------------------------------------------ plots --------------------------------
 
-namespace {
-Box g_last_area;
-}  // namespace
-
-Box last_plot_area() { return g_last_area; }
+Box last_plot_area() { return widgets().last_area; }
 
 void plot(const char* id, const std::vector<double>& x, const std::vector<Series>& series, const char* x_label, const char* y_label,
           ImVec2 size, std::optional<double> limit, double min_span) {
@@ -231,7 +249,7 @@ void plot(const char* id, const std::vector<double>& x, const std::vector<Series
   PlotText t{fmt(ymax), fmt(ymin), fmt(xmin), fmt(xmax), x_label, y_label, {}};
   for (const Series& s : series) t.legend.push_back(s.name);
   const PlotLayout L = plot_layout({p0.x, p0.y, p1.x, p1.y}, t, ImGui::GetTextLineHeight(), [](const std::string& s) { return ImGui::CalcTextSize(s.c_str()).x; });
-  g_last_area = L.area;
+  widgets().last_area = L.area;
   const ImVec2 a(L.area.x0, L.area.y0), b(L.area.x1, L.area.y1);
   dl->AddRect(ImVec2(a.x - 1, a.y - 1), ImVec2(b.x + 1, b.y + 1), IM_COL32(60, 62, 70, 255));
   const auto X = [&](double v) { return float(a.x + (v - xmin) / (xmax - xmin) * (b.x - a.x)); };

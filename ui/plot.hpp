@@ -71,6 +71,24 @@ std::vector<std::pair<std::string, Box>> field_rects();
 // Three numbers on one line (a point, a velocity), each its own field; label after them.
 bool vector_field(const char* label, double v[3], int k, float width, std::string& error);
 
+// ---- the widgets' own state -----------------------------------------------------------------------------
+
+// What the widgets above and below keep between calls: the tooltip shown this frame, the number fields'
+// rectangles and their texts while being edited, the last plot's area. It belongs to whoever owns the
+// ImGui context (the studio's app, a test), not to the program: WidgetScope attaches one to the current
+// context (ImGuiIO::UserData) for its lifetime. A widget drawn without one aborts with a message.
+struct WidgetState;
+class WidgetScope {
+ public:
+  WidgetScope();
+  ~WidgetScope();
+  WidgetScope(const WidgetScope&) = delete;
+  WidgetScope& operator=(const WidgetScope&) = delete;
+
+ private:
+  WidgetState* state_;
+};
+
 // ---- plots ---------------------------------------------------------------------------------------------
 
 struct Series {
