@@ -172,16 +172,18 @@ struct Platform {
 struct KeyEvent {
   int key, scancode, action, mods;
 };
-std::deque<KeyEvent> g_keys;
-void queue_key(GLFWwindow*, int key, int scancode, int action, int mods) { g_keys.push_back({key, scancode, action, mods}); }
-void feed_keys(GLFWwindow* window) {
+using KeyQueue = std::deque<KeyEvent>;  // the window's own (its GLFW user pointer), not a global
+void queue_key(GLFWwindow* window, int key, int scancode, int action, int mods) {
+  if (auto* q = static_cast<KeyQueue*>(glfwGetWindowUserPointer(window))) q->push_back({key, scancode, action, mods});
+}
+void feed_keys(GLFWwindow* window, KeyQueue& keys) {
   std::vector<int> changed;
-  while (!g_keys.empty()) {
-    const KeyEvent e = g_keys.front();
+  while (!keys.empty()) {
+    const KeyEvent e = keys.front();
     if (e.action != GLFW_REPEAT && std::find(changed.begin(), changed.end(), e.key) != changed.end()) break;  // the next frame
     ImGui_ImplGlfw_KeyCallback(window, e.key, e.scancode, e.action, e.mods);
     changed.push_back(e.key);
-    g_keys.pop_front();
+    keys.pop_front();
   }
 }
 
@@ -200,6 +202,7 @@ void scale_ui(float scale, float framebuffer_ratio) {
 
 struct GlfwPlatform : Platform {
   GLFWwindow* window = nullptr;
+  KeyQueue keys;
   float ui_scale_ = 0.0f;  // the asked scale (0: the content scale), then the one in use
   explicit GlfwPlatform(double scale) : ui_scale_(static_cast<float>(scale)) {}
   bool open(int w, int h, std::string& why) override {
@@ -219,6 +222,7 @@ struct GlfwPlatform : Platform {
     glfwMakeContextCurrent(window);
     glfwSwapInterval(1);
     ImGui_ImplGlfw_InitForOpenGL(window, true);
+    glfwSetWindowUserPointer(window, &keys);
     glfwSetKeyCallback(window, queue_key);  // in front of the backend's (feed_keys calls it)
     ImGui_ImplOpenGL3_Init("#version 330");
     float xs = 1.0f, ys = 1.0f;
@@ -234,7 +238,7 @@ struct GlfwPlatform : Platform {
   bool alive() override { return !glfwWindowShouldClose(window); }
   void begin_frame(int& fb_w, int& fb_h) override {
     glfwPollEvents();
-    feed_keys(window);
+    feed_keys(window, keys);
     glfwGetFramebufferSize(window, &fb_w, &fb_h);
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
