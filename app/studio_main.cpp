@@ -259,7 +259,7 @@ struct GlfwPlatform : Platform {
 struct EglPlatform : Platform {
   EGLDisplay dpy = EGL_NO_DISPLAY;
   EGLContext ctx = EGL_NO_CONTEXT;
-  GLuint fbo = 0, color = 0, depth = 0;
+  ui::Offscreen target;
   int w = 0, h = 0;
   bool open(int width, int height, std::string& why) override {
     w = width, h = height;
@@ -290,17 +290,7 @@ struct EglPlatform : Platform {
       why = "EGL cannot make an OpenGL 3.3 core context current";
       return false;
     }
-    glGenFramebuffers(1, &fbo);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glGenRenderbuffers(1, &color);
-    glBindRenderbuffer(GL_RENDERBUFFER, color);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glGenRenderbuffers(1, &depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, depth);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    if (!ui::make_offscreen(w, h, target)) {
       why = "the offscreen framebuffer is incomplete";
       return false;
     }
@@ -313,7 +303,7 @@ struct EglPlatform : Platform {
   bool alive() override { return true; }
   void begin_frame(int& fb_w, int& fb_h) override {
     fb_w = w, fb_h = h;
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glBindFramebuffer(GL_FRAMEBUFFER, target.fbo);
     ImGui::GetIO().DisplaySize = ImVec2(static_cast<float>(w), static_cast<float>(h));
     ImGui_ImplOpenGL3_NewFrame();
   }
@@ -322,7 +312,7 @@ struct EglPlatform : Platform {
   ~EglPlatform() override {
     if (ctx == EGL_NO_CONTEXT) return;
     ImGui_ImplOpenGL3_Shutdown();
-    glDeleteFramebuffers(1, &fbo), glDeleteRenderbuffers(1, &color), glDeleteRenderbuffers(1, &depth);
+    ui::delete_offscreen(target);
     eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(dpy, ctx);
     eglTerminate(dpy);

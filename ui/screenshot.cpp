@@ -12,6 +12,25 @@
 
 namespace ph::ui {
 
+bool make_offscreen(int w, int h, Offscreen& t) {
+  glGenFramebuffers(1, &t.fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, t.fbo);
+  glGenRenderbuffers(1, &t.color);
+  glBindRenderbuffer(GL_RENDERBUFFER, t.color);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t.color);
+  glGenRenderbuffers(1, &t.depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, t.depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, t.depth);
+  return glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+}
+
+void delete_offscreen(Offscreen& t) {
+  glDeleteFramebuffers(1, &t.fbo), glDeleteRenderbuffers(1, &t.color), glDeleteRenderbuffers(1, &t.depth);
+  t = {};
+}
+
 std::vector<unsigned char> read_pixels(int w, int h) {
   std::vector<unsigned char> px(static_cast<std::size_t>(w) * h * 4), out(px.size());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -33,20 +52,11 @@ std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int f
   const int W = fb_w * scale, H = fb_h * scale;
   GLint before = 0;
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &before);
-  GLuint fbo = 0, color = 0, depth = 0;
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glGenRenderbuffers(1, &color);
-  glBindRenderbuffer(GL_RENDERBUFFER, color);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, W, H);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-  glGenRenderbuffers(1, &depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, depth);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, W, H);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  Offscreen target;
+  const bool complete = make_offscreen(W, H, target);
   std::string why;
   std::vector<unsigned char> px;
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+  if (!complete) {
     why = "screenshot: the " + std::to_string(W) + " x " + std::to_string(H) + " offscreen framebuffer is incomplete";
   } else {
     ViewState v = app.view;  // the same view, every pixel size times the scale
@@ -70,7 +80,7 @@ std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int f
     }
   }
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(before));
-  glDeleteFramebuffers(1, &fbo), glDeleteRenderbuffers(1, &color), glDeleteRenderbuffers(1, &depth);
+  delete_offscreen(target);
   if (!why.empty()) return why;
   return write_png(path, W, H, px);
 }

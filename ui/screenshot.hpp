@@ -8,6 +8,15 @@ namespace ph::ui {
 
 struct StudioApp;
 
+// An offscreen framebuffer: an RGBA8 colour and a 24-bit depth renderbuffer (the headless target's and
+// the screenshot's). make_offscreen creates and binds one of width x height pixels; false when GL finds it
+// incomplete (it is still to be deleted). delete_offscreen frees all three.
+struct Offscreen {
+  unsigned int fbo = 0, color = 0, depth = 0;
+};
+bool make_offscreen(int width, int height, Offscreen& target);
+void delete_offscreen(Offscreen& target);
+
 // RGBA rows, top row first, of the current read framebuffer.
 std::vector<unsigned char> read_pixels(int width, int height);
 // "" on success, else why not.
