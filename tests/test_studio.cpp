@@ -1173,6 +1173,11 @@ TEST(Playback, StepsFollowWallTimeAtEverySpeedWithinOneDt) {
   EXPECT_DOUBLE_EQ(m.factor, 1.0);
   m.add(0.5, 0.25);
   EXPECT_DOUBLE_EQ(m.factor, 0.5);
+  // the dumped state has the factor only once there is one (no -1 sentinel, no null)
+  Studio shown = make_studio(preset("three_obstacles"));
+  EXPECT_FALSE(state_json(shown)["planner"]["playback"].contains("real_time_factor"));
+  shown.run.meter = m;
+  EXPECT_DOUBLE_EQ(state_json(shown)["planner"]["playback"]["real_time_factor"].get<double>(), 0.5);
   // the accounting: owed = sim + dropped + carry (drop_carry moves the carry into dropped)
   ph::ui::Run r;
   r.carry = 0.03;

@@ -786,7 +786,8 @@ OrderedJson state_json(const Studio& s) {
   pl["timeline_full"] = s.run.full;
   pl["speed"] = s.run.speed == kSpeedMax ? OrderedJson("max") : OrderedJson(s.run.speed);
   pl["playback"] = {{"wall_s", s.run.meter.total_wall}, {"sim_s", s.run.meter.total_sim}, {"owed_s", s.run.meter.total_owed},
-                    {"dropped_s", s.run.meter.total_dropped}, {"carry_s", s.run.carry}, {"real_time_factor", s.run.meter.factor}};
+                    {"dropped_s", s.run.meter.total_dropped}, {"carry_s", s.run.carry}};
+  if (s.run.meter.factor >= 0) pl["playback"]["real_time_factor"] = s.run.meter.factor;  // once half a second has played (never a -1 sentinel)
   j["planner"] = pl;
   if (d.pressures) {
     OrderedJson p = OrderedJson::array();
