@@ -428,7 +428,6 @@ void begin_edit(Studio& s) {
   s.history.undo.push_back(snapshot(s));
   if (s.history.undo.size() > kMaxHistory) s.history.undo.erase(s.history.undo.begin());
   s.history.redo.clear();
-  s.tip_ikm.reset();
   s.at_boundary = false;  // a new edit: the last drag's boundary has ended (a drag sets it again)
   sync_state_messages(s);
 }

@@ -167,7 +167,6 @@ struct Studio {
   // is not used (the planner's shape is shown) and a warning says so.
   double planar_fit_miss = 0.0;
   std::string branch_note;  // the last branch switch, reported ("" when none since the last edit)
-  std::optional<IkmSolution> tip_ikm;  // the tip drag's branch, continued while it lasts
   MessageLog log;            // the messages (post_message), state-tied ones synced by sync_state_messages
   double now = 0.0;          // the time new messages get (set by the UI each frame; tests set it)
 };
