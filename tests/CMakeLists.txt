@@ -47,7 +47,7 @@ else()
 endif()
 
 # The studio's logic without a window (model, camera, scripts, CSV).
-add_executable(phstudio_studio_tests test_studio.cpp test_studio_messages.cpp)
+add_executable(phstudio_studio_tests test_studio.cpp test_studio_messages.cpp test_camera_json.cpp)
 target_link_libraries(phstudio_studio_tests PRIVATE phui GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_studio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(phstudio_studio_tests DISCOVERY_TIMEOUT 60)

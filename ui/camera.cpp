@@ -16,7 +16,7 @@ Camera preset_camera(PresetView v, const Vec3& center, double radius) {
   switch (v) {
     case PresetView::front: c.yaw = -kPi / 2, c.pitch = 0.0, c.orthographic = true; break;  // looking along +y
     case PresetView::side: c.yaw = 0.0, c.pitch = 0.0, c.orthographic = true; break;        // looking along -x
-    case PresetView::top: c.yaw = -kPi / 2, c.pitch = kPi / 2 - 1e-6, c.orthographic = true; break;
+    case PresetView::top: c.yaw = -kPi / 2, c.pitch = kMaxPitch, c.orthographic = true; break;
     case PresetView::iso: c.yaw = -0.6, c.pitch = 0.45, c.orthographic = false; break;
   }
   return c;
@@ -120,7 +120,7 @@ std::optional<Vec3> drag_target(const Camera& c, const Vec3& anchor, const Vec2&
 
 void orbit(Camera& c, double dx, double dy) {
   c.yaw -= 0.008 * dx;
-  c.pitch = std::clamp(c.pitch + 0.008 * dy, -kPi / 2 + 1e-3, kPi / 2 - 1e-6);
+  c.pitch = std::clamp(c.pitch + 0.008 * dy, kMinPitch, kMaxPitch);
   c.orthographic = false;
 }
 

@@ -14,12 +14,18 @@ namespace ph::ui {
 using Vec2 = Eigen::Vector2d;
 using Mat4 = Eigen::Matrix4d;
 
+// The ranges a camera may take (rad): the pitch stops short of the poles (the top view sits at
+// kMaxPitch, the orbit clamps to [kMinPitch, kMaxPitch]), the vertical field of view is 0.01-3 rad
+// (0.6-172 deg; the studio's is 0.7). ui/camera_json.hpp refuses a camera outside them.
+constexpr double kMinPitch = -1.5707963267948966 + 1e-3, kMaxPitch = 1.5707963267948966 - 1e-6;
+constexpr double kMinFov = 0.01, kMaxFov = 3.0;
+
 struct Camera {
   Vec3 target = Vec3::Zero();  // the orbit centre
   double distance = 1.0;       // from the target (m)
   double yaw = -0.6;           // about +z (rad)
-  double pitch = 0.45;         // above the ground plane (rad), |pitch| < pi/2
-  double fov_y = 0.7;          // perspective field of view (rad)
+  double pitch = 0.45;         // above the ground plane (rad), in [kMinPitch, kMaxPitch]
+  double fov_y = 0.7;          // perspective field of view (rad), in [kMinFov, kMaxFov]
   bool orthographic = false;   // the plane views
 };
 

@@ -31,6 +31,13 @@ void delete_offscreen(Offscreen& t) {
   t = {};
 }
 
+int max_offscreen_size() {
+  GLint renderbuffer = 0, viewport[2] = {0, 0};
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &renderbuffer);
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+  return std::min({static_cast<int>(renderbuffer), static_cast<int>(viewport[0]), static_cast<int>(viewport[1])});
+}
+
 std::vector<unsigned char> read_pixels(int w, int h) {
   std::vector<unsigned char> px(static_cast<std::size_t>(w) * h * 4), out(px.size());
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -48,8 +55,13 @@ std::string write_png(const std::string& path, int w, int h, const std::vector<u
 }
 
 std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int fb_h, int scale, bool transparent) {
-  if (scale != 1 && scale != 2) return "screenshot: the scale must be 1 or 2, not " + std::to_string(scale);
+  if (scale != 1 && scale != 2 && scale != 4) return "screenshot: the scale must be 1, 2 or 4, not " + std::to_string(scale);
   const int W = fb_w * scale, H = fb_h * scale;
+  const int limit = max_offscreen_size();
+  if (W > limit || H > limit)
+    return "screenshot: " + std::to_string(scale) + "x of " + std::to_string(fb_w) + " x " + std::to_string(fb_h) + " is " + std::to_string(W) + " x " +
+           std::to_string(H) + " pixels, above this GL's largest framebuffer side of " + std::to_string(limit) +
+           " (GL_MAX_RENDERBUFFER_SIZE, GL_MAX_VIEWPORT_DIMS): use a smaller scale or size";
   GLint before = 0;
   glGetIntegerv(GL_FRAMEBUFFER_BINDING, &before);
   Offscreen target;

@@ -17,13 +17,18 @@ struct Offscreen {
 bool make_offscreen(int width, int height, Offscreen& target);
 void delete_offscreen(Offscreen& target);
 
+// The largest side (pixels) an offscreen framebuffer may have here: the least of GL_MAX_RENDERBUFFER_SIZE
+// and GL_MAX_VIEWPORT_DIMS (llvmpipe: 16384). capture_png refuses a scaled frame beyond it.
+int max_offscreen_size();
+
 // RGBA rows, top row first, of the current read framebuffer.
 std::vector<unsigned char> read_pixels(int width, int height);
 // "" on success, else why not.
 std::string write_png(const std::string& path, int width, int height, const std::vector<unsigned char>& rgba);
 
 // The studio's frame (the last studio_frame's 3D view and its ImGui draw data) drawn again into an
-// offscreen framebuffer of scale x (fb_width x fb_height) pixels (scale 1 or 2) and written as a PNG.
+// offscreen framebuffer of scale x (fb_width x fb_height) pixels (scale 1, 2 or 4; refused, with the sizes
+// and the limit, above max_offscreen_size()) and written as a PNG.
 // Opaque (the default): every pixel's alpha is 255. Transparent: the 3D view's background has alpha 0,
 // what is drawn over it its coverage (the colours un-premultiplied). "" on success, else why not.
 // The GL framebuffer bound before is bound again after.

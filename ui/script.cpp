@@ -100,6 +100,14 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(string_field(j, path, "file", a.file));
     const auto ends = [&](const std::string& e) { return a.file.size() > e.size() && a.file.compare(a.file.size() - e.size(), e.size(), e) == 0; };
     if (!ends(".csv") && !ends(".jsonl")) return Error{path + ".file", show(j["file"]), "must end in .csv or .jsonl (the log's format)"};
+  } else if (a.action == "copy_camera") {
+    TRY(fields({}, {}));
+  } else if (a.action == "paste_camera") {  // the text is checked when pasted, as the menu's is
+    TRY(fields({"text"}, {}));
+    if (j.contains("text")) {
+      if (!j["text"].is_string()) return Error{path + ".text", show(j["text"]), "must be a string (the camera's JSON text)"};
+      a.text = j["text"].get<std::string>(), a.has_text = true;
+    }
   } else if (a.action == "step" || a.action == "step_back" || a.action == "reset" || a.action == "undo" || a.action == "redo") {
     TRY(fields({}, {}));
   } else if (a.action == "add_obstacle") {
@@ -210,7 +218,7 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
                  "undo, redo, select_branch, turn_tip, view, overlay, screenshot, frames, save_scene, bridge, grasp, scrub, step_back, speed, "
-                 "export_logs)"};
+                 "export_logs, copy_camera, paste_camera)"};
   }
   return a;
 }

@@ -28,7 +28,10 @@
 //    the run's timeline (issue 21): {"action": "scrub", "time": t} or {"action": "scrub", "step": k} (-1: the
 //    start), {"action": "step_back"}, {"action": "speed", "value": 0.1|0.25|0.5|1|2|5|"max"} (playback in
 //    simulated s per wall s), {"action": "export_logs", "file": "run.csv"|"run.jsonl"} (phstudio plan's
-//    contract for the whole timeline), {"action": "overlay", "name": "ghost_arms", "on": true, "every": 0.5}]
+//    contract for the whole timeline), {"action": "overlay", "name": "ghost_arms", "on": true, "every": 0.5},
+//    the camera (issue 21): {"action": "copy_camera"} (File > Copy camera: its JSON on the clipboard),
+//    {"action": "paste_camera"} (File > Paste camera: from the clipboard) or {"action": "paste_camera",
+//    "text": "{\"target\": ...}"} (that text as if pasted; bad JSON fails the action, the camera unchanged)]
 #include <string>
 #include <variant>
 #include <vector>
@@ -61,6 +64,8 @@ struct ScriptAction {
   bool by_time = false;
   double speed = 1.0;           // speed: simulated s per wall s (kSpeedMax: max)
   double every = 0.0;           // overlay ghost_arms: the interval (s); 0: unchanged
+  std::string text;             // paste_camera: the pasted text, when has_text (else the clipboard's)
+  bool has_text = false;
 };
 
 // Parses and validates the whole script first: nothing runs if any action is malformed. Errors name

@@ -17,6 +17,7 @@
 #include "core/json_io.hpp"
 #include "core/scene_json.hpp"
 #include "core/validation.hpp"
+#include "ui/camera_json.hpp"
 #include "ui/gl.hpp"
 #include "ui/plot.hpp"
 
@@ -155,14 +156,27 @@ void follow_arm(StudioApp& app) {
   app.followed_base = base;
 }
 
-OrderedJson camera_json(const Camera& c) {
-  OrderedJson j;
-  j["target"] = {c.target.x(), c.target.y(), c.target.z()};
-  j["distance"] = c.distance;
-  j["yaw"] = c.yaw;
-  j["pitch"] = c.pitch;
-  j["fov"] = c.fov_y;
-  return j;
+OrderedJson camera_json(const Camera& c) { return camera_to_json(c); }
+
+std::string copy_camera(StudioApp& app) {
+  const std::string text = camera_to_text(app.view.camera);
+  ImGui::SetClipboardText(text.c_str());  // GLFW's clipboard on the desktop, the page's in a browser, ImGui's own headless
+  notify(app, "copied the camera: " + text, Severity::info);
+  return text;
+}
+
+std::string paste_camera(StudioApp& app, const std::string& text) {
+  Result<Camera> c = camera_from_text(text, "the pasted camera");
+  if (!c) {
+    const std::string why = "Paste camera: " + c.error().message() + " (the camera is unchanged)";
+    notify(app, why, Severity::error);
+    return why;
+  }
+  app.view.camera = *c;
+  app.pending_view.reset();  // not framed again by the first frame
+  app.followed_base.reset();
+  notify(app, "pasted the camera", Severity::info);
+  return "";
 }
 
 namespace {
@@ -575,6 +589,14 @@ void menu_bar(StudioApp& app) {
         ImGui::EndMenu();
       }
     }
+    if (ImGui::MenuItem("Copy camera")) copy_camera(app);
+    tip("The view's camera as JSON on the clipboard: {\"target\": [x, y, z], \"distance\": d, \"yaw\": a, \"pitch\": b, \"fov\": f} (m, rad); "
+        "phstudio render --camera FILE and Paste camera take it back");
+    if (ImGui::MenuItem("Paste camera")) {
+      const char* text = ImGui::GetClipboardText();
+      paste_camera(app, text ? text : "");
+    }
+    tip("The camera of the JSON on the clipboard (as Copy camera writes it); a bad one is named in the status bar and changes nothing");
     if (ImGui::BeginMenu("Presets")) {
       for (const std::string& p : app.host.presets)
         if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) notify(app, open_scene(app, p));
@@ -614,9 +636,9 @@ void menu_bar(StudioApp& app) {
     }
     tip("One unit for every pressure: the Pressures panel, the plots, the actuator's limit, the Bridge panel and the Gripper window");
     if (app.host.files && ImGui::BeginMenu("Screenshot (F12)")) {
-      bool x2 = app.screenshot_scale == 2;
-      if (ImGui::MenuItem("2x size", nullptr, &x2)) app.screenshot_scale = x2 ? 2 : 1;
-      tip("F12 writes the frame at twice its pixels (the 3D view drawn again at that size)");
+      for (int k : {1, 2, 4})
+        if (ImGui::MenuItem((std::to_string(k) + "x size").c_str(), nullptr, app.screenshot_scale == k)) app.screenshot_scale = k;
+      tip("F12 writes the frame at 1, 2 or 4 times its pixels (the 3D view and the panels drawn again at that size)");
       ImGui::MenuItem("Transparent background", nullptr, &app.screenshot_transparent);
       tip("Off (the default): an opaque PNG, every pixel's alpha 255. On: the 3D view's background is transparent, the shells translucent");
       ImGui::EndMenu();
@@ -1171,6 +1193,11 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
   }
   if (a.action == "view") {
     set_view(app, a.view);
+  } else if (a.action == "copy_camera") {
+    copy_camera(app);
+  } else if (a.action == "paste_camera") {
+    const char* clip = a.has_text ? nullptr : ImGui::GetClipboardText();
+    message = paste_camera(app, a.has_text ? a.text : clip ? clip : "");
   } else if (a.action == "export_logs") {
     app.host.message = export_run_log(app, a.file);
     if (app.host.message.rfind("wrote ", 0) != 0 && app.host.message.rfind("downloaded ", 0) != 0) message = app.host.message;

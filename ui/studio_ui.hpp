@@ -133,8 +133,15 @@ ZoomLimits zoom_limits(const StudioApp& app);
 // View > Follow the arm, once a frame: while on, the orbit centre moves by the shown base's motion
 // since the last frame (the view's direction and distance are kept); off, it forgets the base.
 void follow_arm(StudioApp& app);
-// {"target": [x, y, z], "distance": d, "yaw": a, "pitch": b, "fov": f} (m, rad): --dump-state's camera.
+// {"target": [x, y, z], "distance": d, "yaw": a, "pitch": b, "fov": f} (m, rad; "orthographic": true
+// for a plane view): --dump-state's camera, ui/camera_json.hpp's camera_to_json.
 OrderedJson camera_json(const Camera& c);
+// File > Copy camera: the view's camera as one line of JSON (camera_to_text) on the clipboard (ImGui's:
+// GLFW's on the desktop), noted in the status bar; returns the text.
+std::string copy_camera(StudioApp& app);
+// File > Paste camera: the camera of JSON text (camera_from_text) becomes the view's; bad text changes
+// nothing and its error ("Paste camera: camera.pitch: ...") goes to the status bar. "" or that error.
+std::string paste_camera(StudioApp& app, const std::string& text);
 
 // Loads a scene file into the app (studio, camera, recent files). An error message, or "".
 // `loaded` (optional) says whether the scene was replaced.
