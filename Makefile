@@ -15,10 +15,12 @@ CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 # libOpenGL.so (libopengl-dev), OpenGL::EGL is libEGL.so (libegl-dev), both with GL/gl.h (libgl-dev); the
 # drivers behind them at run time are Mesa's (libgl1-mesa-dri, libegl-mesa0, libglx-mesa0 under Xvfb).
 # ca-certificates: npm's registry is reached over TLS. xdotool: the window tests' real mouse and key events
-# (tests/test_studio_window.cpp, StudioInput), sent to the studio's window under Xvfb.
+# (tests/test_studio_window.cpp, StudioInput), sent to the studio's window under Xvfb. ffmpeg: the video
+# export (render --video, File > Export video, make run without a display) pipes raw frames to its
+# `ffmpeg` (libx264), and the video tests count the frames with its `ffprobe`.
 PACKAGES := g++ cmake make pkg-config libeigen3-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev \
             emscripten libimgui-dev libstb-dev libglfw3-dev libopengl-dev libgl-dev libegl-dev \
-            libgl1-mesa-dri libegl-mesa0 libglx-mesa0 xvfb xauth xdotool \
+            libgl1-mesa-dri libegl-mesa0 libglx-mesa0 xvfb xauth xdotool ffmpeg \
             chromium python3 xz-utils ca-certificates clang-14 libclang-rt-14-dev
 # Commands that may come from elsewhere than Debian (Node.js's own packages bring npm): installed from
 # Debian only when missing.
@@ -83,10 +85,11 @@ bench-web: build web
 	$(EMENV) cmake --build $(WEB_BUILD) --target phstudio_bench -j $(JOBS)
 	node web/bench-compare.mjs $(BUILD)/phstudio_bench $(WEB_BUILD)/phstudio_bench.js
 
-# The studio on the default preset; without a display it renders the scene headless (EGL) and prints
-# its summary.
+# The studio on the default preset; without a display (no DISPLAY, no WAYLAND_DISPLAY) the main job
+# headless (EGL): the scene played to its verdict, its picture and its video in $(BUILD)/run/ (default.png,
+# default.mp4), and on stdout where they are and the verdict with its numbers (docs/studio.md).
 run: build
-	$(BUILD)/phstudio
+	$(BUILD)/phstudio --out-dir $(BUILD)/run
 
 bench: build
 	$(BUILD)/phstudio_bench --benchmark_repetitions=9 --benchmark_report_aggregates_only=true

@@ -18,8 +18,12 @@ int main(int argc, char** argv) {
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
       std::cout << "usage: phstudio render SCENE.json --out FILE.png [--size WxH] [--steps N] [--panels on|off]\n"
-                   "                       [--view front|side|top|iso] [--meta FILE]\n"
-                   "  Renders the studio's frame after N planner steps headless (EGL surfaceless, no display or GPU needed).\n";
+                   "                       [--view front|side|top|iso | --camera FILE] [--scale 1|2|4] [--transparent] [--meta FILE]\n"
+                   "       phstudio render SCENE.json --video FILE.mp4 [--fps F] [--from T] [--to T] [--size WxH] [--panels on|off]\n"
+                   "                       [--view ... | --camera FILE] [--meta FILE]\n"
+                   "  Renders the studio's frame after N planner steps headless (EGL surfaceless, no display or GPU needed),\n"
+                   "  or a video of the run: frame k shows t = from + k / fps (the last at --to; default the whole run to\n"
+                   "  its verdict), the last step at or before it, encoded by ffmpeg (H.264; W and H even).\n";
       return 0;
     }
     return ph::studio::render(rest, std::cout, std::cerr);

@@ -19,14 +19,18 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "app/bridge_console.hpp"
+#include "app/video_encoder.hpp"
 #include "core/json_io.hpp"
 #include "core/scene_json.hpp"
+#include "ui/camera_json.hpp"
 #include "ui/screenshot.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_ui.hpp"
+#include "ui/video.hpp"
 
 namespace ph::studio {
 namespace {
@@ -72,6 +76,19 @@ bool read_json_file(const std::string& path, Json& j, std::string& why) {
   return true;
 }
 
+// A camera file (ui/camera_json.hpp: File > Copy camera's JSON); false and why not.
+bool read_camera_file(const std::string& path, ui::Camera& c, std::string& why) {
+  Json j;
+  if (!read_json_file(path, j, why)) return false;
+  Result<ui::Camera> r = ui::camera_from_json(j);
+  if (!r) {
+    why = path + ": " + r.error().message();
+    return false;
+  }
+  c = *r;
+  return true;
+}
+
 struct Options {
   std::string scene, script, dump_state, screenshot;
   int width = 1280, height = 800, frames = 3;
@@ -80,8 +97,11 @@ struct Options {
   bool play = false;    // the planner plays from the first frame
   std::string until;    // after the script: run until this file exists (FILE.ready says when waiting)
   double ui_scale = 0;  // 0: the monitor's content scale
-  int screenshot_scale = 1;           // --screenshot-scale 1|2: the PNGs' pixels per frame pixel
+  int screenshot_scale = 1;           // --screenshot-scale 1|2|4: the PNGs' pixels per frame pixel
+  std::string camera;                 // --camera FILE: the view's camera (ui/camera_json.hpp) instead of the opening view
   bool screenshot_transparent = false;  // --transparent: the 3D view's background alpha 0 (default opaque)
+  bool frames_given = false;          // --frames N: that many headless frames, then the summary (not the main job)
+  std::string out_dir = "phstudio_run";  // --out-dir: where the main job without a display writes (make run: build/run)
 };
 
 // WxH with 64 <= W, H <= 8192 (both --size options).
@@ -112,8 +132,10 @@ std::string parse_options(const std::vector<std::string>& args, Options& o) {
       o.headless = true;
     } else if (a == "--screenshot-scale") {
       std::string v;
-      if (!value(v) || (v != "1" && v != "2")) return "--screenshot-scale: must be 1 or 2, got '" + v + "'";
-      o.screenshot_scale = v == "2" ? 2 : 1;
+      if (!value(v) || (v != "1" && v != "2" && v != "4")) return "--screenshot-scale: must be 1, 2 or 4, got '" + v + "'";
+      o.screenshot_scale = std::stoi(v);
+    } else if (a == "--camera") {
+      if (!value(o.camera)) return "--camera: needs a JSON file (File > Copy camera's text)";
     } else if (a == "--transparent") {
       o.screenshot_transparent = true;
     } else if (a == "--timing") {
@@ -140,6 +162,9 @@ std::string parse_options(const std::vector<std::string>& args, Options& o) {
       const long n = std::strtol(v.c_str(), &end, 10);
       if (v.empty() || *end || n < 1 || n > 100000) return "--frames: must be an integer from 1 to 100000, got '" + v + "'";
       o.frames = static_cast<int>(n);
+      o.frames_given = true;
+    } else if (a == "--out-dir") {
+      if (!value(o.out_dir) || o.out_dir.empty()) return "--out-dir: needs a folder";
     } else if (!a.empty() && a[0] == '-') {
       return "unknown option '" + a + "' (phstudio --help)";
     } else if (o.scene.empty()) {
@@ -325,6 +350,53 @@ bool has_display() {
   return (d && *d) || (w && *w);
 }
 
+// The main job without a display (make run on a server, issue 21): the scene played to its verdict as the
+// studio plays it, the studio's picture at the verdict (render --steps N) and the run's video (render
+// --video, the 3D view at half the picture's size, 30 frames per simulated second) in out_dir, and on
+// stdout where they are and the verdict with the numbers it rests on.
+int main_job(const Scene& scene, const std::string& scene_path, const std::string& name, const Options& o, std::ostream& out, std::ostream& err) {
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) return err << "phstudio: --out-dir: cannot make '" << o.out_dir << "': " << ec.message() << "\n", kFailed;
+  ui::Studio s = ui::make_studio(scene);
+  for (int n = -1; n != ui::timeline_size(s);) n = ui::timeline_size(s), ui::planner_step(s);  // to plan_done
+  const int n = ui::timeline_size(s);
+  if (n == 0 || !s.run.last) return err << "phstudio: " << scene_path << ": the run has no step\n", kFailed;
+  const PlanSummary sum = summarize(scene, s.run.planner, *s.run.last);
+  const double dt = scene.planner.dt, t_end = (n - 1) * dt, tol = scene.planner.tolerance;
+  const std::string png = (std::filesystem::path(o.out_dir) / (name + ".png")).string();
+  const std::string mp4 = (std::filesystem::path(o.out_dir) / (name + ".mp4")).string();
+  const int vw = std::max(64, o.width / 2 / 2 * 2), vh = std::max(64, o.height / 2 / 2 * 2);
+  std::vector<std::string> picture = {scene_path, "--out", png, "--size", std::to_string(o.width) + "x" + std::to_string(o.height), "--steps", std::to_string(n)};
+  std::vector<std::string> video = {scene_path, "--video", mp4, "--size", std::to_string(vw) + "x" + std::to_string(vh), "--panels", "off", "--fps", "30"};
+  if (!o.camera.empty()) picture.insert(picture.end(), {"--camera", o.camera}), video.insert(video.end(), {"--camera", o.camera});
+  std::ostringstream quiet;
+  if (const int rc = render(picture, quiet, err); rc != 0) return rc;
+  if (const int rc = render(video, quiet, err); rc != 0) return rc;
+  ui::VideoSchedule sc;
+  sc.to = t_end, sc.fps = 30, sc.dt = dt, sc.steps = n;
+  char line[512];
+  out << "phstudio: no display: " << scene_path << " played to its verdict (headless, EGL)\n";
+  if (sum.reached) {
+    std::snprintf(line, sizeof line, "verdict: reached: the tip within the tolerance %.1f mm of the target for %.1f s; final tip error %.2f mm <= %.1f mm at t = %.2f s (step %d)",
+                  1e3 * tol, scene.planner.settle_time, 1e3 * sum.final_tip_error, 1e3 * tol, t_end, n);
+  } else {
+    const char* what = sum.collided ? "collided" : sum.stalled ? "stalled" : "not reached";
+    std::snprintf(line, sizeof line, "verdict: %s: final tip error %.2f mm %s the tolerance %.1f mm at t = %.2f s (step %d): %s", what,
+                  1e3 * sum.final_tip_error, sum.final_tip_error > tol ? ">" : "<=", 1e3 * tol, t_end, n, sum.reason.c_str());
+  }
+  out << line << "\n";
+  if (sum.min_clearance) {
+    std::snprintf(line, sizeof line, "         the arm's least clearance to an obstacle %.1f mm", 1e3 * *sum.min_clearance);
+    out << line << "\n";
+  }
+  std::snprintf(line, sizeof line, "picture: %s (%dx%d, the studio at the verdict)", png.c_str(), o.width, o.height);
+  out << line << "\n";
+  std::snprintf(line, sizeof line, "video:   %s (%d frames, t = 0 to %.2f s at 30 frames per simulated second, %dx%d, the 3D view)", mp4.c_str(), sc.frames(), t_end, vw, vh);
+  out << line << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
@@ -359,6 +431,11 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     err << "phstudio: " << scene_path << ": " << scene.error().message() << "\n";
     return kInvalid;
   }
+  // No display and nothing else asked (make run on a server): the main job, a picture and a video of
+  // the scene played to its verdict, with `render`'s own code.
+  if ((o.headless || !has_display()) && grasp_path.empty() && o.script.empty() && o.dump_state.empty() && o.screenshot.empty() &&
+      !o.timing && o.until.empty() && !o.frames_given)
+    return main_job(*scene, scene_path, o.scene.empty() ? "default" : std::filesystem::path(scene_path).stem().string(), o, out, err);
   std::deque<ui::ScriptAction> script;
   if (!o.script.empty()) {
     Json j;
@@ -373,11 +450,21 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     }
     script.assign(parsed->begin(), parsed->end());
   }
+  std::optional<ui::Camera> camera;
+  if (!o.camera.empty()) {
+    ui::Camera c;
+    if (!read_camera_file(o.camera, c, why)) {
+      err << "phstudio: --camera " << why << "\n";
+      return kInvalid;
+    }
+    camera = c;
+  }
   const bool headless = o.headless || !has_display();
   auto app = std::make_unique<ui::StudioApp>();
   app->studio = ui::make_studio(*scene);
   app->studio.scene_path = scene_path;
   ui::set_view(*app, ui::PresetView::iso);
+  if (camera) app->view.camera = *camera, app->pending_view.reset();  // --camera: that view, not the opening one
   app->host.presets = scene_presets();
   app->host.grasp_presets = presets_in("grasps");
   if (!grasp_path.empty()) {
@@ -551,9 +638,122 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   return 0;
 }
 
+namespace {
+
+// ------------------------------------------------------------------ render --video -------------------
+
+struct VideoOptions {
+  std::string path;                  // --video FILE (.mp4, .mov, .mkv)
+  double fps = 30.0;                 // --fps: frames per simulated second
+  bool fps_given = false;
+  std::optional<double> from, to;    // --from, --to (s of simulated time; default the whole run)
+};
+
+// A video flag (true) and its value's error in `e` ("" when it parsed); false: not a video flag.
+template <class Value>
+bool parse_video_option(const std::string& a, Value&& value, VideoOptions& v, std::string& e) {
+  if (a != "--video" && a != "--fps" && a != "--from" && a != "--to") return false;
+  std::string text;
+  if (!value(text)) return e = a + (a == "--video" ? ": needs a file (.mp4, .mov or .mkv)" : ": needs a number"), true;
+  if (a == "--video") return v.path = text, true;
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end || !std::isfinite(x)) return e = a + ": must be a number, got '" + text + "'", true;
+  if (a == "--fps") v.fps = x, v.fps_given = true;
+  else if (a == "--from") v.from = x;
+  else v.to = x;
+  return true;
+}
+
+// What the flags allow together, before anything is computed: "" or one line naming the flag.
+std::string check_video_flags(const VideoOptions& v, const std::string& out_path, int steps, int width, int height) {
+  if (v.path.empty()) {
+    if (v.fps_given) return "--fps: only with --video";
+    if (v.from) return "--from: only with --video";
+    if (v.to) return "--to: only with --video";
+    return "";
+  }
+  if (!out_path.empty()) return "--out and --video: give one (a picture or a video)";
+  if (steps > 0) return "--steps: not with --video (--from and --to choose the steps it shows)";
+  const std::string ext = v.path.size() > 4 ? v.path.substr(v.path.size() - 4) : "";
+  if (ext != ".mp4" && ext != ".mov" && ext != ".mkv") return "--video: the file must end in .mp4, .mov or .mkv, got '" + v.path + "'";
+  if (std::string e = ui::check_video_size(width, height); !e.empty()) return e;
+  if (!std::isfinite(v.fps) || !(v.fps > 0) || v.fps > ui::kMaxVideoFps) return ui::check_video_range(v.fps, 0, 0, 0);
+  if (find_ffmpeg().empty()) return "--video: ffmpeg is not installed (no ffmpeg on PATH; Debian's package ffmpeg, which make deps installs)";
+  return "";
+}
+
+// Plays the run to its verdict (plan_done: reached, stalled, collided, max_steps) or to --to, whichever
+// comes first, and schedules the frames over [from, to] (default: 0 to the last step's time).
+std::optional<ui::VideoSchedule> video_schedule(ui::Studio& s, const VideoOptions& v, std::string& why) {
+  const double dt = s.doc.scene.planner.dt;
+  for (;;) {
+    const int n = ui::timeline_size(s);
+    if (v.to && n > 0 && (n - 1) * dt >= *v.to - 1e-6 * dt) break;  // the step at --to is computed
+    ui::planner_step(s);
+    if (ui::timeline_size(s) == n) break;  // the verdict (or the timeline's cap)
+  }
+  const int n = ui::timeline_size(s);
+  if (n == 0) return why = "--video: the run has no step to show", std::nullopt;
+  ui::VideoSchedule sc;
+  sc.dt = dt, sc.steps = n, sc.fps = v.fps;
+  const double run_end = (n - 1) * dt;
+  sc.from = v.from.value_or(0.0), sc.to = v.to.value_or(std::max(run_end, sc.from));  // no --to: a --from past the end is that
+  if (std::string e = ui::check_video_range(sc.fps, sc.from, sc.to, run_end); !e.empty()) return why = e, std::nullopt;
+  return sc;
+}
+
+// Draws and encodes every frame of the schedule: the step each shows (scrub_to), a studio frame exactly as
+// `render --steps step+1` draws it (the camera the first frame set), its pixels piped to ffmpeg.
+int encode_video(ui::StudioApp& app, Platform& platform, const ui::VideoSchedule& sc, const VideoOptions& v, const std::string& meta_path,
+                 std::ostream& out, std::ostream& err) {
+  int fw = 0, fh = 0;
+  platform.begin_frame(fw, fh);  // the frame's size (the platform's)
+  ui::studio_frame(app, fw, fh);
+  platform.end_frame();
+  std::string why, codec;
+  std::unique_ptr<ui::VideoEncoder> enc = open_ffmpeg(v.path, fw, fh, sc.fps, why, &codec);
+  if (!enc) return err << "phstudio: render: --video: " << why << "\n", kFailed;
+  const double t0 = now_us();
+  OrderedJson frames = OrderedJson::array();
+  for (int k = 0, n = sc.frames(); k < n; ++k) {
+    ui::scrub_to(app.studio, sc.step(k));
+    platform.begin_frame(fw, fh);
+    ui::studio_frame(app, fw, fh);
+    platform.end_frame();
+    const std::vector<unsigned char> px = ui::read_pixels(fw, fh);
+    if (std::string e = enc->write(px.data()); !e.empty()) return err << "phstudio: render: --video " << v.path << ": " << e << "\n", kFailed;
+    frames.push_back({{"frame", k}, {"t", sc.time(k)}, {"step", sc.step(k)}});
+  }
+  if (std::string e = enc->finish(); !e.empty()) return err << "phstudio: render: --video " << v.path << ": " << e << "\n", kFailed;
+  const double seconds = (now_us() - t0) / 1e6;
+  if (!meta_path.empty()) {
+    OrderedJson meta;
+    meta["video"] = v.path;
+    meta["codec"] = codec;
+    meta["size"] = {fw, fh};
+    meta["fps"] = sc.fps;
+    meta["from"] = sc.from, meta["to"] = sc.to;
+    meta["dt"] = sc.dt;
+    meta["frames"] = sc.frames();
+    meta["camera"] = ui::camera_to_json(app.view.camera);  // render --camera takes it back: the same frame
+    meta["encode_s"] = seconds;  // drawing, reading back and encoding every frame (wall clock)
+    meta["schedule"] = frames;   // each frame's t and the timeline step it shows (render --steps step + 1)
+    std::ofstream f(meta_path);
+    f << dump_pretty(meta) << "\n";
+    if (!f) return err << "phstudio: render: cannot write '" << meta_path << "'\n", kFailed;
+  }
+  out << v.path << "\n";
+  return 0;
+}
+
+}  // namespace
+
 int render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  std::string scene_path, out_path, meta_path, panels = "on", view = "iso";
-  int width = 640, height = 400, steps = 0;
+  std::string scene_path, out_path, meta_path, panels = "on", view = "iso", camera_path;
+  int width = 640, height = 400, steps = 0, scale = 1;
+  bool view_given = false, transparent = false;
+  VideoOptions video;  // --video FILE [--fps F] [--from T] [--to T]
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const auto value = [&](std::string& v) {
@@ -562,7 +762,9 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
       return true;
     };
     std::string v;
-    if (a == "--out") {
+    if (std::string e; parse_video_option(a, value, video, e)) {
+      if (!e.empty()) return err << "phstudio: render: " << e << "\n", kInvalid;
+    } else if (a == "--out") {
       if (!value(out_path)) return err << "phstudio: render: --out needs a PNG file\n", kInvalid;
     } else if (a == "--meta") {
       if (!value(meta_path)) return err << "phstudio: render: --meta needs a file\n", kInvalid;
@@ -580,6 +782,14 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
     } else if (a == "--view") {
       if (!value(view) || (view != "front" && view != "side" && view != "top" && view != "iso"))
         return err << "phstudio: render: --view must be front, side, top or iso, got '" << view << "'\n", kInvalid;
+      view_given = true;
+    } else if (a == "--camera") {
+      if (!value(camera_path)) return err << "phstudio: render: --camera needs a JSON file (File > Copy camera's text)\n", kInvalid;
+    } else if (a == "--scale") {
+      if (!value(v) || (v != "1" && v != "2" && v != "4")) return err << "phstudio: render: --scale must be 1, 2 or 4, got '" << v << "'\n", kInvalid;
+      scale = std::stoi(v);
+    } else if (a == "--transparent") {
+      transparent = true;
     } else if (!a.empty() && a[0] == '-') {
       return err << "phstudio: render: unknown option '" << a << "' (phstudio render --help)\n", kInvalid;
     } else if (scene_path.empty()) {
@@ -589,9 +799,13 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
     }
   }
   if (scene_path.empty()) return err << "phstudio: render: needs a scene file (phstudio render SCENE.json --out FILE.png)\n", kInvalid;
-  if (out_path.empty()) return err << "phstudio: render: --out FILE.png is required\n", kInvalid;
+  if (out_path.empty() && video.path.empty()) return err << "phstudio: render: --out FILE.png or --video FILE.mp4 is required\n", kInvalid;
+  if (std::string e = check_video_flags(video, out_path, steps, width, height); !e.empty()) return err << "phstudio: render: " << e << "\n", kInvalid;
+  if (view_given && !camera_path.empty()) return err << "phstudio: render: --view and --camera: give one (the camera sets the view)\n", kInvalid;
   Json sj;
   std::string why;
+  ui::Camera camera;
+  if (!camera_path.empty() && !read_camera_file(camera_path, camera, why)) return err << "phstudio: render: --camera " << why << "\n", kInvalid;
   if (!read_json_file(scene_path, sj, why)) return err << "phstudio: render: " << why << "\n", kInvalid;
   Result<Scene> scene = scene_from_json(sj);
   if (!scene) return err << "phstudio: render: " << scene_path << ": " << scene.error().message() << "\n", kInvalid;
@@ -600,6 +814,12 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
   app->studio.scene_path = scene_path;
   app->panels = panels == "on";
   for (int k = 0; k < steps; ++k) ui::planner_step(app->studio);
+  std::optional<ui::VideoSchedule> schedule;  // --video: the run computed to its end (or --to), then scrubbed
+  if (!video.path.empty()) {
+    schedule = video_schedule(app->studio, video, why);
+    if (!schedule) return err << "phstudio: render: " << why << "\n", kInvalid;
+    ui::scrub_to(app->studio, schedule->step(0));
+  }
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ui::WidgetScope widgets;  // the widgets' state, this context's (ui/plot.hpp)
@@ -618,15 +838,33 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
     ImGui::DestroyContext();
     return kFailed;
   }
+  if (const int limit = ui::max_offscreen_size(); scale > 1 && (width * scale > limit || height * scale > limit)) {  // this GL's largest framebuffer
+    err << "phstudio: render: --scale " << scale << " of --size " << width << "x" << height << " is " << width * scale << " x " << height * scale
+        << " pixels, above this GL's largest framebuffer side of " << limit << " (GL_MAX_RENDERBUFFER_SIZE, GL_MAX_VIEWPORT_DIMS)\n";
+    app->renderer.shutdown();
+    platform.reset();
+    ImGui::DestroyContext();
+    return kInvalid;
+  }
   const ui::PresetView pv = view == "front" ? ui::PresetView::front : view == "side" ? ui::PresetView::side : view == "top" ? ui::PresetView::top : ui::PresetView::iso;
   int fw = 0, fh = 0;
   for (int frame = 0; frame < 2; ++frame) {  // the first frame lays the panels out and sizes the viewport
     platform->begin_frame(fw, fh);
     ui::studio_frame(*app, fw, fh);
-    if (frame == 0) ui::set_view(*app, pv);
+    if (frame == 0 && camera_path.empty()) ui::set_view(*app, pv);
+    if (frame == 0 && !camera_path.empty()) app->view.camera = camera, app->pending_view.reset();  // --camera: exactly that camera
     platform->end_frame();
   }
-  const std::string e = ui::write_png(out_path, fw, fh, ui::read_pixels(fw, fh));
+  if (schedule) {  // every frame: the step it shows, drawn as the PNG would be, piped to ffmpeg
+    const int status = encode_video(*app, *platform, *schedule, video, meta_path, out, err);
+    app->renderer.shutdown();
+    platform.reset();
+    ImGui::DestroyContext();
+    return status;
+  }
+  // 1x opaque: the frame's own pixels; else the screenshot's offscreen redraw at the scale (2x, 4x)
+  const std::string e = scale == 1 && !transparent ? ui::write_png(out_path, fw, fh, ui::read_pixels(fw, fh))
+                                                   : ui::capture_png(*app, out_path, fw, fh, scale, transparent);
   OrderedJson meta;  // where things land on the image, for semantic checks
   const ui::Vec2 vp(app->view.vw, app->view.vh);
   const auto pixel = [&](const Vec3& p) -> OrderedJson {
@@ -634,7 +872,9 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
     if (!q) return nullptr;
     return OrderedJson::array({q->x() + app->view.vx, q->y() + app->view.vy});
   };
-  meta["size"] = {fw, fh};
+  meta["size"] = {fw * scale, fh * scale};  // the PNG's; the positions below are in the 1x frame's pixels
+  meta["scale"] = scale;
+  meta["camera"] = ui::camera_to_json(app->view.camera);  // what --camera takes back (the same image)
   meta["viewport"] = {app->view.vx, app->view.vy, app->view.vw, app->view.vh};
   meta["target"] = pixel(field_at(app->studio.doc.scene, app->studio.run.planner.step * app->studio.doc.scene.planner.dt).target);
   OrderedJson cps = OrderedJson::array(), curve = OrderedJson::array();

@@ -47,7 +47,7 @@ else()
 endif()
 
 # The studio's logic without a window (model, camera, scripts, CSV).
-add_executable(phstudio_studio_tests test_studio.cpp test_studio_messages.cpp test_camera_json.cpp)
+add_executable(phstudio_studio_tests test_studio.cpp test_studio_messages.cpp test_camera_json.cpp test_video_schedule.cpp)
 target_link_libraries(phstudio_studio_tests PRIVATE phui GTest::gtest GTest::gtest_main)
 target_compile_definitions(phstudio_studio_tests PRIVATE PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(phstudio_studio_tests DISCOVERY_TIMEOUT 60)
@@ -65,6 +65,14 @@ target_link_libraries(phstudio_render_tests PRIVATE GTest::gtest GTest::gtest_ma
 target_compile_definitions(phstudio_render_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_render_tests phstudio)
 gtest_discover_tests(phstudio_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
+# Video export (render --video through Debian's ffmpeg, checked with ffprobe) and make run without a
+# display, headless (no X server).
+add_executable(phstudio_video_tests test_video.cpp)
+target_link_libraries(phstudio_video_tests PRIVATE GTest::gtest GTest::gtest_main stb nlohmann_json::nlohmann_json)
+target_compile_definitions(phstudio_video_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(phstudio_video_tests phstudio)
+gtest_discover_tests(phstudio_video_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # The hardware bridge against real rig-sim processes on loopback (docs/bridge-protocol.md).
 add_executable(phstudio_bridge_tests test_bridge_processes.cpp)

@@ -40,7 +40,7 @@ add_custom_command(
   COMMENT "Embedding shaders")
 
 # The model (no ImGui, no GL): unit-testable on its own.
-add_library(phui_model STATIC studio_model.cpp camera.cpp camera_json.cpp script.cpp grasp_model.cpp)
+add_library(phui_model STATIC studio_model.cpp camera.cpp camera_json.cpp script.cpp grasp_model.cpp video.cpp)
 target_link_libraries(phui_model PUBLIC phcore)
 
 add_library(phui STATIC studio_ui.cpp bridge_ui.cpp grasp_ui.cpp plot.cpp renderer.cpp ${PHUI_SCREENSHOT} ${SHADER_HEADER})

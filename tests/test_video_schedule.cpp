@@ -1,0 +1,168 @@
+// Video export's model (ui/video.hpp, issue 21): which timeline step each frame shows, the checks of the
+// asked range, rate and size, and the export's driver (progress, cancel, failure). No GL, no ffmpeg.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/scene_json.hpp"
+#include "ui/studio_model.hpp"
+#include "ui/video.hpp"
+
+namespace {
+
+using namespace ph;
+using ph::ui::VideoExport;
+using ph::ui::VideoSchedule;
+
+VideoSchedule schedule(double from, double to, double fps, double dt = 0.05, int steps = 331) {
+  VideoSchedule s;
+  s.from = from, s.to = to, s.fps = fps, s.dt = dt, s.steps = steps;
+  return s;
+}
+
+// frames() = ceil((to - from) fps) + 1: both ends when the span is a whole number of frames, else the
+// last frame at `to` itself.
+TEST(VideoSchedule, FrameCountCoversBothEnds) {
+  EXPECT_EQ(schedule(0, 1, 10).frames(), 11);
+  EXPECT_EQ(schedule(2, 2.5, 24).frames(), 13);
+  EXPECT_EQ(schedule(0, 16.5, 30).frames(), 496);
+  EXPECT_EQ(schedule(0.5, 0.5, 30).frames(), 1);
+  EXPECT_EQ(schedule(1, 1.01, 10).frames(), 2);
+  EXPECT_EQ(schedule(0, 1.0 / 3.0, 3).frames(), 2);  // (1/3) 3 = 1 up to round-off: not 3 frames
+  const VideoSchedule s = schedule(1, 1.01, 10);
+  EXPECT_EQ(s.time(0), 1.0);
+  EXPECT_EQ(s.time(1), 1.01);  // clamped to `to`, not 1.1
+  EXPECT_EQ(schedule(2, 1, 10).frames(), 0);
+  EXPECT_EQ(schedule(0, 1, 0).frames(), 0);
+}
+
+// The step at t: the last step at or before t (step i at t = i dt), on both sides of each step's time,
+// with a millionth of a step of round-off forgiven and no more.
+TEST(VideoSchedule, TheStepAtATimeIsTheLastOneAtOrBeforeIt) {
+  const double dt = 0.05;
+  for (int i = 1; i < 330; ++i) {
+    const double t = i * dt;
+    EXPECT_EQ(ui::video_step_at(t, dt, 331), i) << i;
+    EXPECT_EQ(ui::video_step_at(t - 0.5e-6 * dt, dt, 331), i) << i;      // round-off: forgiven
+    EXPECT_EQ(ui::video_step_at(t - 2e-6 * dt, dt, 331), i - 1) << i;    // just before: the step before
+    EXPECT_EQ(ui::video_step_at(t + 0.999 * dt, dt, 331), i) << i;       // until the next one's time
+  }
+  EXPECT_EQ(ui::video_step_at(0.15, dt, 331), 3);  // 0.15 / 0.05 = 2.9999999999999996
+  EXPECT_EQ(ui::video_step_at(0, dt, 331), 0);
+  EXPECT_EQ(ui::video_step_at(-1, dt, 331), 0);      // clamped
+  EXPECT_EQ(ui::video_step_at(100, dt, 331), 330);   // clamped to the last step
+  EXPECT_EQ(ui::video_step_at(1, dt, 0), -1);        // no steps
+}
+
+// Frame k shows step floor((from + k / fps) / dt): at 30 fps and dt = 0.05 s steps 0, 0, 1, 2, 2, 3, ...
+// (a step lasts 1.5 frames); at 20 fps one step a frame; at 10 fps every other step.
+TEST(VideoSchedule, EachFramesStep) {
+  const VideoSchedule a = schedule(0, 1, 30);
+  const int expect[] = {0, 0, 1, 2, 2, 3, 4, 4, 5, 6, 6};
+  for (int k = 0; k < 11; ++k) EXPECT_EQ(a.step(k), expect[k]) << k;
+  const VideoSchedule b = schedule(0.5, 3, 20);
+  for (int k = 0; k < b.frames(); ++k) EXPECT_EQ(b.step(k), 10 + k) << k;
+  const VideoSchedule c = schedule(1, 2, 10);
+  for (int k = 0; k < c.frames(); ++k) EXPECT_EQ(c.step(k), 20 + 2 * k) << k;
+  const VideoSchedule d = schedule(0.52, 0.6, 1000);  // from between steps 10 and 11: step 10 until 0.55
+  EXPECT_EQ(d.step(0), 10);
+  EXPECT_EQ(d.step(29), 10);  // 0.549 s
+  EXPECT_EQ(d.step(30), 11);  // 0.55 s
+  EXPECT_EQ(d.step(d.frames() - 1), 12);  // 0.6 s
+}
+
+// The step a frame shows is the state `render --steps step+1` draws: scrubbing a run computed to the end
+// back to that step gives the arm a fresh run stepped step + 1 times has, bit for bit.
+TEST(VideoSchedule, AScrubbedFrameIsTheStateOfAFreshRunAtItsStep) {
+  std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/one_obstacle.json");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const Result<Scene> scene = scene_from_json(*parse_json_text(ss.str(), "one_obstacle"));
+  ASSERT_TRUE(scene);
+  ui::Studio run = ui::make_studio(*scene);
+  for (int k = 0; k < 60; ++k) ui::planner_step(run);
+  const VideoSchedule sc = schedule(0, 2.9, 30, scene->planner.dt, ui::timeline_size(run));
+  for (const int k : {0, 1, 2, 44, 87}) {
+    ui::scrub_to(run, sc.step(k));
+    ui::Studio fresh = ui::make_studio(*scene);
+    for (int i = 0; i <= sc.step(k); ++i) ui::planner_step(fresh);
+    EXPECT_EQ(run.derived.control_points, fresh.derived.control_points) << "frame " << k;
+    EXPECT_EQ(run.run.planner.base, fresh.run.planner.base) << "frame " << k;
+    EXPECT_EQ(run.derived.tip, fresh.derived.tip) << "frame " << k;
+    EXPECT_EQ(run.derived.energy, fresh.derived.energy) << "frame " << k;
+    EXPECT_EQ(run.run.last->t, fresh.run.last->t) << "frame " << k;
+    EXPECT_EQ(ui::state_json(run)["planner"]["step"], ui::state_json(fresh)["planner"]["step"]) << "frame " << k;
+  }
+}
+
+// The rate and the range, each bound on both sides.
+TEST(VideoSchedule, RangeChecksNameTheFlagTheValueAndWhy) {
+  const double end = 16.5;
+  EXPECT_EQ(ui::check_video_range(30, 0, end, end), "");
+  EXPECT_EQ(ui::check_video_range(240, 0, 1, end), "");
+  EXPECT_EQ(ui::check_video_range(1e-3, 0, 1, end), "");
+  EXPECT_EQ(ui::check_video_range(240.001, 0, 1, end), "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 240.001");
+  EXPECT_EQ(ui::check_video_range(0, 0, 1, end), "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  EXPECT_NE(ui::check_video_range(NAN, 0, 1, end), "");
+  EXPECT_NE(ui::check_video_range(INFINITY, 0, 1, end), "");
+  EXPECT_EQ(ui::check_video_range(30, -0.01, 1, end), "--from: must be a time >= 0 s, got -0.01");
+  EXPECT_EQ(ui::check_video_range(30, 0, -1, end), "--to: must be a time >= 0 s, got -1");
+  EXPECT_EQ(ui::check_video_range(30, 2, 1, end), "--from: 2 s is after --to 1 s");
+  EXPECT_EQ(ui::check_video_range(30, 1, 1, end), "");  // one instant
+  EXPECT_EQ(ui::check_video_range(30, 0, end + 0.5e-9 * end, end), "");  // round-off
+  EXPECT_EQ(ui::check_video_range(30, 0, end + 1e-6, end), "--to: 16.500001 s is past the run's end (its last step at 16.5 s)");
+  EXPECT_EQ(ui::check_video_range(30, 17, 18, end), "--from: 17 s is past the run's end (its last step at 16.5 s)");
+  EXPECT_EQ(ui::check_video_range(0, 0, 1, end, false), "fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  EXPECT_EQ(ui::check_video_range(30, 3, 2, end, false), "from: 3 s is after to 2 s");
+  EXPECT_EQ(ui::check_video_size(640, 480), "");
+  EXPECT_EQ(ui::check_video_size(64, 64), "");
+  EXPECT_EQ(ui::check_video_size(641, 480), "--size: a video's width and height must be even (yuv420p halves both), got 641x480");
+  EXPECT_EQ(ui::check_video_size(640, 481, false), "size: a video's width and height must be even (yuv420p halves both), got 640x481");
+  EXPECT_EQ(ui::check_video_size(62, 480), "--size: must be WxH with 64 <= W, H <= 8192, got 62x480");
+  EXPECT_EQ(ui::check_video_size(8194, 480), "--size: must be WxH with 64 <= W, H <= 8192, got 8194x480");
+}
+
+// The driver: frames done of total, the step to draw next, finished after the last, a cancel or a
+// failure ends it where it is (and nothing advances after).
+TEST(VideoExport, ProgressCancelAndFailure) {
+  VideoExport e("clip.mp4", schedule(0, 1, 10), 320, 240);
+  EXPECT_TRUE(e.running());
+  EXPECT_EQ(e.total(), 11);
+  EXPECT_EQ(e.done(), 0);
+  EXPECT_EQ(e.fraction(), 0.0);
+  EXPECT_EQ(e.progress_text(), "frame 1 of 11 (t = 0.00 s)");
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(e.next_frame(), k);
+    EXPECT_EQ(e.next_step(), 2 * k);
+    e.frame_done();
+    EXPECT_TRUE(e.running()) << k;
+  }
+  EXPECT_EQ(e.fraction(), 10.0 / 11.0);
+  EXPECT_EQ(e.progress_text(), "frame 11 of 11 (t = 1.00 s)");
+  e.frame_done();
+  EXPECT_EQ(e.state(), VideoExport::State::finished);
+  EXPECT_EQ(e.done(), 11);
+  EXPECT_EQ(e.fraction(), 1.0);
+  e.frame_done();
+  EXPECT_EQ(e.done(), 11);
+  e.cancel();  // too late: it finished
+  EXPECT_EQ(e.state(), VideoExport::State::finished);
+  EXPECT_EQ(e.progress_text(), "wrote clip.mp4 (11 frames)");
+  e.fail("ffmpeg failed (exit 1)");  // the encoder's finish() failed after the last frame
+  EXPECT_EQ(e.state(), VideoExport::State::failed);
+  EXPECT_EQ(e.progress_text(), "cannot export clip.mp4: ffmpeg failed (exit 1)");
+
+  VideoExport c("clip.mp4", schedule(0, 1, 10), 320, 240);
+  for (int k = 0; k < 4; ++k) c.frame_done();
+  c.cancel();
+  EXPECT_EQ(c.state(), VideoExport::State::cancelled);
+  c.frame_done();
+  EXPECT_EQ(c.done(), 4);
+  EXPECT_EQ(c.progress_text(), "video export cancelled after 4 of 11 frames: clip.mp4 not written");
+  c.fail("late");
+  EXPECT_EQ(c.state(), VideoExport::State::cancelled);  // a cancel stays a cancel
+}
+
+}  // namespace
