@@ -60,7 +60,7 @@ add_dependencies(phstudio_window_tests phstudio)
 gtest_discover_tests(phstudio_window_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
 # Headless rendering against golden images and semantic checks (no X server).
-add_executable(phstudio_render_tests test_render.cpp)
+add_executable(phstudio_render_tests test_render.cpp test_render_camera.cpp)
 target_link_libraries(phstudio_render_tests PRIVATE GTest::gtest GTest::gtest_main stb)
 target_compile_definitions(phstudio_render_tests PRIVATE PHSTUDIO_EXE="$<TARGET_FILE:phstudio>" PHSTUDIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(phstudio_render_tests phstudio)

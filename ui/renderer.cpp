@@ -353,6 +353,11 @@ void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_he
 #ifndef __EMSCRIPTEN__
   glEnable(GL_PROGRAM_POINT_SIZE);  // gl_PointSize (always on in ES 3.0)
 #endif
+  // a scaled screenshot's lines as wide as its handles are large (2x, 4x: the same picture at more pixels),
+  // within what this GL draws (llvmpipe: up to 255 px; WebGL: 1)
+  GLfloat widths[2] = {1.0f, 1.0f};
+  glGetFloatv(GL_ALIASED_LINE_WIDTH_RANGE, widths);
+  glLineWidth(std::clamp(point_scale, widths[0], std::max(widths[0], widths[1])));
   glBindVertexArray(vao_);
   const auto draw_with = [&](unsigned program, const std::vector<Vertex>& verts, GLenum mode) {
     if (verts.empty()) return;
@@ -381,6 +386,7 @@ void Renderer::draw(const Studio& s, const ViewState& v, int fb_width, int fb_he
   draw_with(mesh_program_, g.on_top, GL_TRIANGLES);
   glBindVertexArray(0);
   glUseProgram(0);
+  glLineWidth(1.0f);
   glViewport(0, 0, fb_width, fb_height);
 }
 

@@ -65,7 +65,7 @@ class Renderer {
   void shutdown();
   ~Renderer() = default;
   // A screenshot's settings (ui/screenshot.cpp): a transparent background (clear to alpha 0), and the
-  // handles' point size scaled with the image (2x: twice the pixels).
+  // handles' point size and the lines' width scaled with the image (2x: twice the pixels).
   bool transparent = false;
   float point_scale = 1.0f;
 
