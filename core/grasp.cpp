@@ -253,10 +253,12 @@ constexpr int kTrackingSteps = 4;
 // The shape loop: the whole grasp's optimum again at the flesh's present give and the load the cap
 // feels besides the fingers and the stem (observed as the last equilibrium's k_stem d - sum_f H_f e_f;
 // in the lab, from the cap's measured shift), tracked from the present centres: each centre moves toward
-// it by at most kShapeStep a phalange, so the loop is slow beside the PI and never kicks the grasp. Each
-// PI's integral is set so that its command's force is kept to first order, g . (p* + u D) = g . p: the
-// centre moves along the force constraint (the shape), not in force; a move that would need the PI
-// beyond its reach to keep the force is not made.
+// it by at most kShapeStep a phalange, so the loop is slow beside the PI. Each PI's integral is set on the
+// model, so that its command is at the optimum's force to first order, g . (p* + u D - p_opt) = 0 (the
+// optimum meets F_set): the PIs' own drift is not carried over. Carrying the present force over instead
+// (g . (p* + u D) = g . p) kept a PI wound up as the flesh gave, and it drifted along the fingers'
+// low-gain common mode off the optimum (docs/gripper.md). A move that would need the PI beyond its reach
+// is not made.
 constexpr double kShapeStep = 3e4;  // Pa a period
 
 // Optimal mode: the PI's output u (a unit is F_set of force to first order) is held within +-kReach of
@@ -266,21 +268,26 @@ constexpr double kShapeStep = 3e4;  // Pa a period
 constexpr double kReach = 1.0;
 // A PI at the end of its reach (+kReach) while its finger's force is still below the band has passed
 // the FSR's peak: more proximal pressure only shoves the cap away from the pad (the plant's sign has
-// turned, typically under a push). The shape loop then puts its integral back to the centre instead of
-// leaving it wound up, so that the finger returns to the optimum when the disturbance ends.
+// turned, typically under a push). The finger then holds its centre (u = 0, its integral reset and not
+// integrating: `recovering`) until its force is back in the band, so that it returns to the optimum when
+// the disturbance ends instead of cycling up the far side of the peak again.
 }  // namespace
 
 bool past_peak(const FingerState& f, const ControlSpec& ctl) {
   return ctl.mode == ControlMode::optimal && f.alpha_i >= kReach && f.fsr < (1.0 - ctl.force_band) * f.setpoint;
 }
 
-namespace {
+bool recovering(FingerState& f, const ControlSpec& ctl) {
+  if (past_peak(f, ctl)) f.recovering = true, f.alpha_i = 0.0;
+  if (f.recovering && (f.setpoint - f.fsr) / f.setpoint <= ctl.force_band) f.recovering = false;
+  return f.recovering;
+}
 
+namespace {
 
 double pi_output(const ControlSpec& ctl, double u) { return ctl.mode == ControlMode::optimal ? std::clamp(u, -kReach, kReach) : u; }
 
 void reoptimize(GraspSim& sim) {
-  const ControlSpec& ctl = sim.scene.control;
   GraspOptimumAt at;
   V2 load = sim.scene.cap.stem_stiffness * sim.cap_shift;
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
@@ -294,8 +301,6 @@ void reoptimize(GraspSim& sim) {
   at.push = load;
   at.max_iterations = kTrackingSteps;
   at.continuation = false;
-  for (FingerState& f : sim.state)
-    if (past_peak(f, ctl)) f.alpha_i = 0.0;  // back to the centre; the move below may re-centre it
   const GraspOptimum o = optimal_grasp(sim.scene, sim.cap, goals_of(sim), at);
   if (!o.met) return;  // keep the centres: the PIs cope, and report a range they cannot
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
@@ -303,9 +308,9 @@ void reoptimize(GraspSim& sim) {
     std::vector<double> hold = f.hold;
     for (std::size_t k = 0; k < hold.size(); ++k) hold[k] += std::clamp(o.pressures[i][k] - hold[k], -kShapeStep, kShapeStep);
     const std::vector<double> D = regulation_direction(o.force_gradient[i], hold, f.setpoint);
-    double gap = 0.0, gD = 0.0;  // g . (p - p*), g . D
-    for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (f.pressures[k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
-    const double e = (f.setpoint - f.fsr) / f.setpoint, alpha = gap / gD - ctl.kp * e;
+    double gap = 0.0, gD = 0.0;  // g . (p_opt - p*), g . D
+    for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (o.pressures[i][k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
+    const double alpha = gap / gD;  // F(p* + alpha D) = F(p_opt) + g . (p* + alpha D - p_opt) = F_set to first order
     if (!(gD > 0) || std::abs(alpha) > kReach) continue;
     f.hold = hold;
     f.direction = D;
@@ -423,7 +428,8 @@ void step_grasp(GraspSim& sim) {
     FingerState& f = sim.state[i];
     const std::vector<RodSegment>& segs = sim.scene.gripper.fingers[i].segments;
     const double e = (f.setpoint - f.fsr) / f.setpoint;
-    const std::vector<double> target = quantized(command(f, segs, pi_output(ctl, f.alpha_i + ctl.kp * e)), f.carry, ctl.regulator_step, segs);
+    const double u = f.recovering ? 0.0 : pi_output(ctl, f.alpha_i + ctl.kp * e);
+    const std::vector<double> target = quantized(command(f, segs, u), f.carry, ctl.regulator_step, segs);
     for (std::size_t k = 0; k < target.size(); ++k) f.pressures[k] += reg * (target[k] - f.pressures[k]);
   }
   GraspSample sample;
@@ -438,10 +444,12 @@ void step_grasp(GraspSim& sim) {
     f.creep += (1.0 - std::exp(-ctl.dt / sim.scene.cap.creep_time)) * (f.contact.on_cap.norm() / sim.scene.cap.creep_stiffness - f.creep);
     // anti-windup: no integration further into a saturated range (judged on the command sent next)
     const double e = (f.setpoint - f.fsr) / f.setpoint;
-    const int sat = saturation(f, sim.scene.gripper.fingers[i].segments, pi_output(ctl, f.alpha_i + ctl.kp * e));
-    if (sat > 0) f.in_range = false;
-    if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
-    f.alpha_i = pi_output(ctl, f.alpha_i);
+    if (!recovering(f, ctl)) {
+      const int sat = saturation(f, sim.scene.gripper.fingers[i].segments, pi_output(ctl, f.alpha_i + ctl.kp * e));
+      if (sat > 0) f.in_range = false;
+      if (!(sat > 0 && e > 0) && !(sat < 0 && e < 0)) f.alpha_i += ctl.ki * e * ctl.dt;
+      f.alpha_i = pi_output(ctl, f.alpha_i);
+    }
     f.max_penetration = std::max(f.max_penetration, f.contact.max_penetration);
     sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
   }
@@ -580,11 +588,42 @@ std::vector<RatedLoad> rated_load(const GraspSim& held, int directions, int thre
   return out;
 }
 
+void diagnose_shape(GraspSim& sim) {
+  GraspResult& out = sim.result;
+  const ControlSpec& ctl = sim.scene.control;
+  if (ctl.mode != ControlMode::optimal || std::find(out.causes.begin(), out.causes.end(), "shape_bound") == out.causes.end()) return;
+  GraspOptimumAt fresh, centres;  // the flesh as it has given, the cap centred / where it is
+  for (const FingerState& f : sim.state) fresh.creep.push_back(f.creep);
+  centres.creep = fresh.creep;
+  for (const FingerState& f : sim.state) centres.start.push_back(f.hold);
+  centres.cap_shift = sim.cap_shift;
+  const auto worst = [&](const GraspOptimum& o) {
+    double w = 0.0;
+    for (std::size_t i = 0; i < o.error.size(); ++i) w = std::max(w, o.error[i] / out.fingers[i].length);
+    return o.met ? w : HUGE_VAL;
+  };
+  const GraspOptimum a = optimal_grasp(sim.scene, sim.cap, goals_of(sim), fresh), b = optimal_grasp(sim.scene, sim.cap, goals_of(sim), centres);
+  const GraspOptimum& best = worst(a) <= worst(b) ? a : b;
+  if (!best.met) return;  // no pressures meet every set point at this give: the messages stand as they are
+  for (std::size_t m = 0; m < out.messages.size(); ++m) {
+    if (out.causes[m] != "shape_bound") continue;
+    for (std::size_t i = 0; i < out.fingers.size(); ++i) {
+      FingerResult& r = out.fingers[i];
+      if (out.messages[m].rfind(r.name + ": its shape", 0) != 0) continue;
+      r.best_error = best.error[i];
+      const bool reach = best.error[i] <= ctl.shape_bound * r.length;
+      out.messages[m] += "; the best pressures at the flesh's give would leave it " + format_rounded(100 * best.error[i] / r.length, 3) + " % off: " +
+                         (reach ? "the regulation lost that optimum" : "the flesh's give puts the bound out of the fingers' reach");
+    }
+  }
+}
+
 Result<GraspResult> simulate_grasp(const GraspScene& scene, int threads) {
   Result<GraspSim> sim = start_grasp(scene);
   if (!sim) return sim.error();
   for (int n = 0; n <= sim->steps(); ++n) step_grasp(sim.value());
   judge_grasp(sim.value());
+  diagnose_shape(sim.value());
   if (scene.load_directions > 0) sim.value().result.rated_load = rated_load(sim.value(), scene.load_directions, threads);
   return std::move(sim.value().result);
 }

@@ -252,6 +252,10 @@ struct FingerResult {
   bool in_range = true;                // the regulation never asked beyond the range
   double max_force_deviation_after_push = 0.0;  // |F - F_set| / F_set after the settling window
   double achieved_error = 0.0;         // the final equilibrium's largest distance to the goal curve (m)
+  // optimal mode, where a finger's shape fails its bound (simulate_grasp): the whole grasp's best pressures at
+  // the flesh's final give put it this far from its goal (m); above the bound, the flesh's give puts the
+  // shape out of the fingers' reach, below it the regulation lost the optimum
+  std::optional<double> best_error;
   std::vector<double> hold_pressures;  // the regulation's centre (Pa): the optimum's, or the goal's (thesis)
   std::vector<double> regulation_direction;  // Pa per unit of the PI's output: F_set d, or the goal's proximal pressure (thesis)
   std::optional<ShapeOptimum> optimum; // the optimal pressures (mode optimal)
@@ -296,6 +300,7 @@ struct FingerState {
   ContactState contact;             // the last equilibrium (its theta: the next one's warm start)
   double max_penetration = 0.0;     // over the regulation so far (m)
   bool in_range = true;
+  bool recovering = false;          // past the FSR's peak: held at the centre until its force is back in the band
   double setpoint = 0.0;            // its FSR's set point (N)
   std::vector<double> hold;         // the regulation's centre now (Pa): p* at the cap's last state, or the goal's (thesis)
   std::vector<double> direction;    // Pa per unit of the PI's output
@@ -315,9 +320,17 @@ struct GraspSim {
 };
 
 Result<GraspSim> start_grasp(const GraspScene& scene);
+// Optimal mode, after judge_grasp: where a finger failed the shape bound, the whole grasp's optimum at the
+// flesh's final give (from the equivalent-curvature start and from the present centres, the better), each
+// finger's best_error, and its shape_bound message saying which of the two it is (grasp.cpp).
+void diagnose_shape(GraspSim& sim);
 // Optimal mode: whether a finger's PI, at the end of its reach with its force still below the band, has
-// passed the FSR's peak (the shape loop then resets its integral to the centre: grasp.cpp).
+// passed the FSR's peak (it then holds its centre until its force is back in the band: grasp.cpp).
 bool past_peak(const FingerState& f, const ControlSpec& ctl);
+// The supervisor, after each FSR reading: a finger past the peak starts recovering (its integral reset);
+// one recovering stops once its force is back within the band (or above the set point). Whether it is
+// recovering now: then it holds its centre, u = 0, and does not integrate.
+bool recovering(FingerState& f, const ControlSpec& ctl);
 // One regulation step: appends result.samples' next sample.
 void step_grasp(GraspSim& sim);
 // Back to the state after sample n (later samples dropped).

@@ -290,6 +290,7 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
     o["max_force_deviation"] = f.max_force_deviation_after_push;
     o["achieved_error"] = f.achieved_error;
     o["achieved_error_relative"] = f.length > 0 ? f.achieved_error / f.length : 0.0;
+    o["best_error"] = f.best_error ? OrderedJson(*f.best_error) : OrderedJson(nullptr);  // only where the shape failed its bound (optimal mode)
     o["shape_bound"] = scene.control.shape_bound * f.length;
     o["hold_pressures"] = f.hold_pressures;
     o["regulation_direction"] = f.regulation_direction;
