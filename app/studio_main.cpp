@@ -478,6 +478,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
   app->screenshot_scale = o.screenshot_scale, app->screenshot_transparent = o.screenshot_transparent;
   app->host.clock_us = now_us;
   app->host.files = true;
+  app->host.open_video = [](const std::string& path, int w, int h, double fps, std::string& e) { return open_ffmpeg(path, w, h, fps, e); };
+  app->host.draw_video_frame = [](ui::StudioApp& a, const ui::Studio& s, const ui::ViewState& v, int w, int h) {
+    return ui::draw_view_pixels(a.renderer, s, v, w, h);
+  };
   app->host.key_f1 = GLFW_KEY_F1, app->host.key_f12 = GLFW_KEY_F12, app->host.key_estop = GLFW_KEY_F9;
   BridgeSession bridge_session;  // the Bridge panel's link (a 1 kHz thread once connected)
   app->host.bridge = &bridge_session;
@@ -536,6 +540,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       ui::notify(*app, e.empty() ? "wrote " + app->host.screenshot_path : e);  // the log too, each time
       if (!e.empty()) failure = e;
       app->host.screenshot_path.clear();
+    }
+    if (app->video.job && app->video.job->running()) {  // File > Export video: frames until 30 ms of this frame are spent
+      const double start = now_us();
+      ui::video_export_frame(*app, [&] { return now_us() - start > 30000.0; });
     }
     platform->end_frame();
     const double t = now_us();
@@ -606,7 +614,13 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     state["tooltip"] = nullptr;
   state["bridge"] = ui::bridge_state_json(*app);
   state["gripper"] = ui::grasp_state_json(app->grasp.model);
+  if (app->video.job) {  // File > Export video's last export: how far it got
+    const ui::VideoExport& v = *app->video.job;
+    static const char* const states[] = {"running", "finished", "cancelled", "failed"};
+    state["video"] = {{"file", v.path()}, {"state", states[static_cast<int>(v.state())]}, {"done", v.done()}, {"total", v.total()}, {"error", v.error()}};
+  }
   bridge_session.disconnect();  // vents the rig
+  ui::cancel_video_export(*app);  // an export still running when the studio closes: no partial file left
   app->renderer.shutdown();
   platform.reset();
   ImGui::DestroyContext();

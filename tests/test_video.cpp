@@ -249,6 +249,62 @@ TEST(Video, AnFfmpegFailureLeavesNoFile) {
   }
 }
 
+// ------------------------------------------------------------------------- File > Export video -------
+
+// The studio headless (EGL surfaceless: the desktop's code above the platform) with a script; its state.
+Outcome studio(const json& script, const std::string& state) {
+  const std::string file = temp_dir() + "/studio_script.json";
+  std::ofstream(file) << script.dump() << "\n";
+  return sh("env -u DISPLAY -u WAYLAND_DISPLAY " + kExe + " " + kSource + "/assets/scenes/three_obstacles.json --headless --size 640x400 --script " +
+            file + " --dump-state " + state);
+}
+
+// The dialog's Start (the script action fills its fields) on a played run: the export runs in the UI
+// frames that follow, the file has the schedule's frames at the dialog's size, and the state says so.
+TEST(Video, TheStudiosExportWritesTheRunsTimeline) {
+  const std::string file = temp_dir() + "/studio.mp4", state = temp_dir() + "/studio_state.json";
+  std::filesystem::remove(file);
+  const json script = json::array({{{"action", "play"}, {"steps", 40}},
+                                   {{"action", "export_video"}, {"file", file}, {"fps", 10}, {"from", 0.5}, {"to", 1.5}, {"size", {160, 120}}},
+                                   {{"action", "frames"}, {"count", 20}}});
+  const Outcome r = studio(script, state);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json st = json::parse(slurp(state));
+  EXPECT_EQ(st["video"]["state"], "finished") << st["video"].dump();
+  EXPECT_EQ(st["video"]["done"], 11);
+  EXPECT_EQ(st["video"]["total"], 11);
+  EXPECT_EQ(st["planner"]["playhead"], 39);  // the studio's own run untouched by the export's scrubbing
+  const Probe p = probe(file);
+  EXPECT_EQ(p.frames, 11);
+  EXPECT_EQ(p.width, 160);
+  EXPECT_EQ(p.height, 120);
+  EXPECT_FALSE(std::filesystem::exists(file + ".part"));
+}
+
+// Cancel, the frame after Start (a 1280x720 export of the whole run, 150 frames, cannot be done within
+// one UI frame's 30 ms): cancelled part way, no file, no .part; Start's refusal fails the script (exit 2)
+// with the dialog's words.
+TEST(Video, TheStudiosCancelLeavesNoFile) {
+  const std::string file = temp_dir() + "/cancelled.mp4", state = temp_dir() + "/cancel_state.json";
+  const json script = json::array({{{"action", "play"}, {"steps", 100}},
+                                   {{"action", "export_video"}, {"file", file}, {"fps", 30}, {"size", {1280, 720}}},
+                                   {{"action", "cancel_video"}}});
+  const Outcome r = studio(script, state);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json st = json::parse(slurp(state));
+  EXPECT_EQ(st["video"]["state"], "cancelled") << st["video"].dump();
+  EXPECT_EQ(st["video"]["total"], 150);  // 0 .. 4.95 s at 30 fps: ceil(148.5) + 1
+  EXPECT_GT(st["video"]["done"].get<int>(), 0);
+  EXPECT_LT(st["video"]["done"].get<int>(), 150);
+  EXPECT_FALSE(std::filesystem::exists(file));
+  EXPECT_FALSE(std::filesystem::exists(file + ".part"));
+  const json bad = json::array({{{"action", "play"}, {"steps", 10}}, {{"action", "export_video"}, {"file", file}, {"fps", 500}}});
+  const Outcome b = studio(bad, state);
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("video export: fps: must be a number > 0 and <= 240 (frames per simulated second), got 500"), std::string::npos) << b.err;
+  EXPECT_FALSE(std::filesystem::exists(file));
+}
+
 // ------------------------------------------------------------------------------------ make run -------
 
 // What `make run` runs without a display (the Makefile's run target: phstudio --out-dir build/run): the

@@ -166,3 +166,161 @@ TEST(VideoExport, ProgressCancelAndFailure) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------------ File > Export video -------
+
+#include "ui/studio_ui.hpp"
+
+namespace {
+
+// The platform's encoder, recorded: the frames written (each frame's first byte: the step it showed),
+// and whether it was finished or aborted; `fail_at` makes write() fail at that frame.
+struct FakeEncoder : ph::ui::VideoEncoder {
+  struct Log {
+    std::vector<int> steps;
+    bool finished = false, aborted = false;
+  };
+  std::shared_ptr<Log> log;
+  int fail_at = -1;
+  std::string write(const std::uint8_t* rgba) override {
+    if (static_cast<int>(log->steps.size()) == fail_at) return "disk full";
+    log->steps.push_back(rgba[0] | (rgba[1] << 8));
+    return "";
+  }
+  std::string finish() override { return log->finished = true, ""; }
+  void abort() override { log->aborted = true; }
+};
+
+struct ExportRig {
+  std::unique_ptr<ph::ui::StudioApp> app = std::make_unique<ph::ui::StudioApp>();
+  std::shared_ptr<FakeEncoder::Log> log = std::make_shared<FakeEncoder::Log>();
+  int fail_at = -1, opened = 0;
+  std::vector<int> drawn_playheads;
+  explicit ExportRig(int steps) {
+    std::ifstream f(std::string(PHSTUDIO_SOURCE_DIR) + "/assets/scenes/three_obstacles.json");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    app->studio = ph::ui::make_studio(*ph::scene_from_json(*ph::parse_json_text(ss.str(), "three_obstacles")));
+    for (int k = 0; k < steps; ++k) ph::ui::planner_step(app->studio);
+    app->host.open_video = [this](const std::string&, int, int, double, std::string& why) -> std::unique_ptr<ph::ui::VideoEncoder> {
+      ++opened;
+      if (fail_at == -2) return why = "ffmpeg is not installed", nullptr;
+      auto e = std::make_unique<FakeEncoder>();
+      e->log = log, e->fail_at = fail_at;
+      return e;
+    };
+    // a "frame": its pixels carry the run's playhead (the step drawn) in the first two bytes
+    app->host.draw_video_frame = [this](ph::ui::StudioApp&, const ph::ui::Studio& s, const ph::ui::ViewState&, int w, int h) {
+      drawn_playheads.push_back(s.run.playhead);
+      std::vector<unsigned char> px(static_cast<std::size_t>(w) * h * 4, 0);
+      px[0] = static_cast<unsigned char>(s.run.playhead & 255), px[1] = static_cast<unsigned char>(s.run.playhead >> 8);
+      return px;
+    };
+  }
+};
+
+// The dialog's export: each frame the schedule's step of the run's copy, a few frames a UI frame (as the
+// budget allows), the progress after each, the file finished after the last; the studio's own run is
+// left as it was (its playhead, its timeline) and can go on meanwhile.
+TEST(VideoExportDialog, EncodesTheScheduleAFewFramesAUiFrame) {
+  ExportRig rig(80);  // steps 0..79: t = 0 .. 3.95 s
+  ph::ui::StudioApp& app = *rig.app;
+  ph::ui::scrub_to(app.studio, 40);
+  auto& d = app.video;
+  d.fps = 10, d.from = 0.5, d.to = 2.0, d.width = 64, d.height = 64;
+  ASSERT_EQ(ph::ui::start_video_export(app), "");
+  ASSERT_TRUE(d.job && d.job->running());
+  EXPECT_EQ(d.job->total(), 16);
+  EXPECT_EQ(ph::ui::start_video_export(app), "a video export is running (Cancel it first)");
+  int calls = 0;
+  while (d.job->running()) {
+    int budget = 3;  // three frames a UI frame
+    const int before = d.job->done();
+    ph::ui::video_export_frame(app, [&] { return --budget <= 0; });
+    ++calls;
+    if (d.job->running()) {
+      EXPECT_EQ(d.job->done() - before, 3);
+    }
+    ph::ui::planner_step(app.studio);  // the studio goes on: its own run
+  }
+  EXPECT_EQ(calls, 6);  // ceil(16 / 3)
+  EXPECT_EQ(d.job->state(), VideoExport::State::finished);
+  EXPECT_TRUE(rig.log->finished);
+  EXPECT_FALSE(rig.log->aborted);
+  ASSERT_EQ(rig.log->steps.size(), 16u);
+  for (int k = 0; k < 16; ++k) EXPECT_EQ(rig.log->steps[k], 10 + 2 * k) << k;  // t = 0.5 + k / 10: step 10 + 2k
+  EXPECT_EQ(rig.drawn_playheads, rig.log->steps);
+  EXPECT_EQ(app.studio.run.playhead, 46);  // 40, then 6 steps forward: its own
+  EXPECT_FALSE(d.run);      // the copy dropped
+  EXPECT_FALSE(d.encoder);
+  EXPECT_EQ(app.studio.log.entries.back().text, "wrote phstudio_run.mp4 (16 frames)");
+  // without a clock: one frame a call
+  ASSERT_EQ(ph::ui::start_video_export(app), "");
+  ph::ui::video_export_frame(app, nullptr);
+  EXPECT_EQ(d.job->done(), 1);
+}
+
+// Cancel: the encoder aborted (the platform's removes the partial file), no more frames, the outcome in
+// the log; a write that fails ends it the same way, with its reason.
+TEST(VideoExportDialog, CancelAndFailureAbortTheEncoder) {
+  ExportRig rig(60);
+  ph::ui::StudioApp& app = *rig.app;
+  auto& d = app.video;
+  d.fps = 30, d.width = 64, d.height = 64;  // to < 0: the run's end, 2.95 s: 90 frames
+  ASSERT_EQ(ph::ui::start_video_export(app), "");
+  EXPECT_EQ(d.job->total(), 90);
+  int budget = 5;
+  ph::ui::video_export_frame(app, [&] { return --budget <= 0; });
+  EXPECT_EQ(d.job->done(), 5);
+  ph::ui::cancel_video_export(app);
+  EXPECT_EQ(d.job->state(), VideoExport::State::cancelled);
+  EXPECT_TRUE(rig.log->aborted);
+  EXPECT_FALSE(rig.log->finished);
+  ph::ui::video_export_frame(app, nullptr);
+  EXPECT_EQ(rig.log->steps.size(), 5u);
+  EXPECT_EQ(app.studio.log.entries.back().text, "video export cancelled after 5 of 90 frames: phstudio_run.mp4 not written");
+
+  ExportRig bad(60);
+  bad.fail_at = 7;
+  bad.app->video.width = bad.app->video.height = 64;
+  ASSERT_EQ(ph::ui::start_video_export(*bad.app), "");
+  ph::ui::video_export_frame(*bad.app, [] { return false; });  // no budget limit: until it ends
+  EXPECT_EQ(bad.app->video.job->state(), VideoExport::State::failed);
+  EXPECT_EQ(bad.app->video.job->done(), 7);
+  EXPECT_TRUE(bad.log->aborted);
+  EXPECT_EQ(bad.app->studio.log.entries.back().text, "cannot export phstudio_run.mp4: disk full");
+  EXPECT_EQ(bad.app->studio.log.entries.back().severity, ph::ui::Severity::error);
+}
+
+// Start refuses, naming the field, the value and why, and opens no encoder.
+TEST(VideoExportDialog, StartRefusesBadFields) {
+  ExportRig empty(0);
+  EXPECT_EQ(ph::ui::start_video_export(*empty.app), "video export: the run has no step yet (Play it first: the video shows the run's timeline)");
+  ExportRig rig(21);  // t = 0 .. 1.00 s
+  ph::ui::StudioApp& app = *rig.app;
+  auto& d = app.video;
+  d.width = 64, d.height = 64;
+  d.fps = 0;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  d.fps = 30, d.from = 0.5, d.to = 0.25;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: from: 0.5 s is after to 0.25 s");
+  d.to = 1.5;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: to: 1.5 s is past the run's end (its last step at 1 s)");
+  d.to = -1, d.width = 65;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: size: a video's width and height must be even (yuv420p halves both), got 65x64");
+  d.width = 64, d.path[0] = 0;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: file: needs a name (.mp4, .mov or .mkv)");
+  std::snprintf(d.path, sizeof d.path, "clip.mp4");
+  rig.fail_at = -2;
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: ffmpeg is not installed");
+  EXPECT_EQ(rig.opened, 1);  // only the last reached the encoder
+  EXPECT_FALSE(d.job);
+  rig.fail_at = -1;
+  EXPECT_EQ(ph::ui::start_video_export(app), "");
+  EXPECT_EQ(d.job->total(), 16);  // 0.5 .. 1.0 s at 30 fps
+  ph::ui::StudioApp none;  // no encoder in this build (the browser)
+  none.studio = app.studio;
+  EXPECT_EQ(ph::ui::start_video_export(none), "video export: not in this build (headless: phstudio render SCENE --video FILE.mp4)");
+}
+
+}  // namespace

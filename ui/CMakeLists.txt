@@ -43,6 +43,6 @@ add_custom_command(
 add_library(phui_model STATIC studio_model.cpp camera.cpp camera_json.cpp script.cpp grasp_model.cpp video.cpp)
 target_link_libraries(phui_model PUBLIC phcore)
 
-add_library(phui STATIC studio_ui.cpp bridge_ui.cpp grasp_ui.cpp plot.cpp renderer.cpp ${PHUI_SCREENSHOT} ${SHADER_HEADER})
+add_library(phui STATIC studio_ui.cpp video_ui.cpp bridge_ui.cpp grasp_ui.cpp plot.cpp renderer.cpp ${PHUI_SCREENSHOT} ${SHADER_HEADER})
 target_include_directories(phui PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(phui PUBLIC phui_model phstudio_imgui)

@@ -97,4 +97,21 @@ std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int f
   return write_png(path, W, H, px);
 }
 
+std::vector<unsigned char> draw_view_pixels(Renderer& renderer, const Studio& s, const ViewState& view, int w, int h) {
+  GLint before = 0;
+  glGetIntegerv(GL_FRAMEBUFFER_BINDING, &before);
+  Offscreen target;
+  std::vector<unsigned char> px;
+  if (make_offscreen(w, h, target)) {
+    ViewState v = view;  // the 3D view alone, the whole frame (render --panels off)
+    v.vx = v.vy = 0, v.vw = w, v.vh = h;
+    renderer.draw(s, v, w, h);
+    px = read_pixels(w, h);
+    for (std::size_t i = 3; i < px.size(); i += 4) px[i] = 255;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(before));
+  delete_offscreen(target);
+  return px;
+}
+
 }  // namespace ph::ui

@@ -26,6 +26,14 @@ std::vector<unsigned char> read_pixels(int width, int height);
 // "" on success, else why not.
 std::string write_png(const std::string& path, int width, int height, const std::vector<unsigned char>& rgba);
 
+// A video frame (File > Export video): the 3D view of `s` with view `v` (its camera, its overlays) alone,
+// filling an offscreen framebuffer of width x height pixels, as RGBA rows, top row first, opaque; empty
+// when GL finds the framebuffer incomplete. The GL framebuffer bound before is bound again after.
+struct Studio;
+struct ViewState;
+class Renderer;
+std::vector<unsigned char> draw_view_pixels(Renderer& renderer, const Studio& s, const ViewState& v, int width, int height);
+
 // The studio's frame (the last studio_frame's 3D view and its ImGui draw data) drawn again into an
 // offscreen framebuffer of scale x (fb_width x fb_height) pixels (scale 1, 2 or 4; refused, with the sizes
 // and the limit, above max_offscreen_size()) and written as a PNG.

@@ -100,6 +100,20 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     TRY(string_field(j, path, "file", a.file));
     const auto ends = [&](const std::string& e) { return a.file.size() > e.size() && a.file.compare(a.file.size() - e.size(), e.size(), e) == 0; };
     if (!ends(".csv") && !ends(".jsonl")) return Error{path + ".file", show(j["file"]), "must end in .csv or .jsonl (the log's format)"};
+  } else if (a.action == "export_video") {  // File > Export video's Start (its checks are Start's own)
+    TRY(fields({"file", "fps", "from", "to", "size"}, {"file"}));
+    TRY(string_field(j, path, "file", a.file));
+    if (j.contains("fps")) TRY(number_field(j, path, "fps", -1e9, 1e9, a.fps));
+    if (j.contains("from")) TRY(number_field(j, path, "from", -1e9, 1e9, a.from));
+    if (j.contains("to")) TRY(number_field(j, path, "to", -1e9, 1e9, a.until));
+    if (j.contains("size")) {
+      const Json& s = j["size"];
+      if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() || !s[1].is_number_integer())
+        return Error{path + ".size", show(s), "must be [width, height] in pixels"};
+      a.width = s[0].get<int>(), a.height = s[1].get<int>();
+    }
+  } else if (a.action == "cancel_video") {
+    TRY(fields({}, {}));
   } else if (a.action == "copy_camera") {
     TRY(fields({}, {}));
   } else if (a.action == "paste_camera") {  // the text is checked when pasted, as the menu's is
@@ -218,7 +232,7 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     return Error{path + ".action", show(j["action"]),
                  "is not an action (drag, play, pause, step, reset, add_obstacle, move_obstacle, resize_obstacle, delete_obstacle, target, "
                  "undo, redo, select_branch, turn_tip, view, overlay, screenshot, frames, save_scene, bridge, grasp, scrub, step_back, speed, "
-                 "export_logs, copy_camera, paste_camera)"};
+                 "export_logs, copy_camera, paste_camera, export_video, cancel_video)"};
   }
   return a;
 }

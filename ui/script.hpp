@@ -31,7 +31,10 @@
 //    contract for the whole timeline), {"action": "overlay", "name": "ghost_arms", "on": true, "every": 0.5},
 //    the camera (issue 21): {"action": "copy_camera"} (File > Copy camera: its JSON on the clipboard),
 //    {"action": "paste_camera"} (File > Paste camera: from the clipboard) or {"action": "paste_camera",
-//    "text": "{\"target\": ...}"} (that text as if pasted; bad JSON fails the action, the camera unchanged)]
+//    "text": "{\"target\": ...}"} (that text as if pasted; bad JSON fails the action, the camera unchanged),
+//    File > Export video (issue 21): {"action": "export_video", "file": "run.mp4", "fps": 30, "from": 0,
+//    "to": 2, "size": [W, H]} (fps, from, to, size optional: the dialog's; Start's refusal fails the action;
+//    the export then runs a few frames a UI frame), {"action": "cancel_video"}]
 #include <string>
 #include <variant>
 #include <vector>
@@ -66,6 +69,8 @@ struct ScriptAction {
   double every = 0.0;           // overlay ghost_arms: the interval (s); 0: unchanged
   std::string text;             // paste_camera: the pasted text, when has_text (else the clipboard's)
   bool has_text = false;
+  double fps = 30.0, from = 0.0, until = -1.0;  // export_video: frames per simulated s, the range (until < 0: the end)
+  int width = 1280, height = 720;               // export_video: the size
 };
 
 // Parses and validates the whole script first: nothing runs if any action is malformed. Errors name

@@ -455,6 +455,11 @@ void keyboard(StudioApp& app) {
   if (io.WantTextInput) return;
   if (io.KeyCtrl && ImGui::IsKeyPressed('Z', false)) io.KeyShift ? redo(s) : undo(s);
   if (io.KeyCtrl && ImGui::IsKeyPressed('Y', false)) redo(s);
+  if (io.KeyCtrl && io.KeyShift && ImGui::IsKeyPressed('C', false)) copy_camera(app);  // File > Copy camera
+  if (io.KeyCtrl && io.KeyShift && ImGui::IsKeyPressed('V', false)) {                 // File > Paste camera
+    const char* text = ImGui::GetClipboardText();
+    paste_camera(app, text ? text : "");
+  }
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && app.host.files) notify(app, save_scene(app, save_target(app)));
   if (io.KeyCtrl && ImGui::IsKeyPressed('S', false) && !app.host.files && app.host.download)
     app.host.download(download_name(app), dump_pretty(scene_to_json(s.doc.scene)) + "\n");
@@ -578,6 +583,20 @@ void menu_bar(StudioApp& app) {
       tip("Every step of the timeline as phstudio plan writes it: one object a step (SI units), then the summary");
       ImGui::EndMenu();
     }
+    if (app.host.open_video && app.host.draw_video_frame) {  // the desktop: ffmpeg (ui/video_ui.cpp)
+      if (ImGui::MenuItem("Export video...", nullptr, false, timeline_size(s) > 0)) app.video.open = true;
+      tip("The run's timeline as an MP4 (H.264 by ffmpeg): the 3D view as shown, frame k at t = from + k / fps of simulated time, "
+          "a progress bar and Cancel; the studio goes on meanwhile");
+    }
+    if (app.host.record_webm) {  // a browser: its own encoder (desktop: the FFmpeg export)
+      const bool recording = app.host.recording_webm && app.host.recording_webm();
+      if (ImGui::MenuItem(recording ? "Stop recording (download phstudio.webm)" : "Export video (WebM): record")) {
+        if (!recording) s.run.playing = true;  // the run plays while it is recorded
+        app.host.record_webm(!recording);
+      }
+      tip("The canvas as it is drawn, recorded as WebM by the browser's MediaRecorder (30 fps) while the run plays; choose Stop recording "
+          "to download it as phstudio.webm");
+    }
     if (!app.host.files && app.host.upload && ImGui::MenuItem("Open scene file...")) app.host.upload();
     if (!app.host.files && app.host.upload) tip("Load a scene JSON file from this computer (format v1); dropping a file on the page works too");
     if (!app.host.files && app.host.download) {
@@ -589,10 +608,10 @@ void menu_bar(StudioApp& app) {
         ImGui::EndMenu();
       }
     }
-    if (ImGui::MenuItem("Copy camera")) copy_camera(app);
+    if (ImGui::MenuItem("Copy camera", "Ctrl+Shift+C")) copy_camera(app);
     tip("The view's camera as JSON on the clipboard: {\"target\": [x, y, z], \"distance\": d, \"yaw\": a, \"pitch\": b, \"fov\": f} (m, rad); "
         "phstudio render --camera FILE and Paste camera take it back");
-    if (ImGui::MenuItem("Paste camera")) {
+    if (ImGui::MenuItem("Paste camera", "Ctrl+Shift+V")) {
       const char* text = ImGui::GetClipboardText();
       paste_camera(app, text ? text : "");
     }
@@ -1198,6 +1217,13 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
   } else if (a.action == "paste_camera") {
     const char* clip = a.has_text ? nullptr : ImGui::GetClipboardText();
     message = paste_camera(app, a.has_text ? a.text : clip ? clip : "");
+  } else if (a.action == "export_video") {  // File > Export video: the dialog's fields, then Start
+    VideoDialog& d = app.video;
+    std::snprintf(d.path, sizeof d.path, "%s", a.file.c_str());
+    d.fps = a.fps, d.from = a.from, d.to = a.until, d.width = a.width, d.height = a.height, d.open = true;
+    message = d.error = start_video_export(app);
+  } else if (a.action == "cancel_video") {
+    cancel_video_export(app);
   } else if (a.action == "export_logs") {
     app.host.message = export_run_log(app, a.file);
     if (app.host.message.rfind("wrote ", 0) != 0 && app.host.message.rfind("downloaded ", 0) != 0) message = app.host.message;
@@ -1442,6 +1468,7 @@ void studio_frame(StudioApp& app, int width, int height) {
   timeline_bar(app);
   log_window(app);
   gripper_window(app);
+  video_dialog(app);
   help_window(app);
   // ghost branches' energies next to their curves
   if (app.view.overlays.ghosts) {

@@ -3,6 +3,7 @@
 // playback, the 3D view and every panel. The platform (GLFW window, EGL headless, browser canvas) calls
 // studio_frame() once per frame between its own backend NewFrame and SwapBuffers.
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,8 +13,11 @@
 #include "ui/renderer.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_model.hpp"
+#include "ui/video.hpp"
 
 namespace ph::ui {
+
+struct StudioApp;
 
 // What the platform provides to the UI, and what the UI asks of it.
 struct Host {
@@ -30,12 +34,20 @@ struct Host {
   // (the platform calls load_scene_text with its text later); either may be empty
   std::function<void(const std::string& name, const std::string& text)> download;
   std::function<void()> upload;
+  // a browser: File > Export video (WebM), the canvas recorded by the browser's MediaRecorder: start
+  // (true) or stop and download it (false), and whether it is recording (web/shell.js); empty elsewhere
+  std::function<void(bool start)> record_webm;
+  std::function<bool()> recording_webm;
   // requests, served by the platform after the frame
   std::string screenshot_path;       // write the frame to this PNG
   bool quit = false;
   std::string message;               // a one-line notice shown in the status bar
   BridgeHost* bridge = nullptr;      // the link to a rig (the desktop); none: the Bridge panel replays only
   int key_estop = -1;                // F9: the e-stop, whatever has focus
+  // the desktop: File > Export video's encoder (app/video_encoder: an ffmpeg child) and its frames (the 3D
+  // view drawn offscreen, RGBA rows top first); either empty: no Export video item
+  std::function<std::unique_ptr<VideoEncoder>(const std::string& path, int width, int height, double fps, std::string& why)> open_video;
+  std::function<std::vector<unsigned char>(StudioApp& app, const Studio& s, const ViewState& v, int width, int height)> draw_video_frame;
   float ui_scale = 1.0f;             // the UI's scale beyond the framebuffer's (HiDPI on X11: GLFW's content
                                      // scale): pick radii and the dead zone are this many pixels per display pixel
 };
@@ -63,6 +75,22 @@ struct PickCycle {
   int index = 0;
 };
 std::optional<int> pick_handle(PickCycle& cycle, const std::vector<int>& candidates, const Vec2& pixel);
+
+// File > Export video (the desktop, issue 21): the dialog's fields and the export running. Start copies
+// the run (its timeline is shared, not copied) and the view, so the studio goes on while it encodes: each
+// UI frame draws and encodes frames until its budget is spent (video_export_frame), the progress bar shows
+// frames done of total, Cancel stops ffmpeg and removes the partial file.
+struct VideoDialog {
+  bool open = false;
+  char path[512] = "phstudio_run.mp4";
+  double fps = 30.0, from = 0.0, to = -1.0;  // s of simulated time; to < 0: the run's last step
+  int width = 1280, height = 720;
+  std::optional<VideoExport> job;            // running, or the last one's outcome (the dialog shows it)
+  std::shared_ptr<Studio> run;               // the run as it was at Start, scrubbed frame by frame
+  ViewState view;                            // the view at Start (its camera, its overlays)
+  std::unique_ptr<VideoEncoder> encoder;
+  std::string error;                         // why Start refused ("" when it did not)
+};
 
 struct StudioApp {
   Studio studio;
@@ -94,6 +122,7 @@ struct StudioApp {
   std::string open_path, save_path;  // the File menu's path fields
   BridgeUi bridge;                   // the Bridge panel
   GraspUi grasp;                     // the Gripper window
+  VideoDialog video;                 // File > Export video
 };
 
 // The Gripper window: the palm, fingers and cap in 3D, desired against achieved shapes, the curvature
@@ -166,6 +195,16 @@ void post_host_message(StudioApp& app);
 // save says so too); without a severity, it is judged from the words (as post_host_message does).
 void notify(StudioApp& app, const std::string& text, Severity severity);
 void notify(StudioApp& app, const std::string& text);
+
+// File > Export video. start_video_export checks the dialog's fields (fps, from, to against the run,
+// the size even) and opens the encoder: "" or why not. video_export_frame, once a UI frame (after it is
+// drawn), encodes the next frames, each the run's copy scrubbed to its step (VideoSchedule) and drawn by
+// host.draw_video_frame, until over_budget() (null: one frame a call); the last one finishes the file.
+// cancel_video_export stops it: the encoder aborted, no file left. Each end is posted to the log.
+std::string start_video_export(StudioApp& app);
+void video_export_frame(StudioApp& app, const std::function<bool()>& over_budget);
+void cancel_video_export(StudioApp& app);
+void video_dialog(StudioApp& app);  // the dialog's window (studio_frame draws it while open)
 
 // The CSV of a plot: a header line and one row per sample (exported by the Plots panel).
 std::string plot_csv(const Studio& s, const std::string& plot);
