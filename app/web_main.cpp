@@ -46,6 +46,7 @@ struct WebStudio {
   std::string reply;  // the last string handed to JavaScript (valid until the next call)
   std::deque<KeyEvent> keys;  // on_key, fed to ImGui by feed_keys
   double wheel = 0.0;         // wheel notches from the page (phstudio_wheel), fed to ImGui each frame
+  std::string clipboard;      // ImGui's clipboard (Copy / Paste camera): what the studio copied, or the page's last paste
 };
 WebStudio* g_web = nullptr;
 
@@ -57,6 +58,9 @@ EM_JS(void, js_download, (const char* name, const char* text), {
 });
 EM_JS(void, js_pick_file, (), { window.phstudioPage.pickFile(); });
 EM_JS(void, js_message, (const char* text), { window.phstudioPage.message(UTF8ToString(text)); });
+EM_JS(void, js_clipboard_write, (const char* text), { window.phstudioPage.clipboardWrite(UTF8ToString(text)); });
+EM_JS(void, js_record_webm, (int start), { window.phstudioPage.recordWebm(start !== 0); });
+EM_JS(int, js_recording_webm, (), { return window.phstudioPage.recording() ? 1 : 0; });
 // clang-format on
 
 std::vector<std::string> presets(const char* dir = kPresetDir) {
@@ -209,6 +213,17 @@ EMSCRIPTEN_KEEPALIVE void phstudio_wheel(double notches) {
   if (std::isfinite(notches)) g_web->wheel += std::clamp(notches, -1.0, 1.0);
 }
 
+// The studio's clipboard (ImGui's: Copy camera writes it, Paste camera reads it). Emscripten's GLFW has
+// no clipboard, and a page may read the system's only in a paste event: the page hands each paste
+// (Ctrl+V, Ctrl+Shift+V) to phstudio_set_clipboard (web/shell.js), and a copy goes to the system's too.
+EMSCRIPTEN_KEEPALIVE const char* phstudio_clipboard() { return g_web->clipboard.c_str(); }
+EMSCRIPTEN_KEEPALIVE void phstudio_set_clipboard(const char* text) { g_web->clipboard = text ? text : ""; }
+
+// A notice of the page's own (the WebM recording's start, end, or why it cannot): the status bar and the log.
+EMSCRIPTEN_KEEPALIVE void phstudio_notify(const char* text) {
+  if (text && *text) ph::ui::notify(g_web->app, text);
+}
+
 // Loads a scene from its JSON text: "" when loaded, else the reason (the current scene is kept).
 EMSCRIPTEN_KEEPALIVE const char* phstudio_load_scene(const char* text, const char* name) {
   bool loaded = false;
@@ -295,6 +310,8 @@ int main(int argc, char** argv) {
     g_web->app.host.message = "downloaded " + name;
   };
   app.host.upload = [] { js_pick_file(); };
+  app.host.record_webm = [](bool start) { js_record_webm(start ? 1 : 0); };
+  app.host.recording_webm = [] { return js_recording_webm() != 0; };
 
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
@@ -303,6 +320,11 @@ int main(int argc, char** argv) {
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(web.window, true);
   glfwSetKeyCallback(web.window, on_key);  // in front of the backend's (on_key calls it)
+  ImGui::GetIO().SetClipboardTextFn = [](void*, const char* text) {  // the GLFW emulation's are no-ops
+    g_web->clipboard = text ? text : "";
+    js_clipboard_write(g_web->clipboard.c_str());
+  };
+  ImGui::GetIO().GetClipboardTextFn = [](void*) -> const char* { return g_web->clipboard.c_str(); };
   ImGui_ImplOpenGL3_Init("#version 300 es");
   if (std::optional<std::string> e = app.renderer.init(true)) {
     js_message(("cannot start: " + *e).c_str());

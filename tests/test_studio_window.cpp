@@ -728,4 +728,28 @@ TEST(StudioInput, ARealDragOfTheTipRingTurnsTheTip) {
   EXPECT_NEAR(s["length"].get<double>(), L, 1e-9);
 }
 
+// File > Copy camera / Paste camera with real keys (issue 21) through GLFW's clipboard (the X selection,
+// under Xvfb): Ctrl+Shift+C copies the opening camera (the log's "copied the camera: ..." is its JSON
+// exactly), the front view (key 1) changes it, Ctrl+Shift+V gives the opening camera back bit for bit.
+TEST(StudioInput, CopyAndPasteCameraWithRealKeysThroughGlfwsClipboard) {
+  const json& b = baseline();
+  const std::string out = temp_dir() + "/camera_keys.json", front = temp_dir() + "/camera_front.json";
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key ctrl+shift+c; frames 3; xdotool key 1; frames 3", front), 0);
+  EXPECT_NE(read_json(front)["camera"], b["camera"]);  // the front view is another camera
+  ASSERT_EQ(studio_with_input(kDefault,
+                              "xdotool mousemove --window $W 640 400; frames 2; xdotool key ctrl+shift+c; frames 3; xdotool key 1; frames 3; "
+                              "xdotool key ctrl+shift+v; frames 3",
+                              out),
+            0);
+  const json s = read_json(out);
+  EXPECT_EQ(s["camera"], b["camera"]);
+  EXPECT_FALSE(s["view"]["orthographic"].get<bool>());
+  std::string copied;
+  for (const json& e : s["log"])
+    if (e["text"].get<std::string>().rfind("copied the camera: ", 0) == 0) copied = e["text"].get<std::string>().substr(19);
+  ASSERT_FALSE(copied.empty()) << s["log"].dump();
+  EXPECT_EQ(json::parse(copied), b["camera"]);
+  EXPECT_EQ(s["message"], "pasted the camera");
+}
+
 }  // namespace

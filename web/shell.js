@@ -67,7 +67,79 @@
     },
     pickFile() { picker.click(); },
     message(text) { console.info('phstudio: ' + text); },
+    // Copy camera: the system's clipboard too, where the page may write it (a secure page, or a grant)
+    clipboardWrite(text) {
+      try {
+        navigator.clipboard?.writeText(text).catch(() => {});
+      } catch (e) { /* no clipboard: the studio keeps its own */ }
+    },
+    // File > Export video (WebM): start (true) or stop and download (false); whether it records
+    recordWebm(start) {
+      try {
+        if (start) video.start();
+        else video.stop(true).catch((e) => notice(e.message));
+      } catch (e) {
+        notice(e.message);
+      }
+    },
+    recording: () => video.recording(),
   };
+
+  // Video (issue 21): the canvas as WebM, encoded by the browser itself: canvas.captureStream gives its
+  // frames as it is drawn, MediaRecorder encodes them (VP9, else VP8), and stopping hands the file to
+  // the user as a download (phstudio.webm). The studio plays the run while it records (File > Export
+  // video (WebM)); window.phstudio.recordVideo / stopVideo are the same for lecture pages and tests.
+  // A notice of the page's own, in the studio's status bar and log (and the console).
+  function notice(text) {
+    console.info('phstudio: ' + text);
+    if (window.phstudio) withString(text, (p) => Module._phstudio_notify(p));
+  }
+
+  const video = {
+    recorder: null, chunks: [], done: null, started: 0,
+    recording() { return this.recorder !== null && this.recorder.state === 'recording'; },
+    start(fps = 30) {
+      if (this.recorder) throw new Error('already recording a video');
+      if (typeof MediaRecorder === 'undefined' || !canvas.captureStream) throw new Error('this browser cannot record the canvas (no MediaRecorder)');
+      const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm'].find((t) => MediaRecorder.isTypeSupported(t));
+      if (!type) throw new Error('this browser cannot record WebM');
+      if (!(Number.isFinite(fps) && fps >= 1 && fps <= 120)) throw new Error(`recordVideo: fps must be from 1 to 120, got ${fps}`);
+      const recorder = new MediaRecorder(canvas.captureStream(fps), { mimeType: type, videoBitsPerSecond: 8e6 });
+      this.chunks = [];
+      recorder.ondataavailable = (e) => { if (e.data && e.data.size > 0) this.chunks.push(e.data); };
+      this.done = new Promise((resolve) => { recorder.onstop = () => resolve(new Blob(this.chunks, { type: 'video/webm' })); });
+      recorder.start(250);  // a chunk every 250 ms: a long recording is not held in one piece
+      this.recorder = recorder, this.started = performance.now();
+      notice(`recording the canvas as WebM (${type}, ${fps} fps)`);
+    },
+    // Resolves to the Blob (type video/webm); download: handed to the user as phstudio.webm.
+    async stop(download = true) {
+      if (!this.recorder) throw new Error('not recording a video');
+      const recorder = this.recorder, seconds = (performance.now() - this.started) / 1000;
+      recorder.stop();
+      recorder.stream.getTracks().forEach((t) => t.stop());
+      const blob = await this.done;
+      this.recorder = null;
+      if (download) {
+        const a = document.createElement('a');
+        a.href = URL.createObjectURL(blob);
+        a.download = 'phstudio.webm';
+        document.body.appendChild(a);
+        a.click();
+        a.remove();
+        setTimeout(() => URL.revokeObjectURL(a.href), 60000);
+      }
+      notice(`recorded ${seconds.toFixed(1)} s of video (${blob.size} bytes)` + (download ? ': phstudio.webm' : ''));
+      return blob;
+    },
+  };
+
+  // A paste into the page (Ctrl+V, or Ctrl+Shift+V: Paste camera) is the one time a page may read the
+  // system's clipboard: its text becomes the studio's (app/web_main.cpp), before the studio's next frame.
+  document.addEventListener('paste', (e) => {
+    const text = e.clipboardData?.getData('text/plain');
+    if (typeof text === 'string' && window.phstudio) window.phstudio.setClipboard(text);
+  });
 
   // Loading a scene file: the File menu's picker, or a file dropped on the page.
   const picker = document.createElement('input');
@@ -100,6 +172,7 @@
   window.addEventListener('keydown', (e) => {
     const mod = e.ctrlKey || e.metaKey;
     if ((mod && ['s', 'z', 'y'].includes(e.key.toLowerCase())) || e.key === 'F1') e.preventDefault();
+    if (mod && e.shiftKey && e.key.toLowerCase() === 'c') e.preventDefault();  // Copy camera, not the browser's inspector (Ctrl+Shift+V pastes: kept)
   }, true);
   canvas.addEventListener('contextmenu', (e) => e.preventDefault());
 
@@ -200,6 +273,14 @@
           if (why) throw new Error(why);
         },
         presets: () => JSON.parse(Module.UTF8ToString(Module._phstudio_presets())),
+        // The studio's clipboard (File > Copy camera writes it, Paste camera reads it), and setting it.
+        clipboard: () => Module.UTF8ToString(Module._phstudio_clipboard()),
+        setClipboard(text) { call((p) => Module._phstudio_set_clipboard(p), String(text)); },
+        // File > Export video (WebM): records the canvas (the run playing) until stopVideo, which
+        // resolves to the Blob and downloads it as phstudio.webm unless {download: false}.
+        recordVideo({ fps = 30 } = {}) { video.start(fps); },
+        stopVideo({ download = true } = {}) { return video.stop(download); },
+        recordingVideo: () => video.recording(),
         // Runs phstudio --script actions at once ([{"action": "play", "steps": 50}, ...]); throws on failure.
         // All or nothing: when an action fails, none of the script is kept.
         script(actions) {

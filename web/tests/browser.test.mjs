@@ -4,6 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
+import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -567,6 +568,106 @@ test('the run is a timeline: scrub, arrow keys, the run log downloads as the pla
   assert.ok(Math.abs(p.sim_s + p.dropped_s + p.carry_s - p.owed_s) <= 1e-9 * p.owed_s, `owed ${p.owed_s} s != ${p.sim_s} + ${p.dropped_s} + ${p.carry_s}`);
   assert.ok(Math.abs(p.sim_s + p.dropped_s - p.wall_s) <= dt, `1x: ${p.sim_s} s simulated + ${p.dropped_s} s dropped over ${p.wall_s} s`);
   console.log(`1x in Chromium: ${p.sim_s.toFixed(3)} s simulated, ${p.dropped_s.toFixed(3)} s dropped over ${p.wall_s.toFixed(3)} s of frames, factor ${(p.sim_s / p.wall_s).toFixed(4)}`);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// File > Copy camera / Paste camera (issue 21) with real keys (Ctrl+Shift+C, Ctrl+Shift+V): the copy is
+// the state's camera exactly, on the studio's clipboard and the system's; a paste into the page (the
+// browser's paste event, the one time a page may read the system clipboard) becomes the studio's
+// clipboard, so a bad JSON pasted is named in the status bar and changes nothing, a good one gives the
+// camera back exactly.
+test('Copy camera and Paste camera through the clipboard with real keys; a bad paste changes nothing', async () => {
+  const { context, page, errors } = await open('', { permissions: ['clipboard-read', 'clipboard-write'] });
+  const s0 = await state(page);
+  await page.focus('#canvas');
+  await page.keyboard.press('Control+Shift+C');
+  await frames(page, 2);
+  const copied = await page.evaluate(() => window.phstudio.clipboard());
+  assert.deepEqual(JSON.parse(copied), s0.camera);
+  assert.equal((await state(page)).message, `copied the camera: ${copied}`);
+  assert.equal(await page.evaluate(() => navigator.clipboard.readText()), copied, 'the system clipboard has the copy too');
+  await page.keyboard.press('1');  // the front view: another camera
+  await frames(page, 2);
+  const front = (await state(page)).camera;
+  assert.notDeepEqual(front, s0.camera);
+  // a bad camera on the system clipboard, pasted with a real Ctrl+Shift+V
+  const bad = JSON.stringify({ ...s0.camera, pitch: 2 });
+  await page.evaluate((t) => navigator.clipboard.writeText(t), bad);
+  await page.keyboard.press('Control+Shift+V');
+  await frames(page, 2);
+  assert.equal(await page.evaluate(() => window.phstudio.clipboard()), bad, 'the paste event did not reach the studio');
+  const s1 = await state(page);
+  assert.deepEqual(s1.camera, front, 'a bad paste changed the camera');
+  assert.match(s1.message, /^Paste camera: camera\.pitch: must be within the camera's \[.*\] rad .*, got 2 \(the camera is unchanged\)$/);
+  assert.equal(s1.log[s1.log.length - 1].severity, 'error');
+  // not JSON at all
+  await page.evaluate(() => navigator.clipboard.writeText('a photo, not a camera'));
+  await page.keyboard.press('Control+Shift+V');
+  await frames(page, 2);
+  const s2 = await state(page);
+  assert.deepEqual(s2.camera, front);
+  assert.match(s2.message, /^Paste camera: invalid JSON in the pasted camera/);
+  // the copied text back on the system clipboard, pasted: the first camera exactly
+  await page.evaluate((t) => navigator.clipboard.writeText(t), copied);
+  await page.keyboard.press('Control+Shift+V');
+  await frames(page, 2);
+  const s3 = await state(page);
+  assert.deepEqual(s3.camera, s0.camera);
+  assert.equal(s3.message, 'pasted the camera');
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// File > Export video (WebM) (issue 21): the canvas recorded by the browser's own MediaRecorder
+// (canvas.captureStream) while the run plays, handed over as a download: a Blob of type video/webm, the
+// file ffprobe reads as VP8/VP9 at the canvas's size with its frames, the first and the last different
+// (the arm moved while it was recorded).
+test('File > Export video (WebM): MediaRecorder records the canvas while the run plays and downloads it', async () => {
+  const { context, page, errors } = await open();
+  await page.evaluate(() => window.phstudio.script([{ action: 'speed', value: 1 }, { action: 'play' }]));
+  await page.evaluate(() => window.phstudio.recordVideo({ fps: 30 }));
+  assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), true);
+  const t0 = (await state(page)).planner.t;
+  await frames(page, 90);
+  const during = await state(page);
+  assert.ok(during.planner.playing && during.planner.t > t0, `the run did not play while recording (t ${t0} -> ${during.planner.t})`);
+  const [download, blob] = await Promise.all([
+    page.waitForEvent('download'),
+    page.evaluate(async () => { const b = await window.phstudio.stopVideo(); return { size: b.size, type: b.type }; }),
+  ]);
+  assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), false);
+  assert.equal(blob.type, 'video/webm');
+  assert.ok(blob.size > 1000, `the recording is ${blob.size} bytes`);
+  assert.equal(download.suggestedFilename(), 'phstudio.webm');
+  const file = await download.path();
+  if (process.env.PHSTUDIO_KEEP_WEBM) fs.copyFileSync(file, process.env.PHSTUDIO_KEEP_WEBM);
+  assert.equal(fs.statSync(file).size, blob.size);
+  assert.match((await state(page)).message, /^recorded [0-9.]+ s of video \([0-9]+ bytes\): phstudio\.webm$/);
+  await assert.rejects(page.evaluate(() => window.phstudio.stopVideo()), /not recording a video/);
+  if (spawnSync('ffprobe', ['-version']).status !== 0) {
+    console.log('ffprobe is not installed: the WebM file is not decoded');
+  } else {
+    const probe = spawnSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0', '-show_entries',
+      'stream=codec_name,width,height,nb_read_frames', '-of', 'json', file], { encoding: 'utf8' });
+    assert.equal(probe.status, 0, probe.stderr);
+    const st = JSON.parse(probe.stdout).streams[0];
+    assert.ok(['vp8', 'vp9'].includes(st.codec_name), st.codec_name);
+    assert.deepEqual([st.width, st.height], during.canvas);
+    const n = Number(st.nb_read_frames);
+    assert.ok(n >= 2, `${n} frames`);
+    // every frame decoded at 160 x 100, as recorded (passthrough: the recorder's timestamps are not a constant
+    // rate): the first and the last differ (the run played)
+    const raw = spawnSync('ffmpeg', ['-v', 'error', '-i', file, '-fps_mode', 'passthrough', '-vf', 'scale=160:100', '-f', 'rawvideo', '-pix_fmt', 'rgb24', '-'], { maxBuffer: 1 << 28 });
+    assert.equal(raw.status, 0, `ffmpeg: ${raw.error ?? ''} ${raw.stderr}`);
+    const size = 160 * 100 * 3, frameCount = raw.stdout.length / size;
+    assert.equal(frameCount, n);
+    const first = raw.stdout.subarray(0, size), last = raw.stdout.subarray((frameCount - 1) * size);
+    let changed = 0;
+    for (let i = 0; i < size; i += 3) changed += Math.abs(first[i] - last[i]) + Math.abs(first[i + 1] - last[i + 1]) + Math.abs(first[i + 2] - last[i + 2]) > 30;
+    console.log(`WebM: ${st.codec_name} ${st.width}x${st.height}, ${n} frames, ${blob.size} bytes; ${changed} of 16000 pixels changed from the first frame to the last`);
+    assert.ok(changed > 20, `the first and the last frame are the same picture (${changed} pixels differ)`);
+  }
   assert.deepEqual(errors, []);
   await context.close();
 });
