@@ -86,6 +86,23 @@ double mean_abs(const std::vector<unsigned char>& a, const std::vector<unsigned 
   return s / a.size();
 }
 
+// On the pixels where two pictures differ by more than 24 grey levels (> 200 of them), the frame is nearer
+// `own` than the midpoint of the two (mean distance under 12) and `other` is farther than that.
+void expect_nearer(const std::vector<unsigned char>& frame, const std::vector<unsigned char>& own, const std::vector<unsigned char>& other,
+                   const std::string& what) {
+  ASSERT_EQ(frame.size(), own.size());
+  ASSERT_EQ(frame.size(), other.size());
+  double d_own = 0, d_other = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (std::abs(own[i] - other[i]) <= 24) continue;
+    d_own += std::abs(frame[i] - own[i]), d_other += std::abs(frame[i] - other[i]), ++n;
+  }
+  ASSERT_GT(n, 200) << what << ": the two pictures look alike";
+  EXPECT_LT(d_own / n, 12.0) << what << " (" << n << " px)";
+  EXPECT_GT(d_other / n, 12.0) << what << " (" << n << " px)";
+}
+
 // ------------------------------------------------------------------------------------ encoding -------
 
 // A short clip of a preset: the frame count ffprobe decodes is the schedule's, ceil((to - from) fps) + 1
@@ -163,17 +180,7 @@ TEST(Video, AFrameIsThePictureRenderDrawsAtItsStep) {
     }
     ASSERT_EQ(frame.size(), 640u * 480u);
     EXPECT_LT(mean_abs(frame, pic[1]), 3.0) << "frame " << k;
-    for (const int other : {0, 2}) {
-      double own = 0, near = 0;
-      int n = 0;
-      for (std::size_t i = 0; i < frame.size(); ++i) {
-        if (std::abs(pic[1][i] - pic[other][i]) <= 24) continue;
-        own += std::abs(frame[i] - pic[1][i]), near += std::abs(frame[i] - pic[other][i]), ++n;
-      }
-      ASSERT_GT(n, 200) << "frame " << k << ": steps " << step << " and " << step + other - 1 << " look alike";
-      EXPECT_LT(own / n, 12.0) << "frame " << k << " against its step " << step;
-      EXPECT_GT(near / n, 12.0) << "frame " << k << " against step " << step + other - 1;
-    }
+    for (const int other : {0, 2}) expect_nearer(frame, pic[1], pic[other], "frame " + std::to_string(k) + ", step " + std::to_string(step + other - 1));
   }
 }
 
@@ -251,11 +258,13 @@ TEST(Video, AnFfmpegFailureLeavesNoFile) {
 
 // ------------------------------------------------------------------------- File > Export video -------
 
-// The studio headless (EGL surfaceless: the desktop's code above the platform) with a script; its state.
-Outcome studio(const json& script, const std::string& state) {
+// The studio headless (EGL surfaceless: the desktop's code above the platform) with a script, or in a
+// real GLFW window on Xvfb (`window`); its state.
+Outcome studio(const json& script, const std::string& state, bool window = false) {
   const std::string file = temp_dir() + "/studio_script.json";
   std::ofstream(file) << script.dump() << "\n";
-  return sh("env -u DISPLAY -u WAYLAND_DISPLAY " + kExe + " " + kSource + "/assets/scenes/three_obstacles.json --headless --size 640x400 --script " +
+  const std::string prefix = window ? "xvfb-run -a -s \"-screen 0 1280x800x24\" " : "env -u DISPLAY -u WAYLAND_DISPLAY ";
+  return sh(prefix + kExe + " " + kSource + "/assets/scenes/three_obstacles.json " + (window ? "" : "--headless ") + "--size 640x400 --script " +
             file + " --dump-state " + state);
 }
 
@@ -279,6 +288,39 @@ TEST(Video, TheStudiosExportWritesTheRunsTimeline) {
   EXPECT_EQ(p.width, 160);
   EXPECT_EQ(p.height, 120);
   EXPECT_FALSE(std::filesystem::exists(file + ".part"));
+}
+
+// The same in the desktop's real GLFW window (Xvfb): the frames drawn offscreen between the window's
+// frames (the window's framebuffer bound again after each), the file the schedule's, and the video's
+// frame the 3D view (not the window's panels): the decoded frame 10 is the frame `render --panels off`
+// draws at its step with the studio's camera at a 640x360 size, within the codec's error (luma, < 3), and
+// nearer it than steps 9 and 11 (on the pixels that tell them apart, as above).
+TEST(Video, TheStudiosExportInARealWindow) {
+  const std::string file = temp_dir() + "/window.mp4", state = temp_dir() + "/window_state.json", cam = temp_dir() + "/window_cam.json";
+  std::filesystem::remove(file);
+  const json script = json::array({{{"action", "play"}, {"steps", 40}},
+                                   {{"action", "export_video"}, {"file", file}, {"fps", 20}, {"from", 0}, {"to", 1}, {"size", {640, 360}}},
+                                   {{"action", "frames"}, {"count", 30}}});
+  const Outcome r = studio(script, state, true);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json st = json::parse(slurp(state));
+  ASSERT_EQ(st["platform"], "glfw");
+  EXPECT_EQ(st["video"]["state"], "finished") << st["video"].dump();
+  const Probe p = probe(file);
+  EXPECT_EQ(p.frames, 21);
+  EXPECT_EQ(p.width, 640);
+  EXPECT_EQ(p.height, 360);
+  std::ofstream(cam) << st["camera"].dump() << "\n";  // the studio's camera, unchanged since Start (nothing moved it)
+  const std::string png = temp_dir() + "/window_step10.png";
+  ASSERT_EQ(render("three_obstacles", "--out " + png + " --steps 11 --size 640x360 --panels off --camera " + cam).code, 0);
+  const std::vector<unsigned char> frame = luma(file, 10), pic = luma(png);
+  ASSERT_EQ(frame.size(), 640u * 360u);
+  EXPECT_LT(mean_abs(frame, pic), 3.0);
+  for (const int other : {10, 12}) {  // steps 9 and 11: the frame is step 10's, not its neighbours'
+    const std::string o = temp_dir() + "/window_other.png";
+    ASSERT_EQ(render("three_obstacles", "--out " + o + " --steps " + std::to_string(other) + " --size 640x360 --panels off --camera " + cam).code, 0);
+    expect_nearer(frame, pic, luma(o), "the window's frame 10 against step " + std::to_string(other - 1));
+  }
 }
 
 // Cancel, the frame after Start (a 1280x720 export of the whole run, 150 frames, cannot be done within
