@@ -671,3 +671,41 @@ test('File > Export video (WebM): MediaRecorder records the canvas while the run
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+// The same from the File menu with real clicks: Export video (WebM): record starts the recording and
+// the run, the same item (now Stop recording) downloads phstudio.webm; Copy camera puts the camera on
+// the clipboard. The menu's rows (ImGui's default style, 13 px font) are 17 px apart from y = 33.5.
+test('File menu clicks: Export video (WebM) records and downloads, Copy camera copies', async () => {
+  const { context, page, errors } = await open();
+  const row = (i) => 33.5 + 17 * i;  // 0 Export run log, 1 Export video (WebM), ..., 5 Copy camera, 6 Paste camera
+  const click = async (x, y) => {
+    await page.mouse.move(x, y);
+    await frames(page, 2);
+    await page.mouse.down();
+    await frames(page, 2);
+    await page.mouse.up();
+    await frames(page, 3);
+  };
+  const menuItem = async (i) => {
+    await click(18, 9);  // File
+    await click(60, row(i));
+  };
+  await menuItem(1);
+  assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), true, 'the menu did not start the recording');
+  const s0 = await state(page);
+  assert.equal(s0.planner.playing, true, 'the run does not play while it records');
+  assert.match(s0.message, /^recording the canvas as WebM \(video\/webm/);
+  await frames(page, 30);
+  const [download] = await Promise.all([page.waitForEvent('download'), menuItem(1)]);
+  assert.equal(download.suggestedFilename(), 'phstudio.webm');
+  assert.ok(fs.statSync(await download.path()).size > 1000);
+  assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), false);
+  await page.evaluate(() => window.phstudio.script([{ action: 'pause' }]));
+  await frames(page, 2);
+  const before = await state(page);
+  await menuItem(5);
+  assert.deepEqual(JSON.parse(await page.evaluate(() => window.phstudio.clipboard())), before.camera);
+  assert.match((await state(page)).message, /^copied the camera: /);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
