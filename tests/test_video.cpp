@@ -184,6 +184,27 @@ TEST(Video, AFrameIsThePictureRenderDrawsAtItsStep) {
   }
 }
 
+// An ffmpeg without libx264 (Debian's, its encoder list filtered by a wrapper on PATH): MPEG-4 part 2,
+// the same frames and size.
+TEST(Video, WithoutLibx264ItIsMpeg4) {
+  const std::string bin = temp_dir() + "/nox264";
+  std::filesystem::create_directories(bin);
+  {
+    std::ofstream f(bin + "/ffmpeg");
+    f << "#!/bin/sh\ncase \"$*\" in *-encoders*) /usr/bin/ffmpeg \"$@\" | grep -v libx264; exit 0;; esac\nexec /usr/bin/ffmpeg \"$@\"\n";
+  }
+  std::filesystem::permissions(bin + "/ffmpeg", std::filesystem::perms::owner_all);
+  const std::string file = temp_dir() + "/mpeg4.mp4", meta = temp_dir() + "/mpeg4.json";
+  const Outcome r = render("three_obstacles", "--video " + file + " --fps 10 --to 1 --size 160x120 --meta " + meta, "PATH=" + bin + ":/usr/bin:/bin");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(slurp(meta))["codec"], "mpeg4");
+  const Probe p = probe(file);
+  EXPECT_EQ(p.codec, "mpeg4");
+  EXPECT_EQ(p.frames, 11);
+  EXPECT_EQ(p.width, 160);
+  EXPECT_EQ(p.height, 120);
+}
+
 // ------------------------------------------------------------------------------------ refusals -------
 
 // Bad flags: exit 2, one line naming the flag, the value and why, and no file.
