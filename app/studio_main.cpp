@@ -431,6 +431,15 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
     err << "phstudio: " << scene_path << ": " << scene.error().message() << "\n";
     return kInvalid;
   }
+  std::optional<ui::Camera> camera;  // --camera, checked before anything runs (the main job's renders too)
+  if (!o.camera.empty()) {
+    ui::Camera c;
+    if (!read_camera_file(o.camera, c, why)) {
+      err << "phstudio: --camera " << why << "\n";
+      return kInvalid;
+    }
+    camera = c;
+  }
   // No display and nothing else asked (make run on a server): the main job, a picture and a video of
   // the scene played to its verdict, with `render`'s own code.
   if ((o.headless || !has_display()) && grasp_path.empty() && o.script.empty() && o.dump_state.empty() && o.screenshot.empty() &&
@@ -449,15 +458,6 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       return kInvalid;
     }
     script.assign(parsed->begin(), parsed->end());
-  }
-  std::optional<ui::Camera> camera;
-  if (!o.camera.empty()) {
-    ui::Camera c;
-    if (!read_camera_file(o.camera, c, why)) {
-      err << "phstudio: --camera " << why << "\n";
-      return kInvalid;
-    }
-    camera = c;
   }
   const bool headless = o.headless || !has_display();
   auto app = std::make_unique<ui::StudioApp>();

@@ -734,13 +734,15 @@ TEST(StudioInput, ARealDragOfTheTipRingTurnsTheTip) {
 TEST(StudioInput, CopyAndPasteCameraWithRealKeysThroughGlfwsClipboard) {
   const json& b = baseline();
   const std::string out = temp_dir() + "/camera_keys.json", front = temp_dir() + "/camera_front.json";
-  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; xdotool key ctrl+shift+c; frames 3; xdotool key 1; frames 3", front), 0);
+  // each key down and up in a frame of its own, the modifiers held around the letter (xdotool's key
+  // chord sends all six events at once)
+  const auto chord = [](const std::string& letter) {
+    return "xdotool keydown ctrl; frames 2; xdotool keydown shift; frames 2; xdotool keydown " + letter + "; frames 2; xdotool keyup " + letter +
+           "; frames 2; xdotool keyup shift; frames 2; xdotool keyup ctrl; frames 2; ";
+  };
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; " + chord("c") + "xdotool key 1; frames 3", front), 0);
   EXPECT_NE(read_json(front)["camera"], b["camera"]);  // the front view is another camera
-  ASSERT_EQ(studio_with_input(kDefault,
-                              "xdotool mousemove --window $W 640 400; frames 2; xdotool key ctrl+shift+c; frames 3; xdotool key 1; frames 3; "
-                              "xdotool key ctrl+shift+v; frames 3",
-                              out),
-            0);
+  ASSERT_EQ(studio_with_input(kDefault, "xdotool mousemove --window $W 640 400; frames 2; " + chord("c") + "xdotool key 1; frames 3; " + chord("v"), out), 0);
   const json s = read_json(out);
   EXPECT_EQ(s["camera"], b["camera"]);
   EXPECT_FALSE(s["view"]["orthographic"].get<bool>());
