@@ -22,6 +22,7 @@
 
 #include "core/json_io.hpp"
 #include "ui/gl.hpp"
+#include "ui/screenshot.hpp"
 #include "ui/script.hpp"
 #include "ui/studio_ui.hpp"
 
@@ -59,6 +60,9 @@ EM_JS(void, js_download, (const char* name, const char* text), {
 EM_JS(void, js_pick_file, (), { window.phstudioPage.pickFile(); });
 EM_JS(void, js_message, (const char* text), { window.phstudioPage.message(UTF8ToString(text)); });
 EM_JS(void, js_clipboard_write, (const char* text), { window.phstudioPage.clipboardWrite(UTF8ToString(text)); });
+EM_JS(void, js_download_png, (const unsigned char* px, int w, int h, const char* name), {
+  window.phstudioPage.downloadPng(HEAPU8.subarray(px, px + w * h * 4), w, h, UTF8ToString(name));  // copied there
+});
 EM_JS(void, js_record_webm, (int start), { window.phstudioPage.recordWebm(start !== 0); });
 EM_JS(int, js_recording_webm, (), { return window.phstudioPage.recording() ? 1 : 0; });
 // clang-format on
@@ -137,6 +141,19 @@ void frame(void* arg) {
   const std::string before = w.app.host.message;
   ph::ui::studio_frame(w.app, w.fb_w, w.fb_h);  // the first one frames the opening view for the laid-out viewport
   ++w.frames;
+  if (!w.app.host.screenshot_path.empty()) {  // F12, File > Download screenshot: the frame again at the scale, as a PNG download
+    std::vector<unsigned char> px;
+    const int k = w.app.screenshot_scale;
+    const std::string why = ph::ui::capture_pixels(w.app, w.fb_w, w.fb_h, k, w.app.screenshot_transparent, px);
+    if (why.empty()) {
+      js_download_png(px.data(), w.fb_w * k, w.fb_h * k, w.app.host.screenshot_path.c_str());
+      ph::ui::notify(w.app, "downloaded " + w.app.host.screenshot_path + " (" + std::to_string(w.fb_w * k) + " x " + std::to_string(w.fb_h * k) + ", " +
+                                std::to_string(k) + "x)");
+    } else {
+      ph::ui::notify(w.app, why);
+    }
+    w.app.host.screenshot_path.clear();
+  }
   if (w.app.host.message != before && !w.app.host.message.empty()) js_message(w.app.host.message.c_str());
   const double t = now_us();
   w.app.host.frame_ms = (t - w.last_us) / 1000.0;
@@ -218,6 +235,15 @@ EMSCRIPTEN_KEEPALIVE void phstudio_wheel(double notches) {
 // (Ctrl+V, Ctrl+Shift+V) to phstudio_set_clipboard (web/shell.js), and a copy goes to the system's too.
 EMSCRIPTEN_KEEPALIVE const char* phstudio_clipboard() { return g_web->clipboard.c_str(); }
 EMSCRIPTEN_KEEPALIVE void phstudio_set_clipboard(const char* text) { g_web->clipboard = text ? text : ""; }
+
+// A screenshot at `scale` (1, 2, 4) times the canvas's pixels, transparent or not, downloaded as
+// phstudio.png after the next frame (F12 at View > Screenshot's settings): "" or why not.
+EMSCRIPTEN_KEEPALIVE const char* phstudio_screenshot(int scale, int transparent) {
+  if (scale != 1 && scale != 2 && scale != 4) return (g_web->reply = "screenshot: the scale must be 1, 2 or 4, got " + std::to_string(scale)).c_str();
+  g_web->app.screenshot_scale = scale, g_web->app.screenshot_transparent = transparent != 0;
+  g_web->app.host.screenshot_path = "phstudio.png";
+  return (g_web->reply = "").c_str();
+}
 
 // A notice of the page's own (the WebM recording's start, end, or why it cannot): the status bar and the log.
 EMSCRIPTEN_KEEPALIVE void phstudio_notify(const char* text) {
@@ -304,7 +330,8 @@ int main(int argc, char** argv) {
   app.host.files = false;
   app.host.can_quit = false;
   app.host.clock_us = now_us;
-  app.host.key_f1 = GLFW_KEY_F1;
+  app.host.key_f1 = GLFW_KEY_F1, app.host.key_f12 = GLFW_KEY_F12;
+  app.host.screenshot_download = true;
   app.host.download = [](const std::string& name, const std::string& text) {
     js_download(name.c_str(), text.c_str());
     g_web->app.host.message = "downloaded " + name;

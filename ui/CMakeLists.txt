@@ -14,7 +14,7 @@ if(EMSCRIPTEN)
   target_compile_definitions(phstudio_imgui PUBLIC IMGUI_IMPL_OPENGL_ES3)  # WebGL2, GLSL ES 3.00
   target_compile_options(phstudio_imgui PRIVATE -w)
   target_include_directories(phstudio_imgui SYSTEM PUBLIC ${PHSTUDIO_IMGUI_DIR} ${PHSTUDIO_IMGUI_DIR}/backends)
-  set(PHUI_SCREENSHOT "")  # no files in a browser: no PNG writer
+  set(PHUI_SCREENSHOT screenshot.cpp)  # no PNG writer in a browser (no stb there): the page encodes the pixels
 else()
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)

@@ -3,7 +3,9 @@
 #include "ui/gl.hpp"  // first: the GL prototypes
 
 #include <imgui.h>
-#include <stb/stb_image_write.h>
+#ifndef __EMSCRIPTEN__
+#include <stb/stb_image_write.h>  // a browser has no files: its PNG is the page's (web/shell.js)
+#endif
 #include <backends/imgui_impl_opengl3.h>
 
 #include <algorithm>
@@ -50,11 +52,21 @@ std::vector<unsigned char> read_pixels(int w, int h) {
 
 std::string write_png(const std::string& path, int w, int h, const std::vector<unsigned char>& rgba) {
   if (static_cast<std::size_t>(w) * h * 4 != rgba.size()) return "the image has the wrong size";
+#ifdef __EMSCRIPTEN__
+  return "cannot write " + path + ": a browser has no files";
+#else
   if (!stbi_write_png(path.c_str(), w, h, 4, rgba.data(), w * 4)) return "cannot write " + path;
   return "";
+#endif
 }
 
 std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int fb_h, int scale, bool transparent) {
+  std::vector<unsigned char> px;
+  if (std::string why = capture_pixels(app, fb_w, fb_h, scale, transparent, px); !why.empty()) return why;
+  return write_png(path, fb_w * scale, fb_h * scale, px);
+}
+
+std::string capture_pixels(StudioApp& app, int fb_w, int fb_h, int scale, bool transparent, std::vector<unsigned char>& px) {
   if (scale != 1 && scale != 2 && scale != 4) return "screenshot: the scale must be 1, 2 or 4, not " + std::to_string(scale);
   const int W = fb_w * scale, H = fb_h * scale;
   const int limit = max_offscreen_size();
@@ -67,7 +79,7 @@ std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int f
   Offscreen target;
   const bool complete = make_offscreen(W, H, target);
   std::string why;
-  std::vector<unsigned char> px;
+  px.clear();
   if (!complete) {
     why = "screenshot: the " + std::to_string(W) + " x " + std::to_string(H) + " offscreen framebuffer is incomplete";
   } else {
@@ -93,8 +105,7 @@ std::string capture_png(StudioApp& app, const std::string& path, int fb_w, int f
   }
   glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(before));
   delete_offscreen(target);
-  if (!why.empty()) return why;
-  return write_png(path, W, H, px);
+  return why;
 }
 
 std::vector<unsigned char> draw_view_pixels(Renderer& renderer, const Studio& s, const ViewState& view, int w, int h) {

@@ -41,5 +41,8 @@ std::vector<unsigned char> draw_view_pixels(Renderer& renderer, const Studio& s,
 // what is drawn over it its coverage (the colours un-premultiplied). "" on success, else why not.
 // The GL framebuffer bound before is bound again after.
 std::string capture_png(StudioApp& app, const std::string& path, int fb_width, int fb_height, int scale, bool transparent);
+// The same frame's pixels (RGBA rows, top row first, scale x fb_width by scale x fb_height) without a file:
+// the browser's screenshot, which the page encodes and downloads. "" or why not (rgba then empty).
+std::string capture_pixels(StudioApp& app, int fb_width, int fb_height, int scale, bool transparent, std::vector<unsigned char>& rgba);
 
 }  // namespace ph::ui

@@ -483,7 +483,8 @@ void keyboard(StudioApp& app) {
     app.view.selected_obstacle.reset();
   }
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) app.view.selected_obstacle.reset(), app.view.selected_point.reset(), app.view.target_selected = false;
-  if (app.host.key_f12 >= 0 && ImGui::IsKeyPressed(app.host.key_f12, false) && app.host.files) app.host.screenshot_path = "phstudio.png";
+  if (app.host.key_f12 >= 0 && ImGui::IsKeyPressed(app.host.key_f12, false) && (app.host.files || app.host.screenshot_download))
+    app.host.screenshot_path = "phstudio.png";
 }
 
 double wall_clock_s() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
@@ -616,6 +617,8 @@ void menu_bar(StudioApp& app) {
       paste_camera(app, text ? text : "");
     }
     tip("The camera of the JSON on the clipboard (as Copy camera writes it); a bad one is named in the status bar and changes nothing");
+    if (!app.host.files && app.host.screenshot_download && ImGui::MenuItem("Download screenshot (PNG)", "F12")) app.host.screenshot_path = "phstudio.png";
+    if (!app.host.files && app.host.screenshot_download) tip("The frame drawn again at 1, 2 or 4 times its pixels (View > Screenshot), downloaded as phstudio.png");
     if (ImGui::BeginMenu("Presets")) {
       for (const std::string& p : app.host.presets)
         if (ImGui::MenuItem(p.substr(p.find_last_of('/') + 1).c_str())) notify(app, open_scene(app, p));
@@ -654,7 +657,7 @@ void menu_bar(StudioApp& app) {
       ImGui::EndMenu();
     }
     tip("One unit for every pressure: the Pressures panel, the plots, the actuator's limit, the Bridge panel and the Gripper window");
-    if (app.host.files && ImGui::BeginMenu("Screenshot (F12)")) {
+    if ((app.host.files || app.host.screenshot_download) && ImGui::BeginMenu("Screenshot (F12)")) {
       for (int k : {1, 2, 4})
         if (ImGui::MenuItem((std::to_string(k) + "x size").c_str(), nullptr, app.screenshot_scale == k)) app.screenshot_scale = k;
       tip("F12 writes the frame at 1, 2 or 4 times its pixels (the 3D view and the panels drawn again at that size)");

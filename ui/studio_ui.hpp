@@ -40,6 +40,7 @@ struct Host {
   std::function<bool()> recording_webm;
   // requests, served by the platform after the frame
   std::string screenshot_path;       // write the frame to this PNG
+  bool screenshot_download = false;  // a browser: F12 and File > Download screenshot, served as a download
   bool quit = false;
   std::string message;               // a one-line notice shown in the status bar
   BridgeHost* bridge = nullptr;      // the link to a rig (the desktop); none: the Bridge panel replays only

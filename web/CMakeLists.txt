@@ -14,7 +14,7 @@ set_target_properties(phstudio_web PROPERTIES OUTPUT_NAME phstudio RUNTIME_OUTPU
 target_link_options(phstudio_web PRIVATE
   -sUSE_GLFW=3 -sUSE_WEBGL2=1 -sFULL_ES3=1 -sMIN_WEBGL_VERSION=2 -sMAX_WEBGL_VERSION=2
   -sALLOW_MEMORY_GROWTH=1 -sENVIRONMENT=web -sEXPORTED_RUNTIME_METHODS=UTF8ToString
-  -sEXPORTED_FUNCTIONS=_main,_malloc,_free,_phstudio_state,_phstudio_load_scene,_phstudio_open_preset,_phstudio_presets,_phstudio_script,_phstudio_wheel,_phstudio_clipboard,_phstudio_set_clipboard,_phstudio_notify
+  -sEXPORTED_FUNCTIONS=_main,_malloc,_free,_phstudio_state,_phstudio_load_scene,_phstudio_open_preset,_phstudio_presets,_phstudio_script,_phstudio_wheel,_phstudio_clipboard,_phstudio_set_clipboard,_phstudio_notify,_phstudio_screenshot
   # SHELL: each --preload-file kept (CMake de-duplicates repeated options)
   "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/scenes@/assets/scenes"
   "SHELL:--preload-file ${PROJECT_SOURCE_DIR}/assets/grasps@/assets/grasps"

@@ -83,6 +83,22 @@
       }
     },
     recording: () => video.recording(),
+    // F12 / File > Download screenshot: the studio's RGBA pixels (straight alpha) encoded by the browser
+    downloadPng(pixels, w, h, name) {
+      const c = document.createElement('canvas');
+      c.width = w, c.height = h;
+      c.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pixels), w, h), 0, 0);
+      c.toBlob((blob) => {
+        if (!blob) return notice(`the browser could not encode a ${w} x ${h} PNG`);
+        const a = document.createElement('a');
+        a.href = URL.createObjectURL(blob);
+        a.download = name;
+        document.body.appendChild(a);
+        a.click();
+        a.remove();
+        setTimeout(() => URL.revokeObjectURL(a.href), 60000);
+      }, 'image/png');
+    },
   };
 
   // Video (issue 21): the canvas as WebM, encoded by the browser itself: canvas.captureStream gives its
@@ -171,7 +187,7 @@
   // The studio's shortcuts are not the browser's (Ctrl+S would save the page, F1 open help).
   window.addEventListener('keydown', (e) => {
     const mod = e.ctrlKey || e.metaKey;
-    if ((mod && ['s', 'z', 'y'].includes(e.key.toLowerCase())) || e.key === 'F1') e.preventDefault();
+    if ((mod && ['s', 'z', 'y'].includes(e.key.toLowerCase())) || e.key === 'F1' || e.key === 'F12') e.preventDefault();
     if (mod && e.shiftKey && e.key.toLowerCase() === 'c') e.preventDefault();  // Copy camera, not the browser's inspector (Ctrl+Shift+V pastes: kept)
   }, true);
   canvas.addEventListener('contextmenu', (e) => e.preventDefault());
@@ -281,6 +297,12 @@
         recordVideo({ fps = 30 } = {}) { video.start(fps); },
         stopVideo({ download = true } = {}) { return video.stop(download); },
         recordingVideo: () => video.recording(),
+        // A screenshot (F12) at 1, 2 or 4 times the canvas's pixels, downloaded as phstudio.png after the next frame.
+        screenshot({ scale = 1, transparent = false } = {}) {
+          if (![1, 2, 4].includes(scale)) throw new Error(`screenshot: the scale must be 1, 2 or 4, got ${scale}`);
+          const why = Module.UTF8ToString(Module._phstudio_screenshot(scale, transparent ? 1 : 0));
+          if (why) throw new Error(why);
+        },
         // Runs phstudio --script actions at once ([{"action": "play", "steps": 50}, ...]); throws on failure.
         // All or nothing: when an action fails, none of the script is kept.
         script(actions) {

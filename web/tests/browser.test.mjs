@@ -709,3 +709,42 @@ test('File menu clicks: Export video (WebM) records and downloads, Copy camera c
   assert.deepEqual(errors, []);
   await context.close();
 });
+
+// Screenshots in the browser (issue 21): F12 (a real key) downloads phstudio.png, the frame drawn again
+// at the canvas's pixels, opaque, its 3D view the canvas's pixel for pixel; phstudio.screenshot({scale: 2}) (View >
+// Screenshot's 2x) twice the pixels, the target green at twice its position; 4x four times; a scale of 3
+// is refused.
+test('F12 downloads a PNG of the frame; at 2x and 4x it has 2 and 4 times the pixels', async () => {
+  const { context, page, errors } = await open();
+  const s = await state(page);
+  await page.focus('#canvas');
+  const shot = async (f) => {
+    const [download] = await Promise.all([page.waitForEvent('download'), f()]);
+    assert.equal(download.suggestedFilename(), 'phstudio.png');
+    return decodePng(fs.readFileSync(await download.path()));
+  };
+  const one = await shot(() => page.keyboard.press('F12'));
+  assert.deepEqual([one.width, one.height], s.canvas);
+  const canvas = decodePng(await page.screenshot());
+  const [vx, vy, vw, vh] = s.screen.viewport.map(Math.round);
+  let same = 0, opaque = true;
+  for (let y = vy; y < vy + vh; ++y)
+    for (let x = vx; x < vx + vw; ++x) {
+      const a = one.pixel(x, y), b = canvas.pixel(x, y);
+      same += a[0] === b[0] && a[1] === b[1] && a[2] === b[2];
+      opaque = opaque && a[3] === 255;
+    }
+  console.log(`F12 in Chromium: ${same} of ${vw * vh} pixels of the 3D view as the canvas shows them`);
+  assert.ok(opaque);
+  assert.equal(same, vw * vh, `the screenshot's 3D view is not the canvas's (${same} of ${vw * vh} pixels equal)`);
+  assert.match((await state(page)).message, /^downloaded phstudio\.png \(1280 x 800, 1x\)$/);
+  for (const k of [2, 4]) {
+    const big = await shot(() => page.evaluate((k) => window.phstudio.screenshot({ scale: k }), k));
+    assert.deepEqual([big.width, big.height], [k * s.canvas[0], k * s.canvas[1]]);
+    const [r, g, b, a] = big.pixel(Math.round(k * s.screen.target[0]), Math.round(k * s.screen.target[1]));
+    assert.ok(g > r + 40 && g > b + 40 && a === 255, `the target's pixel at ${k}x is rgba(${r}, ${g}, ${b}, ${a}), not green`);
+  }
+  await assert.rejects(page.evaluate(() => window.phstudio.screenshot({ scale: 3 })), /the scale must be 1, 2 or 4, got 3/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
