@@ -371,8 +371,9 @@ int main_job(const Scene& scene, const std::string& scene_path, const std::strin
   std::vector<std::string> video = {scene_path, "--video", mp4, "--size", std::to_string(vw) + "x" + std::to_string(vh), "--panels", "off", "--fps", "30"};
   if (!o.camera.empty()) picture.insert(picture.end(), {"--camera", o.camera}), video.insert(video.end(), {"--camera", o.camera});
   std::ostringstream quiet;
-  if (const int rc = render(picture, quiet, err); rc != 0) return rc;
-  if (const int rc = render(video, quiet, err); rc != 0) return rc;
+  const int picture_rc = render(picture, quiet, err);
+  // the video's error (no ffmpeg, ...) on stderr, the verdict still printed; none tried after the picture failed
+  const int video_rc = picture_rc != 0 ? picture_rc : render(video, quiet, err);
   ui::VideoSchedule sc;
   sc.to = t_end, sc.fps = 30, sc.dt = dt, sc.steps = n;
   char line[512];
@@ -390,11 +391,14 @@ int main_job(const Scene& scene, const std::string& scene_path, const std::strin
     std::snprintf(line, sizeof line, "         the arm's least clearance to an obstacle %.1f mm", 1e3 * *sum.min_clearance);
     out << line << "\n";
   }
-  std::snprintf(line, sizeof line, "picture: %s (%dx%d, the studio at the verdict)", png.c_str(), o.width, o.height);
+  if (picture_rc == 0) std::snprintf(line, sizeof line, "picture: %s (%dx%d, the studio at the verdict)", png.c_str(), o.width, o.height);
+  else std::snprintf(line, sizeof line, "picture: not written (the error above)");
   out << line << "\n";
-  std::snprintf(line, sizeof line, "video:   %s (%d frames, t = 0 to %.2f s at 30 frames per simulated second, %dx%d, the 3D view)", mp4.c_str(), sc.frames(), t_end, vw, vh);
+  if (video_rc == 0)
+    std::snprintf(line, sizeof line, "video:   %s (%d frames, t = 0 to %.2f s at 30 frames per simulated second, %dx%d, the 3D view)", mp4.c_str(), sc.frames(), t_end, vw, vh);
+  else std::snprintf(line, sizeof line, "video:   not written (the error above)");
   out << line << "\n";
-  return 0;
+  return picture_rc != 0 ? picture_rc : video_rc;
 }
 
 }  // namespace

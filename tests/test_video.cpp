@@ -414,6 +414,16 @@ TEST(Video, MakeRunWithoutADisplayWritesThePictureTheVideoAndTheVerdict) {
     EXPECT_NEAR(std::stod(v[6].str()), t_end, 0.005);
     EXPECT_EQ(std::stoi(v[7].str()), steps);
   }
+  // no ffmpeg: the verdict and the picture all the same, the video not written, exit 2 with the reason
+  const std::string dir = temp_dir() + "/run_noffmpeg";
+  const Outcome r = sh("env -u DISPLAY -u WAYLAND_DISPLAY PATH=" + temp_dir() + "/empty " + kExe + " --out-dir " + dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "phstudio: render: --video: ffmpeg is not installed (no ffmpeg on PATH; Debian's package ffmpeg, which make deps installs)\n");
+  EXPECT_NE(r.out.find("verdict: reached: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("picture: " + dir + "/default.png (1280x800"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("video:   not written (the error above)"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/default.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/default.mp4"));
 }
 
 }  // namespace
