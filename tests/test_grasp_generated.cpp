@@ -214,9 +214,7 @@ TEST(GraspOptimal, TheOptimumBeatsAScanAlongTheForceConstraint) {
 // fresh) puts each finger no farther from its goal than the equivalent-curvature pressures [5.15]-[5.16]
 // do, as they are or moved to the set point; and after the run, push and creep included, the worst
 // finger (the verdict's measure) is closer to its goal than under the thesis's regulation (the goal's
-// pressures, the proximal one scaled). The fingers' mean is not compared: on cap60_sphere the thesis's
-// regulation happens to sit near the optimum (its mean 4.06 % of L against 4.08 %, its worst 4.55 %
-// against 4.40 %).
+// pressures, the proximal one scaled), and so is the fingers' mean.
 TEST(GraspOptimal, EveryPresetsShapeBeatsTheEquivalentCurvaturePressures) {
   for (const char* name : kPresets) {
     GraspScene s = preset(name);
@@ -236,6 +234,7 @@ TEST(GraspOptimal, EveryPresetsShapeBeatsTheEquivalentCurvaturePressures) {
       mean_thesis += thesis.fingers[i].achieved_error / f.length / 3;
     }
     EXPECT_LT(worst_optimal, worst_thesis) << name;
+    EXPECT_LT(mean_optimal, mean_thesis) << name;
     std::printf("%s: worst %.2f %% of L (thesis %.2f %%), mean %.2f %% (thesis %.2f %%)\n", name, 100 * worst_optimal, 100 * worst_thesis, 100 * mean_optimal, 100 * mean_thesis);
     EXPECT_TRUE(optimal.holds) << name << ": " << (optimal.messages.empty() ? "" : optimal.messages[0]);
   }
@@ -457,7 +456,52 @@ TEST(GraspGenerated, SixtySeededCapsWithRandomPushes) {
               "at the flesh's give beyond the bound too: %d\n", holds, thesis_holds, why.str().c_str(), out_of_reach);
   ::testing::Test::RecordProperty("hold_rate", std::to_string(holds / 60.0));
   ::testing::Test::RecordProperty("shape_out_of_reach", std::to_string(out_of_reach));
+  EXPECT_EQ(causes["left_grasp"], 0);  // a lost equilibrium is the solver's, never a physical verdict
   EXPECT_GE(holds, thesis_holds);
+}
+
+// The cap's equilibrium is found at every step on the default envelope's corners (30 and 60 mm, 28 and
+// 36 mm deep, rims 120 and 140 deg, spheres, the envelope's 1 N push from 180 deg), where the grasp is
+// hardest: every sample's residual under the verdict's 1 mN. A chord Jacobian kept while its steps
+// contracted the residual by 0.5 % each stopped at 20 mN on the 60 mm, 36 mm deep, 140 deg cap.
+TEST(GraspEquilibrium, FoundAtEveryStepOnTheEnvelopesCorners) {
+  const GraspScene base = preset("cap45_sphere");
+  std::vector<GraspScene> scenes;
+  for (double diameter : {0.030, 0.060})
+    for (double depth : {0.028, 0.036})
+      for (double rim : {120.0, 140.0}) {
+        GraspScene s = base;
+        s.load_directions = 0;
+        s.cap.shape = CapShape::sphere;
+        s.cap.diameter = diameter, s.cap.depth = depth, s.cap.rim_angle = rim * kRodPi / 180.0;
+        s.push->force = Vec3(-1.0, 0.0, 0.0);
+        scenes.push_back(s);
+      }
+  std::vector<double> worst(scenes.size(), -1.0);
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t k; (k = next++) < scenes.size();) {
+      Result<GraspSim> sim = start_grasp(scenes[k]);
+      if (!sim) continue;  // refused (above the palm, outside the slides): no equilibrium to find
+      worst[k] = 0.0;
+      for (int n = 0; n <= sim->steps(); ++n) {
+        step_grasp(sim.value());
+        worst[k] = std::max(worst[k], sim->result.samples.back().residual);
+      }
+    }
+  };
+  std::thread other(work);
+  work();
+  other.join();
+  int solved = 0;
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    if (worst[k] < 0) continue;
+    ++solved;
+    EXPECT_LT(worst[k], 1e-3) << "d " << scenes[k].cap.diameter << " depth " << scenes[k].cap.depth << " rim " << scenes[k].cap.rim_angle;
+    std::printf("d %.0f mm depth %.0f mm rim %.0f deg: worst residual %.2e N\n", 1e3 * scenes[k].cap.diameter, 1e3 * scenes[k].cap.depth,
+                scenes[k].cap.rim_angle * 180 / kRodPi, worst[k]);
+  }
+  EXPECT_GE(solved, 4);
 }
 
 // ---- the envelope -----------------------------------------------------------------------------------------
