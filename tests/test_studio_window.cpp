@@ -566,6 +566,9 @@ TEST(StudioInput, TypedNumbersAreStoredAndWrittenExactly) {
 
 // Standard text editing in a field, with real keys: Ctrl+A selects the field's whole text, so what is
 // typed next replaces it (without it, "1" then "0.7" would read 10.7), and BackSpace edits it.
+// Ctrl+A is held across frames, as a hand holds it. A chord sent in one go (xdotool key ctrl+a: every
+// event within one frame) was missed now and then (the field kept its "1": 10.75, in about 3 of 5 full
+// window-test runs), so the test was flaky; why the studio misses so fast a chord is not known.
 TEST(StudioInput, CtrlASelectsAFieldsTextAndTypingReplacesIt) {
   const json& b = baseline();
   ASSERT_TRUE(b.contains("fields") && b["fields"].contains("radius (m)")) << b["fields"].dump();
@@ -579,7 +582,7 @@ TEST(StudioInput, CtrlASelectsAFieldsTextAndTypingReplacesIt) {
   const std::string state = temp_dir() + "/ctrl_a.json";
   ASSERT_EQ(studio_with_input(kDefault,
                               "xdotool mousemove --window $W " + centre + "; frames 2; xdotool click 1; frames 3\n" + keys("1") +
-                                  "xdotool key ctrl+a; frames 2\n" + keys("0.79") + "xdotool key BackSpace; frames 2\n" + keys("5") +
+                                  "xdotool keydown ctrl; frames 2; xdotool keydown a; frames 2; xdotool keyup a; frames 2; xdotool keyup ctrl; frames 2\n" + keys("0.79") + "xdotool key BackSpace; frames 2\n" + keys("5") +
                                   "xdotool keydown Return; frames 2; xdotool keyup Return; frames 3\n",
                               state),
             0);
