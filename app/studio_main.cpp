@@ -684,7 +684,8 @@ bool parse_video_option(const std::string& a, Value&& value, VideoOptions& v, st
 }
 
 // What the flags allow together, before anything is computed: "" or one line naming the flag.
-std::string check_video_flags(const VideoOptions& v, const std::string& out_path, int steps, int width, int height) {
+std::string check_video_flags(const VideoOptions& v, const std::string& out_path, int steps, int width, int height, bool scale_given,
+                              bool transparent) {
   if (v.path.empty()) {
     if (v.fps_given) return "--fps: only with --video";
     if (v.from) return "--from: only with --video";
@@ -693,10 +694,13 @@ std::string check_video_flags(const VideoOptions& v, const std::string& out_path
   }
   if (!out_path.empty()) return "--out and --video: give one (a picture or a video)";
   if (steps > 0) return "--steps: not with --video (--from and --to choose the steps it shows)";
+  if (scale_given) return "--scale: not with --video (--size is the video's size)";
+  if (transparent) return "--transparent: not with --video (a video has no alpha)";
   const std::string ext = v.path.size() > 4 ? v.path.substr(v.path.size() - 4) : "";
   if (ext != ".mp4" && ext != ".mov" && ext != ".mkv") return "--video: the file must end in .mp4, .mov or .mkv, got '" + v.path + "'";
   if (std::string e = ui::check_video_size(width, height); !e.empty()) return e;
   if (!std::isfinite(v.fps) || !(v.fps > 0) || v.fps > ui::kMaxVideoFps) return ui::check_video_range(v.fps, 0, 0, 0);
+  if (std::string e = check_video_folder(v.path); !e.empty()) return "--video: " + e;
   if (find_ffmpeg().empty()) return "--video: ffmpeg is not installed (no ffmpeg on PATH; Debian's package ffmpeg, which make deps installs)";
   return "";
 }
@@ -770,7 +774,7 @@ int encode_video(ui::StudioApp& app, Platform& platform, const ui::VideoSchedule
 int render(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
   std::string scene_path, out_path, meta_path, panels = "on", view = "iso", camera_path;
   int width = 640, height = 400, steps = 0, scale = 1;
-  bool view_given = false, transparent = false;
+  bool view_given = false, transparent = false, scale_given = false;
   VideoOptions video;  // --video FILE [--fps F] [--from T] [--to T]
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -805,7 +809,7 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
       if (!value(camera_path)) return err << "phstudio: render: --camera needs a JSON file (File > Copy camera's text)\n", kInvalid;
     } else if (a == "--scale") {
       if (!value(v) || (v != "1" && v != "2" && v != "4")) return err << "phstudio: render: --scale must be 1, 2 or 4, got '" << v << "'\n", kInvalid;
-      scale = std::stoi(v);
+      scale = std::stoi(v), scale_given = true;
     } else if (a == "--transparent") {
       transparent = true;
     } else if (!a.empty() && a[0] == '-') {
@@ -818,7 +822,7 @@ int render(const std::vector<std::string>& args, std::ostream& out, std::ostream
   }
   if (scene_path.empty()) return err << "phstudio: render: needs a scene file (phstudio render SCENE.json --out FILE.png)\n", kInvalid;
   if (out_path.empty() && video.path.empty()) return err << "phstudio: render: --out FILE.png or --video FILE.mp4 is required\n", kInvalid;
-  if (std::string e = check_video_flags(video, out_path, steps, width, height); !e.empty()) return err << "phstudio: render: " << e << "\n", kInvalid;
+  if (std::string e = check_video_flags(video, out_path, steps, width, height, scale_given, transparent); !e.empty()) return err << "phstudio: render: " << e << "\n", kInvalid;
   if (view_given && !camera_path.empty()) return err << "phstudio: render: --view and --camera: give one (the camera sets the view)\n", kInvalid;
   Json sj;
   std::string why;

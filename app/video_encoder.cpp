@@ -158,6 +158,16 @@ std::string rate_text(double fps) {
 
 }  // namespace
 
+std::string check_video_folder(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  struct stat st {};
+  if (stat(dir.c_str(), &st) != 0) return "the folder '" + dir + "' does not exist";
+  if (!S_ISDIR(st.st_mode)) return "'" + dir + "' is not a folder";
+  if (access(dir.c_str(), W_OK | X_OK) != 0) return "the folder '" + dir + "' is not writable";
+  return "";
+}
+
 std::string find_ffmpeg() {
   const char* path = std::getenv("PATH");
   std::stringstream ss(path ? path : "");
@@ -175,6 +185,7 @@ std::unique_ptr<ui::VideoEncoder> open_ffmpeg(const std::string& path, int width
   const std::string muxer = muxer_of(path);
   if (muxer.empty()) return why = "the video file must end in .mp4, .mov or .mkv, got '" + path + "'", nullptr;
   if (const std::string e = ui::check_video_size(width, height); !e.empty()) return why = e, nullptr;
+  if (const std::string e = check_video_folder(path); !e.empty()) return why = e, nullptr;
   const std::string ffmpeg = find_ffmpeg();
   if (ffmpeg.empty()) return why = "ffmpeg is not installed (no ffmpeg on PATH; Debian's package ffmpeg, which make deps installs)", nullptr;
   signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is a write error (EPIPE), not the studio's end

@@ -9,6 +9,10 @@
 
 namespace ph::studio {
 
+// Whether the video file's folder exists and is writable: "" or the reason ("the folder 'D' does not
+// exist", "'D' is not a folder", "the folder 'D' is not writable"), checked before ffmpeg is started.
+std::string check_video_folder(const std::string& path);
+
 // The `ffmpeg` on PATH ("" when there is none).
 std::string find_ffmpeg();
 

@@ -229,7 +229,14 @@ TEST(Video, BadFlagsAreRefusedOnOneLine) {
       {"--out " + temp_dir() + "/x.png --fps 30", "--fps: only with --video"},
       {"--out " + temp_dir() + "/x.png --to 3", "--to: only with --video"},
       {"--video", "--video: needs a file (.mp4, .mov or .mkv)"},
+      {v + "--scale 2", "--scale: not with --video (--size is the video's size)"},
+      {v + "--transparent", "--transparent: not with --video (a video has no alpha)"},
+      // the file's folder, checked before ffmpeg starts (else ffmpeg's start fails, exit 1, blaming it)
+      {"--video " + temp_dir() + "/nodir/x.mp4 --size 160x120", "--video: the folder '" + temp_dir() + "/nodir' does not exist"},
+      {"--video /proc/self/x.mp4 --size 160x120", "--video: the folder '/proc/self' is not writable"},  // even for root
+      {"--video " + temp_dir() + "/afile/x.mp4 --size 160x120", "--video: '" + temp_dir() + "/afile' is not a folder"},
   };
+  std::ofstream(temp_dir() + "/afile") << "x\n";
   for (const auto& [args, message] : cases) {
     const Outcome r = render("three_obstacles", args);
     EXPECT_EQ(r.code, 2) << args;
