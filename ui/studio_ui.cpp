@@ -592,8 +592,10 @@ void menu_bar(StudioApp& app) {
     if (app.host.record_webm) {  // a browser: its own encoder (desktop: the FFmpeg export)
       const bool recording = app.host.recording_webm && app.host.recording_webm();
       if (ImGui::MenuItem(recording ? "Stop recording (download phstudio.webm)" : "Export video (WebM): record")) {
-        if (!recording) s.run.playing = true;  // the run plays while it is recorded
         app.host.record_webm(!recording);
+        // the run plays while it is recorded: only where the recording started (no MediaRecorder: the
+        // page says why in the status bar and the run stays as it was)
+        if (!recording && app.host.recording_webm && app.host.recording_webm()) s.run.playing = true;
       }
       tip("The canvas as it is drawn, recorded as WebM by the browser's MediaRecorder (30 fps) while the run plays; choose Stop recording "
           "to download it as phstudio.webm");

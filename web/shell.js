@@ -112,7 +112,7 @@
   }
 
   const video = {
-    recorder: null, chunks: [], done: null, started: 0,
+    recorder: null, chunks: [], done: null, started: 0, stopping: false,
     recording() { return this.recorder !== null && this.recorder.state === 'recording'; },
     start(fps = 30) {
       if (this.recorder) throw new Error('already recording a video');
@@ -121,34 +121,63 @@
       if (!type) throw new Error('this browser cannot record WebM');
       if (!(Number.isFinite(fps) && fps >= 1 && fps <= 120)) throw new Error(`recordVideo: fps must be from 1 to 120, got ${fps}`);
       const recorder = new MediaRecorder(canvas.captureStream(fps), { mimeType: type, videoBitsPerSecond: 8e6 });
-      this.chunks = [];
-      recorder.ondataavailable = (e) => { if (e.data && e.data.size > 0) this.chunks.push(e.data); };
-      this.done = new Promise((resolve) => { recorder.onstop = () => resolve(new Blob(this.chunks, { type: 'video/webm' })); });
+      const chunks = [];
+      let why = null;  // why the browser stopped it (an encoder error, the canvas's track ended), null: stop() did
+      this.chunks = chunks, this.stopping = false;
+      recorder.ondataavailable = (e) => { if (e.data && e.data.size > 0) chunks.push(e.data); };
+      // The browser may stop a recording itself: an error (then it stops), or the stream's track ended
+      // (a recorder whose tracks all ended stops). Either way it is over: the recorder is cleared so that
+      // the next Export video starts a new one, and what was recorded is downloaded.
+      recorder.onerror = (e) => {
+        why = `an error: ${e.error?.message || e.error?.name || 'the encoder failed'}`;
+        if (recorder.state !== 'inactive') recorder.stop();
+      };
+      recorder.stream.getVideoTracks().forEach((t) => t.addEventListener('ended', () => {
+        why ??= 'the canvas stream ended';
+        if (recorder.state !== 'inactive') recorder.stop();
+      }));
+      const started = performance.now();
+      this.done = new Promise((resolve) => {
+        recorder.onstop = () => {
+          const blob = new Blob(chunks, { type: 'video/webm' });
+          recorder.stream.getTracks().forEach((t) => t.stop());
+          if (this.recorder === recorder) {
+            this.recorder = null;
+            if (!this.stopping) {  // not stop(): the browser's
+              save(blob, 'phstudio.webm');
+              notice(`the browser stopped the recording (${why ?? 'stopped outside the studio'}): recorded ${((performance.now() - started) / 1000).toFixed(1)} s of video (${blob.size} bytes): phstudio.webm`);
+            }
+          }
+          resolve(blob);
+        };
+      });
       recorder.start(250);  // a chunk every 250 ms: a long recording is not held in one piece
-      this.recorder = recorder, this.started = performance.now();
+      this.recorder = recorder, this.started = started;
       notice(`recording the canvas as WebM (${type}, ${fps} fps)`);
     },
     // Resolves to the Blob (type video/webm); download: handed to the user as phstudio.webm.
     async stop(download = true) {
       if (!this.recorder) throw new Error('not recording a video');
       const recorder = this.recorder, seconds = (performance.now() - this.started) / 1000;
-      recorder.stop();
+      this.stopping = true;
+      if (recorder.state !== 'inactive') recorder.stop();
       recorder.stream.getTracks().forEach((t) => t.stop());
       const blob = await this.done;
       this.recorder = null;
-      if (download) {
-        const a = document.createElement('a');
-        a.href = URL.createObjectURL(blob);
-        a.download = 'phstudio.webm';
-        document.body.appendChild(a);
-        a.click();
-        a.remove();
-        setTimeout(() => URL.revokeObjectURL(a.href), 60000);
-      }
+      if (download) save(blob, 'phstudio.webm');
       notice(`recorded ${seconds.toFixed(1)} s of video (${blob.size} bytes)` + (download ? ': phstudio.webm' : ''));
       return blob;
     },
   };
+  function save(blob, name) {
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = name;
+    document.body.appendChild(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 60000);
+  }
 
   // A paste into the page (Ctrl+V, or Ctrl+Shift+V: Paste camera) is the one time a page may read the
   // system's clipboard: its text becomes the studio's (app/web_main.cpp), before the studio's next frame.

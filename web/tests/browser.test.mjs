@@ -32,8 +32,10 @@ after(async () => {
 });
 
 // A fresh page on `hash`, with every console error and uncaught exception collected.
-async function open(hash = '', options = {}) {
+// init: a script run in the page before its own (addInitScript), e.g. a browser without MediaRecorder.
+async function open(hash = '', options = {}, init = null) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true, ...options });
+  if (init) await context.addInitScript(init);
   const page = await context.newPage();
   const errors = [];
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console.error: ${m.text()}`); });
@@ -55,6 +57,23 @@ async function frames(page, n) {
 
 const state = async (page) => JSON.parse(await page.evaluate(() => window.phstudio.state()));
 const dist = (a, b) => Math.hypot(...a.map((v, i) => v - b[i]));
+
+// phstudio.screenshot (F12's): the frame drawn again, downloaded as phstudio.png, decoded.
+async function screenshotPng(page, scale = 1) {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate((k) => window.phstudio.screenshot({ scale: k }), scale)]);
+  return decodePng(fs.readFileSync(await download.path()));
+}
+
+// The pixels of the rectangle [x, y, w, h] whose RGBA differ between two decoded PNGs.
+function differing(a, b, [x0, y0, w, h]) {
+  let n = 0;
+  for (let y = y0; y < y0 + h; ++y)
+    for (let x = x0; x < x0 + w; ++x) {
+      const p = a.pixel(x, y), q = b.pixel(x, y);
+      n += p[0] !== q[0] || p[1] !== q[1] || p[2] !== q[2] || p[3] !== q[3];
+    }
+  return n;
+}
 
 // A left-button drag from `from` by `by` (CSS pixels), a frame between events as a hand would give.
 async function drag(page, from, by, steps = 12) {
@@ -580,6 +599,8 @@ test('the run is a timeline: scrub, arrow keys, the run log downloads as the pla
 test('Copy camera and Paste camera through the clipboard with real keys; a bad paste changes nothing', async () => {
   const { context, page, errors } = await open('', { permissions: ['clipboard-read', 'clipboard-write'] });
   const s0 = await state(page);
+  const view = s0.screen.viewport.map(Math.round);
+  const imageA = await screenshotPng(page);  // camera A's picture
   await page.focus('#canvas');
   await page.keyboard.press('Control+Shift+C');
   await frames(page, 2);
@@ -591,6 +612,7 @@ test('Copy camera and Paste camera through the clipboard with real keys; a bad p
   await frames(page, 2);
   const front = (await state(page)).camera;
   assert.notDeepEqual(front, s0.camera);
+  const imageFront = await screenshotPng(page);
   // a bad camera on the system clipboard, pasted with a real Ctrl+Shift+V
   const bad = JSON.stringify({ ...s0.camera, pitch: 2 });
   await page.evaluate((t) => navigator.clipboard.writeText(t), bad);
@@ -615,6 +637,13 @@ test('Copy camera and Paste camera through the clipboard with real keys; a bad p
   const s3 = await state(page);
   assert.deepEqual(s3.camera, s0.camera);
   assert.equal(s3.message, 'pasted the camera');
+  // the pasted camera draws camera A's picture again: its 3D view pixel for pixel; the front view's
+  // (the control: a camera that is not A's) differs from it in many pixels
+  const imageBack = await screenshotPng(page);
+  const [back, changed] = [differing(imageA, imageBack, view), differing(imageA, imageFront, view)];
+  console.log(`Paste camera in Chromium: ${back} of ${view[2] * view[3]} pixels of the 3D view differ from camera A's picture; the front view's differ in ${changed}`);
+  assert.equal(back, 0, `the pasted camera's picture is not camera A's (${back} pixels differ)`);
+  assert.ok(changed > (view[2] * view[3]) / 100, `the front view's picture is camera A's (${changed} pixels differ): the comparison could not fail`);
   assert.deepEqual(errors, []);
   await context.close();
 });
@@ -645,9 +674,11 @@ test('File > Export video (WebM): MediaRecorder records the canvas while the run
   assert.equal(fs.statSync(file).size, blob.size);
   assert.match((await state(page)).message, /^recorded [0-9.]+ s of video \([0-9]+ bytes\): phstudio\.webm$/);
   await assert.rejects(page.evaluate(() => window.phstudio.stopVideo()), /not recording a video/);
-  if (spawnSync('ffprobe', ['-version']).status !== 0) {
-    console.log('ffprobe is not installed: the WebM file is not decoded');
-  } else {
+  // ffmpeg and ffprobe are in the Makefile's PACKAGES (make deps): without them the file cannot be decoded,
+  // and the test fails rather than pass on the size alone
+  for (const tool of ['ffprobe', 'ffmpeg'])
+    assert.equal(spawnSync(tool, ['-version']).status, 0, `${tool} is not installed (make deps installs ffmpeg, in the Makefile's PACKAGES): the WebM file cannot be decoded`);
+  {
     const probe = spawnSync('ffprobe', ['-v', 'error', '-count_frames', '-select_streams', 'v:0', '-show_entries',
       'stream=codec_name,width,height,nb_read_frames', '-of', 'json', file], { encoding: 'utf8' });
     assert.equal(probe.status, 0, probe.stderr);
@@ -706,6 +737,79 @@ test('File menu clicks: Export video (WebM) records and downloads, Copy camera c
   await menuItem(5);
   assert.deepEqual(JSON.parse(await page.evaluate(() => window.phstudio.clipboard())), before.camera);
   assert.match((await state(page)).message, /^copied the camera: /);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// A click with real mouse events, a few frames between them; File menu row i (ImGui's default style,
+// 13 px font: rows 17 px apart from y = 33.5): 0 Export run log, 1 Export video (WebM), ..., 5 Copy camera.
+async function click(page, x, y) {
+  await page.mouse.move(x, y);
+  await frames(page, 2);
+  await page.mouse.down();
+  await frames(page, 2);
+  await page.mouse.up();
+  await frames(page, 3);
+}
+async function fileMenuItem(page, i) {
+  await click(page, 18, 9);  // File
+  await click(page, 60, 33.5 + 17 * i);
+}
+
+// Export video (WebM) where it cannot record (issue 21): a browser without MediaRecorder (deleted before
+// the page's scripts run): File > Export video (WebM): record leaves the run paused where it was and the
+// status bar says why. (The other side, a browser that records: the File menu test above, the run plays.)
+test('Export video (WebM) in a browser without MediaRecorder: the run does not start, the status bar says why', async () => {
+  const { context, page, errors } = await open('', {}, () => { delete window.MediaRecorder; });
+  assert.equal(await page.evaluate(() => typeof MediaRecorder), 'undefined');
+  const t0 = (await state(page)).planner.t;
+  await fileMenuItem(page, 1);
+  await frames(page, 10);
+  const s = await state(page);
+  assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), false);
+  assert.equal(s.planner.playing, false, 'the run started though the recording did not');
+  assert.equal(s.planner.t, t0);
+  assert.equal(s.message, 'this browser cannot record the canvas (no MediaRecorder)');
+  await assert.rejects(page.evaluate(() => window.phstudio.recordVideo()), /this browser cannot record the canvas \(no MediaRecorder\)/);
+  assert.deepEqual(errors, []);
+  await context.close();
+});
+
+// A recording the browser stops itself (issue 21): stopped from outside the studio, an error event, the
+// canvas's track ended. Each time the recording is over: what was recorded downloads as phstudio.webm,
+// the status bar says why, and the next recording starts (it used to throw "already recording a video").
+// The page's recorders are caught as they start (MediaRecorder.prototype.start wrapped before the page runs).
+test('a WebM recording the browser stops (from outside, an error, the track ended) is over, and the next one starts', async () => {
+  const { context, page, errors } = await open('', {}, () => {
+    const start = MediaRecorder.prototype.start;
+    window.recorders = [];
+    MediaRecorder.prototype.start = function (...a) { window.recorders.push(this); return start.apply(this, a); };
+  });
+  const stops = [
+    ['stopped outside the studio', () => window.recorders.at(-1).stop()],
+    ['an error: the encoder failed', () => window.recorders.at(-1).dispatchEvent(new Event('error'))],
+    ['the canvas stream ended', () => window.recorders.at(-1).stream.getVideoTracks()[0].dispatchEvent(new Event('ended'))],
+  ];
+  for (const [k, [why, stop]] of stops.entries()) {
+    await page.evaluate(() => window.phstudio.recordVideo({ fps: 30 }));  // throws if the last one is not over
+    assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), true);
+    assert.equal(await page.evaluate(() => window.recorders.length), k + 1);
+    await frames(page, 20);
+    const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate(stop)]);
+    assert.equal(download.suggestedFilename(), 'phstudio.webm');
+    assert.ok(fs.statSync(await download.path()).size > 0, `${why}: an empty download`);
+    assert.equal(await page.evaluate(() => window.phstudio.recordingVideo()), false);
+    await frames(page, 1);
+    const message = (await state(page)).message;
+    assert.ok(message.startsWith(`the browser stopped the recording (${why}): recorded `) && message.endsWith(' bytes): phstudio.webm'), message);
+    await assert.rejects(page.evaluate(() => window.phstudio.stopVideo()), /not recording a video/);
+  }
+  // and a recording the studio stops, as before
+  await page.evaluate(() => window.phstudio.recordVideo({ fps: 30 }));
+  await frames(page, 20);
+  const [download] = await Promise.all([page.waitForEvent('download'), page.evaluate(async () => (await window.phstudio.stopVideo()).size)]);
+  assert.ok(fs.statSync(await download.path()).size > 0);
+  assert.match((await state(page)).message, /^recorded [0-9.]+ s of video \([0-9]+ bytes\): phstudio\.webm$/);
   assert.deepEqual(errors, []);
   await context.close();
 });
