@@ -699,7 +699,7 @@ std::string check_video_flags(const VideoOptions& v, const std::string& out_path
   const std::string ext = v.path.size() > 4 ? v.path.substr(v.path.size() - 4) : "";
   if (ext != ".mp4" && ext != ".mov" && ext != ".mkv") return "--video: the file must end in .mp4, .mov or .mkv, got '" + v.path + "'";
   if (std::string e = ui::check_video_size(width, height); !e.empty()) return e;
-  if (!std::isfinite(v.fps) || !(v.fps > 0) || v.fps > ui::kMaxVideoFps) return ui::check_video_range(v.fps, 0, 0, 0);
+  if (!std::isfinite(v.fps) || !(v.fps >= ui::kMinVideoFps) || v.fps > ui::kMaxVideoFps) return ui::check_video_range(v.fps, 0, 0, 0);
   if (std::string e = check_video_folder(v.path); !e.empty()) return "--video: " + e;
   if (find_ffmpeg().empty()) return "--video: ffmpeg is not installed (no ffmpeg on PATH; Debian's package ffmpeg, which make deps installs)";
   return "";

@@ -212,9 +212,10 @@ TEST(Video, BadFlagsAreRefusedOnOneLine) {
   const std::string file = temp_dir() + "/bad.mp4";
   const std::string v = "--video " + file + " --size 160x120 ";
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {v + "--fps 0", "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 0"},
-      {v + "--fps -5", "--fps: must be a number > 0 and <= 240 (frames per simulated second), got -5"},
-      {v + "--fps 240.5", "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 240.5"},
+      {v + "--fps 0", "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 0"},
+      {v + "--fps 1e-6", "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 1e-06"},
+      {v + "--fps -5", "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got -5"},
+      {v + "--fps 240.5", "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 240.5"},
       {v + "--fps fast", "--fps: must be a number, got 'fast'"},
       {v + "--fps nan", "--fps: must be a number, got 'nan'"},
       {v + "--from 2 --to 1", "--from: 2 s is after --to 1 s"},
@@ -246,6 +247,9 @@ TEST(Video, BadFlagsAreRefusedOnOneLine) {
   }
   // --to within the run and exactly its end are taken (the end: 16.5 s, step 330)
   EXPECT_EQ(render("three_obstacles", v + "--fps 1 --from 16 --to 16.5").code, 0);
+  EXPECT_EQ(probe(file).frames, 2);
+  // the lowest rate, 0.01: ffmpeg (libx264 here) takes it; one frame a 100 s, so 0 .. 1 s is 2 frames
+  EXPECT_EQ(render("three_obstacles", v + "--fps 0.01 --to 1").code, 0);
   EXPECT_EQ(probe(file).frames, 2);
 }
 
@@ -371,7 +375,7 @@ TEST(Video, TheStudiosCancelLeavesNoFile) {
   const json bad = json::array({{{"action", "play"}, {"steps", 10}}, {{"action", "export_video"}, {"file", file}, {"fps", 500}}});
   const Outcome b = studio(bad, state);
   EXPECT_EQ(b.code, 2);
-  EXPECT_NE(b.err.find("video export: fps: must be a number > 0 and <= 240 (frames per simulated second), got 500"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find("video export: fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 500"), std::string::npos) << b.err;
   EXPECT_FALSE(std::filesystem::exists(file));
 }
 

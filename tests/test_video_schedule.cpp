@@ -102,9 +102,11 @@ TEST(VideoSchedule, RangeChecksNameTheFlagTheValueAndWhy) {
   const double end = 16.5;
   EXPECT_EQ(ui::check_video_range(30, 0, end, end), "");
   EXPECT_EQ(ui::check_video_range(240, 0, 1, end), "");
-  EXPECT_EQ(ui::check_video_range(1e-3, 0, 1, end), "");
-  EXPECT_EQ(ui::check_video_range(240.001, 0, 1, end), "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 240.001");
-  EXPECT_EQ(ui::check_video_range(0, 0, 1, end), "--fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  EXPECT_EQ(ui::check_video_range(0.01, 0, 1, end), "");  // the lowest rate (ffmpeg's mpeg4 refuses 1e-4)
+  EXPECT_EQ(ui::check_video_range(0.0099, 0, 1, end), "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 0.0099");
+  EXPECT_EQ(ui::check_video_range(1e-6, 0, 1, end), "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 1e-06");
+  EXPECT_EQ(ui::check_video_range(240.001, 0, 1, end), "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 240.001");
+  EXPECT_EQ(ui::check_video_range(0, 0, 1, end), "--fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 0");
   EXPECT_NE(ui::check_video_range(NAN, 0, 1, end), "");
   EXPECT_NE(ui::check_video_range(INFINITY, 0, 1, end), "");
   EXPECT_EQ(ui::check_video_range(30, -0.01, 1, end), "--from: must be a time >= 0 s, got -0.01");
@@ -114,7 +116,7 @@ TEST(VideoSchedule, RangeChecksNameTheFlagTheValueAndWhy) {
   EXPECT_EQ(ui::check_video_range(30, 0, end + 0.5e-9 * end, end), "");  // round-off
   EXPECT_EQ(ui::check_video_range(30, 0, end + 1e-6, end), "--to: 16.500001 s is past the run's end (its last step at 16.5 s)");
   EXPECT_EQ(ui::check_video_range(30, 17, 18, end), "--from: 17 s is past the run's end (its last step at 16.5 s)");
-  EXPECT_EQ(ui::check_video_range(0, 0, 1, end, false), "fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  EXPECT_EQ(ui::check_video_range(0, 0, 1, end, false), "fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 0");
   EXPECT_EQ(ui::check_video_range(30, 3, 2, end, false), "from: 3 s is after to 2 s");
   EXPECT_EQ(ui::check_video_size(640, 480), "");
   EXPECT_EQ(ui::check_video_size(64, 64), "");
@@ -301,7 +303,7 @@ TEST(VideoExportDialog, StartRefusesBadFields) {
   auto& d = app.video;
   d.width = 64, d.height = 64;
   d.fps = 0;
-  EXPECT_EQ(ph::ui::start_video_export(app), "video export: fps: must be a number > 0 and <= 240 (frames per simulated second), got 0");
+  EXPECT_EQ(ph::ui::start_video_export(app), "video export: fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 0");
   d.fps = 30, d.from = 0.5, d.to = 0.25;
   EXPECT_EQ(ph::ui::start_video_export(app), "video export: from: 0.5 s is after to 0.25 s");
   d.to = 1.5;

@@ -35,8 +35,8 @@ int VideoSchedule::step(int k) const { return video_step_at(time(k), dt, steps);
 
 std::string check_video_range(double fps, double from, double to, double run_end, bool flags) {
   const std::string f = flags ? "--fps" : "fps", a = flags ? "--from" : "from", b = flags ? "--to" : "to";
-  if (!std::isfinite(fps) || !(fps > 0) || fps > kMaxVideoFps)
-    return f + ": must be a number > 0 and <= " + number(kMaxVideoFps) + " (frames per simulated second), got " + number(fps);
+  if (!std::isfinite(fps) || !(fps >= kMinVideoFps) || fps > kMaxVideoFps)
+    return f + ": must be a number >= " + number(kMinVideoFps) + " and <= " + number(kMaxVideoFps) + " (frames per simulated second), got " + number(fps);
   const double slack = 1e-9 * std::max(1.0, std::abs(run_end));
   if (!std::isfinite(from) || from < 0) return a + ": must be a time >= 0 s, got " + number(from);
   if (!std::isfinite(to) || to < 0) return b + ": must be a time >= 0 s, got " + number(to);

@@ -13,6 +13,9 @@ namespace ph::ui {
 
 // The highest frame rate asked for (frames per simulated second).
 constexpr double kMaxVideoFps = 240.0;
+// The lowest (a frame per 100 simulated seconds): ffmpeg's MPEG-4 part 2 refuses a time base finer than
+// 1/65535 ("time_incr too large" at 1e-4), libx264 and mpeg4 both encode 0.01 (checked with Debian's ffmpeg).
+constexpr double kMinVideoFps = 0.01;
 
 // A video of the run over simulated time [from, to] at `fps` frames per simulated second. Frame k
 // (k = 0 .. frames() - 1) shows t_k = from + k / fps, the last one clamped to `to` (so the video ends on
@@ -32,9 +35,9 @@ struct VideoSchedule {
 int video_step_at(double t, double dt, int steps);
 
 // The checks of a video's rate and range against a run whose last step is at run_end = (steps - 1) dt:
-// 0 < fps <= kMaxVideoFps, 0 <= from <= to <= run_end (1e-9 run_end of round-off forgiven), all
-// finite (checked in that order: the rate, the signs, from after to, past the end). "" or one line naming the flag, the value and why ("--fps: must be > 0 and <= 240, got
-// 0"): the command line's words (`flags` false: the dialog's field names, "fps", "from", "to").
+// kMinVideoFps <= fps <= kMaxVideoFps, 0 <= from <= to <= run_end (1e-9 run_end of round-off forgiven), all
+// finite (checked in that order: the rate, the signs, from after to, past the end). "" or one line naming the flag, the value and why ("--fps: must be a number >= 0.01 and <= 240
+// ..., got 0"): the command line's words (`flags` false: the dialog's field names, "fps", "from", "to").
 std::string check_video_range(double fps, double from, double to, double run_end, bool flags = true);
 // Width and height the encoder takes: even (yuv420p halves both for the colour planes), 64..8192.
 std::string check_video_size(int width, int height, bool flags = true);

@@ -97,7 +97,7 @@ void video_dialog(StudioApp& app) {
   ImGui::InputText("file", d.path, sizeof d.path);
   tip("Where the video goes: .mp4 (H.264), .mov or .mkv; written as FILE.part and renamed once ffmpeg has finished");
   ImGui::InputDouble("fps", &d.fps, 0, 0, "%.6g");
-  tip("Frames per simulated second (0 < fps <= 240): frame k shows t = from + k / fps, the last timeline step at or before it");
+  tip("Frames per simulated second (0.01 <= fps <= 240): frame k shows t = from + k / fps, the last timeline step at or before it");
   ImGui::InputDouble("from (s)", &d.from, 0, 0, "%.6g");
   ImGui::InputDouble("to (s)", &d.to, 0, 0, "%.6g");
   tip("The range in simulated seconds; to < 0: the run's last step (its verdict when it has ended)");
