@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <iomanip>
 #include <sstream>
 
 #include "app/bridge_console.hpp"
@@ -376,28 +377,35 @@ int main_job(const Scene& scene, const std::string& scene_path, const std::strin
   const int video_rc = picture_rc != 0 ? picture_rc : render(video, quiet, err);
   ui::VideoSchedule sc;
   sc.to = t_end, sc.fps = 30, sc.dt = dt, sc.steps = n;
-  char line[512];
-  out << "phstudio: no display: " << scene_path << " played to its verdict (headless, EGL)\n";
+  const auto fixed = [](double v, int digits) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(digits) << v;
+    return o.str();
+  };
+  // the error and the tolerance (mm) with the same digits, the fewest from 2 on at which the printed
+  // numbers compare as the values do (rounding keeps a <= b; a > b may need more digits: 1.2501 > 1.25)
+  const bool above = sum.final_tip_error > tol;
+  int digits = 2;
+  while (digits < 12 && (std::stod(fixed(1e3 * sum.final_tip_error, digits)) > std::stod(fixed(1e3 * tol, digits))) != above) ++digits;
+  const std::string err_mm = fixed(1e3 * sum.final_tip_error, digits), tol_mm = fixed(1e3 * tol, digits);
+  std::ostringstream line;
+  line << "phstudio: " << (o.headless && has_display() ? "headless" : "no display") << ": " << scene_path << " played to its verdict (headless, EGL)\n";
   if (sum.reached) {
-    std::snprintf(line, sizeof line, "verdict: reached: the tip within the tolerance %.1f mm of the target for %.1f s; final tip error %.2f mm <= %.1f mm at t = %.2f s (step %d)",
-                  1e3 * tol, scene.planner.settle_time, 1e3 * sum.final_tip_error, 1e3 * tol, t_end, n);
+    line << "verdict: reached: the tip within the tolerance " << tol_mm << " mm of the target for " << fixed(scene.planner.settle_time, 1) << " s; final tip error "
+         << err_mm << " mm <= " << tol_mm << " mm at t = " << fixed(t_end, 2) << " s (step " << n << ")\n";
   } else {
     const char* what = sum.collided ? "collided" : sum.stalled ? "stalled" : "not reached";
-    std::snprintf(line, sizeof line, "verdict: %s: final tip error %.2f mm %s the tolerance %.1f mm at t = %.2f s (step %d): %s", what,
-                  1e3 * sum.final_tip_error, sum.final_tip_error > tol ? ">" : "<=", 1e3 * tol, t_end, n, sum.reason.c_str());
+    line << "verdict: " << what << ": final tip error " << err_mm << " mm " << (above ? ">" : "<=") << " the tolerance " << tol_mm << " mm at t = " << fixed(t_end, 2)
+         << " s (step " << n << "): " << sum.reason << "\n";
   }
-  out << line << "\n";
-  if (sum.min_clearance) {
-    std::snprintf(line, sizeof line, "         the arm's least clearance to an obstacle %.1f mm", 1e3 * *sum.min_clearance);
-    out << line << "\n";
-  }
-  if (picture_rc == 0) std::snprintf(line, sizeof line, "picture: %s (%dx%d, the studio at the verdict)", png.c_str(), o.width, o.height);
-  else std::snprintf(line, sizeof line, "picture: not written (the error above)");
-  out << line << "\n";
+  if (sum.min_clearance) line << "         the arm's least clearance to an obstacle " << fixed(1e3 * *sum.min_clearance, 1) << " mm\n";
+  if (picture_rc == 0) line << "picture: " << png << " (" << o.width << "x" << o.height << ", the studio at the verdict)\n";
+  else line << "picture: not written (the error above)\n";
   if (video_rc == 0)
-    std::snprintf(line, sizeof line, "video:   %s (%d frames, t = 0 to %.2f s at 30 frames per simulated second, %dx%d, the 3D view)", mp4.c_str(), sc.frames(), t_end, vw, vh);
-  else std::snprintf(line, sizeof line, "video:   not written (the error above)");
-  out << line << "\n";
+    line << "video:   " << mp4 << " (" << sc.frames() << " frames, t = 0 to " << fixed(t_end, 2) << " s at 30 frames per simulated second, " << vw << "x" << vh
+         << ", the 3D view)\n";
+  else line << "video:   not written (the error above)\n";
+  out << line.str();
   return picture_rc != 0 ? picture_rc : video_rc;
 }
 

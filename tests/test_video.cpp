@@ -391,7 +391,15 @@ TEST(Video, MakeRunWithoutADisplayWritesThePictureTheVideoAndTheVerdict) {
   struct Case {
     std::string scene, name, verdict;
   };
-  for (const Case& c : {Case{"", "default", "reached"}, Case{kSource + "/assets/scenes/cbha_table.json", "cbha_table", "stalled"}}) {
+  // a tolerance of 1.25 mm (not a round tenth: "%.1f" printed it 1.2, under an error of 1.24 said "<=")
+  const std::string tol_scene = temp_dir() + "/tol125.json";
+  {
+    json sj = json::parse(slurp(kSource + "/assets/scenes/three_obstacles.json"));
+    sj["planner"]["tolerance"] = 0.00125;
+    std::ofstream(tol_scene) << sj.dump(2) << "\n";
+  }
+  for (const Case& c : {Case{"", "default", "reached"}, Case{kSource + "/assets/scenes/cbha_table.json", "cbha_table", "stalled"},
+                        Case{tol_scene, "tol125", "reached"}}) {
     const std::string dir = temp_dir() + "/run_" + c.name;
     const Outcome r = sh("env -u DISPLAY -u WAYLAND_DISPLAY " + kExe + " " + c.scene + " --out-dir " + dir);
     ASSERT_EQ(r.code, 0) << r.err;
@@ -419,6 +427,15 @@ TEST(Video, MakeRunWithoutADisplayWritesThePictureTheVideoAndTheVerdict) {
     const double err_mm = std::stod(v[2].str()), tol_mm = std::stod(v[5].str());
     EXPECT_NEAR(err_mm, 1e3 * plan["final_tip_error"].get<double>(), 0.005);
     EXPECT_EQ(v[3].str(), err_mm <= tol_mm ? "<=" : ">");
+    // the same digits for both, at least 2 (the comparison printed is the comparison made)
+    const auto decimals = [](const std::string& x) { return x.find('.') == std::string::npos ? 0 : static_cast<int>(x.size() - x.find('.') - 1); };
+    EXPECT_EQ(decimals(v[2].str()), decimals(v[5].str())) << v[0];
+    EXPECT_GE(decimals(v[2].str()), 2) << v[0];
+    if (c.name == "tol125") {
+      EXPECT_EQ(v[5].str(), "1.25") << v[0];
+      EXPECT_NE(r.out.find("within the tolerance " + v[5].str() + " mm of the target"), std::string::npos) << r.out;
+    }
+    EXPECT_EQ(r.out.rfind("phstudio: no display: ", 0), 0u) << r.out;
     EXPECT_EQ(c.verdict == "reached", err_mm <= tol_mm);
     EXPECT_EQ(plan["reached"].get<bool>(), c.verdict == "reached");
     EXPECT_EQ(plan["stalled"].get<bool>(), c.verdict == "stalled");
@@ -435,6 +452,11 @@ TEST(Video, MakeRunWithoutADisplayWritesThePictureTheVideoAndTheVerdict) {
   EXPECT_NE(r.out.find("video:   not written (the error above)"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(dir + "/default.png"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/default.mp4"));
+  // --headless with a display (DISPLAY set; the main job never opens it): it says headless, not no display
+  const Outcome h = sh("env DISPLAY=:4242 PATH=" + temp_dir() + "/empty " + kExe + " --headless --out-dir " + temp_dir() + "/run_headless");
+  EXPECT_EQ(h.code, 2) << h.err;  // no ffmpeg: the quick way to the first line
+  EXPECT_EQ(h.out.rfind("phstudio: headless: ", 0), 0u) << h.out;
+  EXPECT_EQ(r.out.rfind("phstudio: no display: ", 0), 0u) << r.out;
 }
 
 }  // namespace
