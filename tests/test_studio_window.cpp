@@ -590,6 +590,68 @@ TEST(StudioInput, CtrlASelectsAFieldsTextAndTypingReplacesIt) {
   EXPECT_EQ(s["scene"]["obstacles"][0]["radius"].get<double>(), 0.75) << s["scene"]["obstacles"][0].dump();
 }
 
+// File > Export video... with real clicks (xdotool under Xvfb): File, the menu's item, the dialog's file and
+// fps fields (Ctrl+A held, the text typed, Return), Start, and Cancel. On a run of 40 steps (dt 0.05 s:
+// t = 0 to 1.95 s), 10 fps gives ceil(1.95 * 10) + 1 = 21 frames: Start writes them all at the dialog's
+// 1280x720 (ffprobe). At 240 fps the export has 469 frames, a few a UI frame, so a Cancel clicked three
+// frames after Start finds it running: it stops it, and neither the file nor its .part is left. Where to
+// click is the last run's --dump-state "fields" (the layout is the same from run to run).
+TEST(StudioInput, ExportVideoStartsAndCancelsWithRealClicks) {
+  const std::string script = temp_dir() + "/video_play.json";
+  std::ofstream(script) << json::array({{{"action", "play"}, {"steps", 40}}}).dump();
+  const std::string args = kDefault + " --script " + script;
+  const auto at = [](const json& s, const char* name) {
+    const json& f = s["fields"];
+    EXPECT_TRUE(f.contains(name)) << name << " not drawn: " << f.dump();
+    if (!f.contains(name)) return std::string("0 0");
+    const json& r = f[name];
+    return std::to_string(int(0.5 * (r[0].get<double>() + r[2].get<double>()))) + " " + std::to_string(int(0.5 * (r[1].get<double>() + r[3].get<double>())));
+  };
+  const auto click = [](const std::string& where) { return "xdotool mousemove --window $W " + where + "; frames 2; xdotool click 1; frames 3\n"; };
+  const auto retype = [&](const std::string& where, const std::string& text) {
+    return click(where) + "xdotool keydown ctrl; frames 2; xdotool keydown a; frames 2; xdotool keyup a; frames 2; xdotool keyup ctrl; frames 2\n" +
+           "xdotool type --delay 40 '" + text + "'; frames 3; xdotool keydown Return; frames 2; xdotool keyup Return; frames 3\n";
+  };
+  const std::string s0 = temp_dir() + "/video_0.json", s1 = temp_dir() + "/video_1.json";
+  ASSERT_EQ(studio_with_input(args, click(at(baseline(), "File")), s0), 0);  // the menu open as the state is written
+  const std::string open = click(at(baseline(), "File")) + click(at(read_json(s0), "Export video..."));
+  ASSERT_EQ(studio_with_input(args, open, s1), 0);
+  const json dialog = read_json(s1);
+  const std::string file = temp_dir() + "/dialog.mp4";
+  for (const std::string& f : {file, file + ".part", file + ".part.log"}) std::filesystem::remove(f);
+  const std::string fill = open + retype(at(dialog, "file"), file);
+  // Start, to the end
+  const std::string s2 = temp_dir() + "/video_2.json";
+  ASSERT_EQ(studio_with_input(args, fill + retype(at(dialog, "fps"), "10") + click(at(dialog, "Start")) +
+                                        "i=0; while [ ! -e " + file + " ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i+1)); done; frames 3\n",
+                              s2),
+            0);
+  const json done = read_json(s2);
+  ASSERT_TRUE(done.contains("video")) << "Start made no export";
+  EXPECT_EQ(done["video"]["state"], "finished") << done["video"].dump();
+  EXPECT_EQ(done["video"]["total"], 21);
+  EXPECT_EQ(done["video"]["done"], 21);
+  FILE* p = popen(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 '" + file + "'").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char line[128] = "";
+  if (!std::fgets(line, sizeof line, p)) line[0] = 0;
+  pclose(p);
+  EXPECT_EQ(std::string(line), "1280,720,21\n");
+  std::filesystem::remove(file);
+  // Start at 240 fps, then Cancel: where Cancel is drawn comes from a run written while the export runs
+  const std::string fast = fill + retype(at(dialog, "fps"), "240") + click(at(dialog, "Start"));
+  const std::string s3 = temp_dir() + "/video_3.json", s4 = temp_dir() + "/video_4.json";
+  ASSERT_EQ(studio_with_input(args, fast, s3), 0);
+  const json running = read_json(s3);
+  ASSERT_EQ(running["video"]["state"], "running") << running["video"].dump();
+  EXPECT_EQ(running["video"]["total"], 469);
+  ASSERT_EQ(studio_with_input(args, fast + click(at(running, "Cancel")) + "frames 3\n", s4), 0);
+  const json cancelled = read_json(s4);
+  EXPECT_EQ(cancelled["video"]["state"], "cancelled") << cancelled["video"].dump();
+  EXPECT_LT(cancelled["video"]["done"].get<int>(), 469);
+  for (const std::string& f : {file, file + ".part", file + ".part.log"}) EXPECT_FALSE(std::filesystem::exists(f)) << f;
+}
+
 // A phone-sized display (under 720 px) draws the side panels as a drawer over the 3D view, which keeps
 // the whole width; from 720 px they are columns beside it (each min(340, 28 % of the width)).
 TEST(StudioHeadless, ANarrowDisplayHasTheSidePanelsAsADrawerOverTheView) {

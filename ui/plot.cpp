@@ -175,6 +175,7 @@ void record_field(const char* label) {
 }  // namespace
 
 std::vector<std::pair<std::string, Box>> field_rects() { return field_registry().rects; }
+void record_item_rect(const char* label) { record_field(label); }
 
 bool number_field(const char* label, double& v, int k, float width, std::string& error) {
   std::unordered_map<ImGuiID, std::string>& editing = widgets().editing;

@@ -68,6 +68,9 @@ bool number_field(const char* label, double& v, int k, float width, std::string&
 // Where each number field was drawn in the last frame (display pixels), by label, the first of each
 // label (obstacle 0's "radius (m)"): --dump-state's "fields", for tests that click into them.
 std::vector<std::pair<std::string, Box>> field_rects();
+// The last item's rectangle recorded with the fields' under `label` (a button, a menu, a dialog's field):
+// where a real-input test clicks it (--dump-state's "fields").
+void record_item_rect(const char* label);
 // Three numbers on one line (a point, a velocity), each its own field; label after them.
 bool vector_field(const char* label, double v[3], int k, float width, std::string& error);
 

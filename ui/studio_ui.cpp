@@ -546,7 +546,9 @@ std::string export_run_log(StudioApp& app, const std::string& file) {
 void menu_bar(StudioApp& app) {
   Studio& s = app.studio;
   if (!ImGui::BeginMainMenuBar()) return;
-  if (ImGui::BeginMenu("File")) {
+  const bool file_menu = ImGui::BeginMenu("File");
+  record_item_rect("File");
+  if (file_menu) {
     if (app.host.files) {
       ImGui::SetNextItemWidth(260);
       static char open_buf[512] = "";
@@ -586,6 +588,7 @@ void menu_bar(StudioApp& app) {
     }
     if (app.host.open_video && app.host.draw_video_frame) {  // the desktop: ffmpeg (ui/video_ui.cpp)
       if (ImGui::MenuItem("Export video...", nullptr, false, timeline_size(s) > 0)) app.video.open = true;
+      record_item_rect("Export video...");
       tip("The run's timeline as an MP4 (H.264 by ffmpeg): the 3D view as shown, frame k at t = from + k / fps of simulated time, "
           "a progress bar and Cancel; the studio goes on meanwhile");
     }

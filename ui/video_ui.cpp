@@ -95,8 +95,10 @@ void video_dialog(StudioApp& app) {
   ImGui::BeginDisabled(running);
   ImGui::PushItemWidth(300 * s);
   ImGui::InputText("file", d.path, sizeof d.path);
+  record_item_rect("file");
   tip("Where the video goes: .mp4 (H.264), .mov or .mkv; written as FILE.part and renamed once ffmpeg has finished");
   ImGui::InputDouble("fps", &d.fps, 0, 0, "%.6g");
+  record_item_rect("fps");
   tip("Frames per simulated second (0.01 <= fps <= 240): frame k shows t = from + k / fps, the last timeline step at or before it");
   ImGui::InputDouble("from (s)", &d.from, 0, 0, "%.6g");
   ImGui::InputDouble("to (s)", &d.to, 0, 0, "%.6g");
@@ -106,7 +108,9 @@ void video_dialog(StudioApp& app) {
   tip("The video's size in pixels, both even (yuv420p); the 3D view alone, with the view's camera and overlays");
   ImGui::PopItemWidth();
   ImGui::TextWrapped("The run: %d steps, t = 0 to %.2f s. The video shows the 3D view with this camera and these overlays.", n, run_end);
-  if (ImGui::Button("Start")) {
+  const bool start = ImGui::Button("Start");
+  record_item_rect("Start");
+  if (start) {
     d.error = start_video_export(app);
     if (!d.error.empty()) notify(app, d.error, Severity::error);
   }
@@ -114,6 +118,7 @@ void video_dialog(StudioApp& app) {
   if (running) {
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) cancel_video_export(app);
+    record_item_rect("Cancel");
   }
   if (d.job) {
     const std::string text = d.job->progress_text();
