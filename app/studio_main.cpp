@@ -554,8 +554,10 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
       app->host.screenshot_path.clear();
     }
     if (app->video.job && app->video.job->running()) {  // File > Export video: frames until 30 ms of this frame are spent
-      const double start = now_us();
-      ui::video_export_frame(*app, [&] { return now_us() - start > 30000.0; });
+      const double start = now_us();                    // (or exactly the script's frames_per_frame: no clock)
+      const int cap = app->video.frames_per_frame;
+      int drawn = 0;  // asked before each frame after the first
+      ui::video_export_frame(*app, [&] { return cap > 0 ? ++drawn >= cap : now_us() - start > 30000.0; });
     }
     platform->end_frame();
     const double t = now_us();

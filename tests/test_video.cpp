@@ -355,23 +355,23 @@ TEST(Video, TheStudiosExportInARealWindow) {
   }
 }
 
-// Cancel, the frame after Start (a 1280x720 export of the whole run, 150 frames, cannot be done within
-// one UI frame's 30 ms): cancelled part way, no file, no .part; Start's refusal fails the script (exit 2)
-// with the dialog's words.
+// Cancel, the frame after Start (a 1280x720 export of the whole run, 150 frames, 3 a UI frame: the
+// script's frames_per_frame, not the 30 ms clock): cancelled after the 3 frames of the one UI frame
+// between, no file, no .part, no .part.log; Start's refusal fails the script (exit 2) with the dialog's words.
 TEST(Video, TheStudiosCancelLeavesNoFile) {
   const std::string file = temp_dir() + "/cancelled.mp4", state = temp_dir() + "/cancel_state.json";
   const json script = json::array({{{"action", "play"}, {"steps", 100}},
-                                   {{"action", "export_video"}, {"file", file}, {"fps", 30}, {"size", {1280, 720}}},
+                                   {{"action", "export_video"}, {"file", file}, {"fps", 30}, {"size", {1280, 720}}, {"frames_per_frame", 3}},
                                    {{"action", "cancel_video"}}});
   const Outcome r = studio(script, state);
   ASSERT_EQ(r.code, 0) << r.err;
   const json st = json::parse(slurp(state));
   EXPECT_EQ(st["video"]["state"], "cancelled") << st["video"].dump();
   EXPECT_EQ(st["video"]["total"], 150);  // 0 .. 4.95 s at 30 fps: ceil(148.5) + 1
-  EXPECT_GT(st["video"]["done"].get<int>(), 0);
-  EXPECT_LT(st["video"]["done"].get<int>(), 150);
+  EXPECT_EQ(st["video"]["done"], 3);
   EXPECT_FALSE(std::filesystem::exists(file));
   EXPECT_FALSE(std::filesystem::exists(file + ".part"));
+  EXPECT_FALSE(std::filesystem::exists(file + ".part.log"));
   const json bad = json::array({{{"action", "play"}, {"steps", 10}}, {{"action", "export_video"}, {"file", file}, {"fps", 500}}});
   const Outcome b = studio(bad, state);
   EXPECT_EQ(b.code, 2);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/scene_json.hpp"
+#include "ui/script.hpp"
 #include "ui/studio_model.hpp"
 #include "ui/video.hpp"
 
@@ -124,6 +125,34 @@ TEST(VideoSchedule, RangeChecksNameTheFlagTheValueAndWhy) {
   EXPECT_EQ(ui::check_video_size(640, 481, false), "size: a video's width and height must be even (yuv420p halves both), got 640x481");
   EXPECT_EQ(ui::check_video_size(62, 480), "--size: must be WxH with 64 <= W, H <= 8192, got 62x480");
   EXPECT_EQ(ui::check_video_size(8194, 480), "--size: must be WxH with 64 <= W, H <= 8192, got 8194x480");
+  // the upper bound on both sides: 8192 taken, the largest even below it too, 8194 refused (above)
+  EXPECT_EQ(ui::check_video_size(8192, 8192), "");
+  EXPECT_EQ(ui::check_video_size(8190, 8190), "");
+  EXPECT_EQ(ui::check_video_size(480, 8194), "--size: must be WxH with 64 <= W, H <= 8192, got 480x8194");
+}
+
+// The script's export_video: its size read as a number first (get<int>() of 1e12 wrapped to a small
+// size), 0 to 1000000 each (the export's own check then names the size), and frames_per_frame 1..100000.
+TEST(VideoSchedule, TheScriptsExportVideoFieldsAreRangeChecked) {
+  const auto parse = [](const std::string& fields) { return ui::parse_script(Json::parse(R"([{"action": "export_video", "file": "x.mp4")" + fields + "}]")); };
+  const auto refused = [&](const std::string& fields) { const auto r = parse(fields); return r ? std::string("taken") : r.error().message(); };
+  EXPECT_EQ(refused(R"(, "size": [1000000000000, 720])"), "script[0].size: must be [width, height] in pixels, each 0 to 1000000, got [1000000000000,720]");
+  EXPECT_EQ(refused(R"(, "size": [18446744073709551615, 720])").rfind("script[0].size: must be [width, height] in pixels, each 0 to 1000000", 0), 0u);
+  EXPECT_EQ(refused(R"(, "size": [1280, 1000001])").rfind("script[0].size: must be [width, height] in pixels, each 0 to 1000000", 0), 0u);
+  EXPECT_EQ(refused(R"(, "size": [1280, -1])").rfind("script[0].size: must be [width, height] in pixels, each 0 to 1000000", 0), 0u);
+  const auto big = parse(R"(, "size": [1000000, 0])");
+  ASSERT_TRUE(big) << big.error().message();
+  EXPECT_EQ((*big)[0].width, 1000000);
+  EXPECT_EQ((*big)[0].height, 0);
+  EXPECT_EQ(refused(R"(, "frames_per_frame": 0)").rfind("script[0].frames_per_frame: ", 0), 0u);
+  EXPECT_EQ(refused(R"(, "frames_per_frame": 100001)").rfind("script[0].frames_per_frame: ", 0), 0u);
+  EXPECT_EQ(refused(R"(, "frames_per_frame": 2.5)").rfind("script[0].frames_per_frame: ", 0), 0u);
+  for (const int n : {1, 100000}) {
+    const auto r = parse(R"(, "frames_per_frame": )" + std::to_string(n));
+    ASSERT_TRUE(r) << r.error().message();
+    EXPECT_EQ((*r)[0].frames_per_frame, n);
+  }
+  EXPECT_EQ((*parse(""))[0].frames_per_frame, 0);  // not given: the 30 ms clock's
 }
 
 // The driver: frames done of total, the step to draw next, finished after the last, a cancel or a

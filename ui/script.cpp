@@ -101,7 +101,8 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
     const auto ends = [&](const std::string& e) { return a.file.size() > e.size() && a.file.compare(a.file.size() - e.size(), e.size(), e) == 0; };
     if (!ends(".csv") && !ends(".jsonl")) return Error{path + ".file", show(j["file"]), "must end in .csv or .jsonl (the log's format)"};
   } else if (a.action == "export_video") {  // File > Export video's Start (its checks are Start's own)
-    TRY(fields({"file", "fps", "from", "to", "size"}, {"file"}));
+    TRY(fields({"file", "fps", "from", "to", "size", "frames_per_frame"}, {"file"}));
+    if (j.contains("frames_per_frame")) TRY(int_field(j, path, "frames_per_frame", 1, 100000, a.frames_per_frame));
     TRY(string_field(j, path, "file", a.file));
     if (j.contains("fps")) TRY(number_field(j, path, "fps", -1e9, 1e9, a.fps));
     if (j.contains("from")) TRY(number_field(j, path, "from", -1e9, 1e9, a.from));
@@ -110,6 +111,8 @@ Result<ScriptAction> parse_action(const Json& j, const std::string& path) {
       const Json& s = j["size"];
       if (!s.is_array() || s.size() != 2 || !s[0].is_number_integer() || !s[1].is_number_integer())
         return Error{path + ".size", show(s), "must be [width, height] in pixels"};
+      for (const Json& x : s)  // read as a double first: get<int>() of 1e12 or 2^64 - 1 wraps
+        if (x.get<double>() < 0 || x.get<double>() > 1e6) return Error{path + ".size", show(s), "must be [width, height] in pixels, each 0 to 1000000"};
       a.width = s[0].get<int>(), a.height = s[1].get<int>();
     }
   } else if (a.action == "cancel_video") {

@@ -33,8 +33,10 @@
 //    {"action": "paste_camera"} (File > Paste camera: from the clipboard) or {"action": "paste_camera",
 //    "text": "{\"target\": ...}"} (that text as if pasted; bad JSON fails the action, the camera unchanged),
 //    File > Export video (issue 21): {"action": "export_video", "file": "run.mp4", "fps": 30, "from": 0,
-//    "to": 2, "size": [W, H]} (fps, from, to, size optional: the dialog's; Start's refusal fails the action;
-//    the export then runs a few frames a UI frame), {"action": "cancel_video"}]
+//    "to": 2, "size": [W, H], "frames_per_frame": N} (fps, from, to, size optional: the dialog's; Start's
+//    refusal fails the action; the export then runs a few frames a UI frame: as many as 30 ms of it allow,
+//    or exactly N, 1..100000, where frames_per_frame is given: a script that does not hang on the clock),
+//    {"action": "cancel_video"}]
 #include <string>
 #include <variant>
 #include <vector>
@@ -71,6 +73,7 @@ struct ScriptAction {
   bool has_text = false;
   double fps = 30.0, from = 0.0, until = -1.0;  // export_video: frames per simulated s, the range (until < 0: the end)
   int width = 1280, height = 720;               // export_video: the size
+  int frames_per_frame = 0;                      // export_video: the frames each UI frame encodes (0: 30 ms' worth)
 };
 
 // Parses and validates the whole script first: nothing runs if any action is malformed. Errors name

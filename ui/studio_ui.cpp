@@ -1229,6 +1229,7 @@ bool apply_app_action(StudioApp& app, const ScriptAction& a, std::string& messag
     VideoDialog& d = app.video;
     std::snprintf(d.path, sizeof d.path, "%s", a.file.c_str());
     d.fps = a.fps, d.from = a.from, d.to = a.until, d.width = a.width, d.height = a.height, d.open = true;
+    d.frames_per_frame = a.frames_per_frame;
     message = d.error = start_video_export(app);
   } else if (a.action == "cancel_video") {
     cancel_video_export(app);

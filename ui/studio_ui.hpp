@@ -91,6 +91,7 @@ struct VideoDialog {
   ViewState view;                            // the view at Start (its camera, its overlays)
   std::unique_ptr<VideoEncoder> encoder;
   std::string error;                         // why Start refused ("" when it did not)
+  int frames_per_frame = 0;                  // the frames a UI frame encodes: 0, as many as 30 ms allow; N: N (a script's)
 };
 
 struct StudioApp {
