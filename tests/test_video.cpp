@@ -381,6 +381,20 @@ TEST(Video, TheStudiosCancelLeavesNoFile) {
 
 // ------------------------------------------------------------------------------------ make run -------
 
+// `phstudio --help` names every flag the studio takes (it lacked --out-dir, --camera, --screenshot-scale,
+// --transparent) and says what it does without a display: the main job, not "prints a summary".
+TEST(Video, TheStudiosHelpListsItsFlagsAndTheMainJob) {
+  const Outcome r = sh(kExe + " --help");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string studio = r.out.substr(r.out.find("the studio (docs/studio.md):"));
+  for (const char* flag : {"--script FILE", "--dump-state FILE", "--screenshot FILE", "--screenshot-scale 1|2|4", "--transparent", "--size WxH", "--headless",
+                           "--frames N", "--timing", "--play", "--ui-scale S", "--until FILE", "--out-dir DIR", "--camera FILE"})
+    EXPECT_NE(studio.find(flag), std::string::npos) << flag;
+  EXPECT_NE(studio.find("the main job"), std::string::npos) << studio;
+  EXPECT_NE(studio.find("default phstudio_run"), std::string::npos) << studio;
+  EXPECT_NE(studio.find("exit 2 without ffmpeg"), std::string::npos) << studio;
+}
+
 // What `make run` runs without a display (the Makefile's run target: phstudio --out-dir build/run): the
 // default scene played to its verdict, its picture and its video in the folder, and on stdout where they
 // are and the verdict with its numbers, which agree with it and with `phstudio plan`. And a scene that

@@ -589,7 +589,7 @@ void menu_bar(StudioApp& app) {
     if (app.host.open_video && app.host.draw_video_frame) {  // the desktop: ffmpeg (ui/video_ui.cpp)
       if (ImGui::MenuItem("Export video...", nullptr, false, timeline_size(s) > 0)) app.video.open = true;
       record_item_rect("Export video...");
-      tip("The run's timeline as an MP4 (H.264 by ffmpeg): the 3D view as shown, frame k at t = from + k / fps of simulated time, "
+      tip("The run's timeline as a video by ffmpeg (.mp4, .mov or .mkv; H.264, or MPEG-4 part 2 where ffmpeg has no libx264): the 3D view as shown, frame k at t = from + k / fps of simulated time, "
           "a progress bar and Cancel; the studio goes on meanwhile");
     }
     if (app.host.record_webm) {  // a browser: its own encoder (desktop: the FFmpeg export)
