@@ -22,6 +22,43 @@ namespace {
 
 bool executable(const std::string& p) { return access(p.c_str(), X_OK) == 0; }
 
+// The running encoder's child and files, for SIGINT/SIGTERM (Ctrl+C, kill): the handler kills ffmpeg,
+// removes FILE.part and FILE.part.log and then dies of the signal as it would have (only
+// async-signal-safe calls: kill, waitpid, unlink, signal, raise). One encoder runs at a time (render, the dialog).
+volatile sig_atomic_t g_active = 0;
+volatile pid_t g_pid = -1;
+char g_part[4096], g_log[4096];
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_active) {
+    if (g_pid > 0) kill(g_pid, SIGKILL), waitpid(g_pid, nullptr, 0);  // gone before its file is (no rewrite after)
+    unlink(g_part);
+    unlink(g_log);
+  }
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+void watch(pid_t pid, const std::string& part, const std::string& log) {
+  if (log.size() >= sizeof g_log) return;  // a path this long is not watched (the files stay on a signal)
+  g_active = 0;
+  std::snprintf(g_part, sizeof g_part, "%s", part.c_str());
+  std::snprintf(g_log, sizeof g_log, "%s", log.c_str());
+  g_pid = pid;
+  g_active = 1;
+  for (const int sig : {SIGINT, SIGTERM}) {
+    struct sigaction old {};
+    sigaction(sig, nullptr, &old);
+    if (old.sa_handler == SIG_IGN) continue;  // started in the background with the signal ignored: so it stays
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(sig, &sa, nullptr);
+  }
+}
+
+void unwatch() { g_active = 0; }
+
 // The last non-empty line ffmpeg wrote to its log (its error), or "".
 std::string last_line(const std::string& log) {
   std::ifstream f(log);
@@ -82,6 +119,7 @@ class FfmpegEncoder : public ui::VideoEncoder {
       return why = "cannot start " + ffmpeg + ": " + std::strerror(rc), false;
     }
     fd_ = fds[1];
+    watch(pid_, part_, log_);
     return true;
   }
 
@@ -113,6 +151,7 @@ class FfmpegEncoder : public ui::VideoEncoder {
       cleanup();
       return e;
     }
+    unwatch();  // ffmpeg has exited: FILE.part is renamed now, no longer removed on a signal
     if (std::rename(part_.c_str(), path_.c_str()) != 0) {
       const std::string e = "cannot rename " + part_ + " to " + path_ + ": " + std::strerror(errno);
       cleanup();
@@ -140,6 +179,7 @@ class FfmpegEncoder : public ui::VideoEncoder {
     return l.empty() ? what : what + ": " + l;
   }
   void cleanup() {
+    unwatch();
     std::remove(part_.c_str());
     std::remove(log_.c_str());
   }

@@ -288,6 +288,22 @@ TEST(Video, AnFfmpegFailureLeavesNoFile) {
   }
 }
 
+// SIGTERM (kill; Ctrl+C's SIGINT takes the same handler) while ffmpeg encodes: ffmpeg is killed, and
+// neither FILE, FILE.part nor FILE.part.log is left; the exit is the signal's. The signal is sent once
+// FILE.part exists (ffmpeg has started writing), polled, not timed; the run, 1280x800 over 16.5 s at
+// 240 fps (3961 frames), is far from done by then (its outcome checked: it did not finish).
+TEST(Video, ASignalLeavesNoPartFiles) {
+  const std::string file = temp_dir() + "/signalled.mp4", pid_file = temp_dir() + "/signalled.pid";
+  const Outcome r = sh("{ env -u DISPLAY -u WAYLAND_DISPLAY " + kExe + " render " + kSource + "/assets/scenes/three_obstacles.json --video " + file +
+                       " --size 1280x800 --fps 240 & echo $! > " + pid_file + "; i=0; while [ ! -e " + file + ".part ] && [ $i -lt 6000 ]; do sleep 0.01; i=$((i+1)); done; " +
+                       "ls " + file + ".part.log; kill -TERM $(cat " + pid_file + "); wait $(cat " + pid_file + "); echo status $?; }");
+  EXPECT_NE(r.out.find(file + ".part.log\n"), std::string::npos) << r.out << r.err;  // it was there when the signal came
+  EXPECT_NE(r.out.find("status 143"), std::string::npos) << r.out << r.err;         // 128 + SIGTERM: killed, not finished
+  EXPECT_FALSE(std::filesystem::exists(file));
+  EXPECT_FALSE(std::filesystem::exists(file + ".part"));
+  EXPECT_FALSE(std::filesystem::exists(file + ".part.log"));
+}
+
 // ------------------------------------------------------------------------- File > Export video -------
 
 // The studio headless (EGL surfaceless: the desktop's code above the platform) with a script, or in a
