@@ -56,14 +56,7 @@
   // What the C++ side asks of the page.
   window.phstudioPage = {
     download(name, text) {
-      const blob = new Blob([text], { type: name.endsWith('.json') ? 'application/json' : 'text/csv' });
-      const a = document.createElement('a');
-      a.href = URL.createObjectURL(blob);
-      a.download = name;
-      document.body.appendChild(a);
-      a.click();
-      a.remove();
-      setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+      save(new Blob([text], { type: name.endsWith('.json') ? 'application/json' : 'text/csv' }), name);
     },
     pickFile() { picker.click(); },
     message(text) { console.info('phstudio: ' + text); },
@@ -90,13 +83,7 @@
       c.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pixels), w, h), 0, 0);
       c.toBlob((blob) => {
         if (!blob) return notice(`the browser could not encode a ${w} x ${h} PNG`);
-        const a = document.createElement('a');
-        a.href = URL.createObjectURL(blob);
-        a.download = name;
-        document.body.appendChild(a);
-        a.click();
-        a.remove();
-        setTimeout(() => URL.revokeObjectURL(a.href), 60000);
+        save(blob, name);
       }, 'image/png');
     },
   };
@@ -169,6 +156,7 @@
       return blob;
     },
   };
+  // A blob handed to the user as a download (the logs, the screenshot, the WebM).
   function save(blob, name) {
     const a = document.createElement('a');
     a.href = URL.createObjectURL(blob);
