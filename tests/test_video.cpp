@@ -393,6 +393,11 @@ TEST(Video, TheStudiosCancelLeavesNoFile) {
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.err.find("video export: fps: must be a number >= 0.01 and <= 240 (frames per simulated second), got 500"), std::string::npos) << b.err;
   EXPECT_FALSE(std::filesystem::exists(file));
+  // the file's folder, checked before ffmpeg starts (the dialog's words, as render's)
+  const std::string nodir = temp_dir() + "/nodir_dialog/x.mp4";
+  const Outcome f = studio(json::array({{{"action", "play"}, {"steps", 10}}, {{"action", "export_video"}, {"file", nodir}}}), state);
+  EXPECT_EQ(f.code, 2);
+  EXPECT_NE(f.err.find("video export: the folder '" + temp_dir() + "/nodir_dialog' does not exist"), std::string::npos) << f.err;
 }
 
 // ------------------------------------------------------------------------------------ make run -------
