@@ -98,9 +98,10 @@ V2 cap_residual(GraspSim& sim, const V2& push, const V2& d, double& E, Eigen::Ma
 }
 
 // The cap's horizontal equilibrium, R(d) = 0: the minimum of the energy E(d), which exists for any push
-// (the stem's term grows without bound). Newton on R with the Jacobian of the step's start (refreshed
-// when a step fails or halves the residual by less than half: a stale chord had crept 40 steps of
-// 0.15 mm, 0.5 % each, and stopped at 20 mN on a 60 mm cap), in steps of at most 0.5 mm, each a descent on E with an Armijo line search; where
+// (the stem's term grows without bound). Newton on R with the Jacobian of the step's start, refreshed
+// where a step fails or leaves more than half of the residual (a stale chord had crept through 40 steps
+// of 0.15 mm, each cutting the residual by 0.5 %, and stopped at 20 mN on a 60 mm cap), in steps of at
+// most 0.5 mm, each a descent on E with an Armijo line search; where
 // the Newton direction does not descend (the fingers' stiffness not positive), the residual's own (the
 // steepest descent on E). So a step always lowers E, and the search ends at an equilibrium.
 V2 cap_equilibrium(GraspSim& sim, const V2& push, V2 d, double& residual) {
