@@ -217,6 +217,14 @@ EMSCRIPTEN_KEEPALIVE const char* phstudio_state() {
   s["message"] = g_web->app.host.message;
   s["screen"] = screen_positions(*g_web);
   s["camera"] = ph::ui::camera_json(g_web->app.view.camera);
+  s["trail"] = nullptr;  // View > Trail: the base's and the tip's points drawn, to the step shown
+  if (g_web->app.view.overlays.trail) {
+    const ph::ui::Trail tr = ph::ui::build_trail(g_web->app.studio, 0.0);
+    ph::OrderedJson base = ph::OrderedJson::array(), tip = ph::OrderedJson::array();
+    for (std::size_t i = 0; i < tr.steps.size(); ++i)
+      base.push_back({tr.base[i].x(), tr.base[i].y(), tr.base[i].z()}), tip.push_back({tr.tip[i].x(), tr.tip[i].y(), tr.tip[i].z()});
+    s["trail"] = {{"steps", tr.steps}, {"base", base}, {"tip", tip}};
+  }
   s["gripper"] = ph::ui::grasp_state_json(g_web->app.grasp.model);
   s["gripper"]["open"] = g_web->app.grasp.open;
   s["gripper"]["presets"] = g_web->app.host.grasp_presets;

@@ -574,6 +574,21 @@ test('the run is a timeline: scrub, arrow keys, the run log downloads as the pla
   const cp = names.indexOf('cp0_x_m');
   for (let k = 0; k < 8; ++k)
     for (let c = 0; c < 3; ++c) assert.equal(Number(row[cp + 3 * k + c]), s.control_points[k][c], `cp${k}[${c}]`);
+  // the trail (View > Trail): its points are the log's base and tip at every step to the one shown, exactly
+  await page.evaluate(() => window.phstudio.script([{ action: 'overlay', name: 'trail', on: false }]));
+  assert.equal((await state(page)).trail, null, 'no trail without View > Trail');
+  await page.evaluate(() => window.phstudio.script([{ action: 'overlay', name: 'trail', on: true }]));
+  const trail = (await state(page)).trail;
+  assert.equal(trail.steps.length, 21);
+  const bx = names.indexOf('base_x_m'), tx = names.indexOf('tip_x_m');
+  for (let i = 0; i <= 20; ++i) {
+    const r = rows[i + 1].split(',');
+    assert.equal(trail.steps[i], i);
+    for (let c = 0; c < 3; ++c) {
+      assert.equal(trail.base[i][c], Number(r[bx + c]), `trail base ${i}[${c}]`);
+      assert.equal(trail.tip[i][c], Number(r[tx + c]), `trail tip ${i}[${c}]`);
+    }
+  }
   // 1x: the playback's accounting is exact whatever the machine's speed (frames over 33 ms or 0.25 s
   // drop their debt): the simulated time the frames' wall time owed (1x: the wall time) is what it
   // simulated + what it dropped + the remainder carried (under one dt). The achieved factor is only printed.
