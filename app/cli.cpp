@@ -436,9 +436,10 @@ int run_grasp(const std::vector<std::string>& args, std::istream& in, std::ostre
       o["t"] = s.t;
       o["cap_shift"] = {s.cap_shift.x(), s.cap_shift.y()};
       o["push"] = vec_json(s.push);
-      OrderedJson fsr = OrderedJson::array(), p = OrderedJson::array(), bend = OrderedJson::array();
-      for (const gripper::FingerSample& f : s.fingers) fsr.push_back(f.fsr), p.push_back(f.pressures), bend.push_back(f.bend);
+      OrderedJson fsr = OrderedJson::array(), setpoint = OrderedJson::array(), p = OrderedJson::array(), bend = OrderedJson::array();
+      for (const gripper::FingerSample& f : s.fingers) fsr.push_back(f.fsr), setpoint.push_back(f.setpoint), p.push_back(f.pressures), bend.push_back(f.bend);
       o["fsr"] = fsr;
+      o["setpoint"] = setpoint;
       o["pressures"] = p;
       o["bend"] = bend;
       list.push_back(o);

@@ -228,9 +228,11 @@ void hold_optimal(GraspSim& sim) {
     at.start.push_back(r.optimum->start_pressures);
     at.theta.push_back(r.optimum->contact.theta);
   }
+  at.free_setpoints = !scene.control.equal_setpoints;
   const GraspOptimum o = optimal_grasp(scene, sim.cap, goals_of(sim), at);
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
     FingerResult& r = sim.result.fingers[i];
+    if (o.met) r.setpoint = o.setpoints[i];
     ShapeOptimum& opt = *r.optimum;
     if (o.met) {
       opt.pressures = o.pressures[i];
@@ -246,20 +248,23 @@ void hold_optimal(GraspSim& sim) {
     opt.iterations = o.iterations;
     opt.evaluations += o.evaluations;
     r.hold_pressures = opt.pressures;
-    r.regulation_direction = regulation_direction(opt.force_gradient, opt.pressures, scene.control.force_setpoint);
+    r.regulation_direction = regulation_direction(opt.force_gradient, opt.pressures, r.setpoint);
   }
   if (o.met) sim.cap_shift = o.cap_shift;  // the equilibrium's first guess
 }
 
-// The shape loop tracks a slowly moving optimum from the last one: a few tangent steps each period.
-constexpr int kTrackingSteps = 4;
+// The shape loop tracks a slowly moving optimum from the present centres: one tangent step at each norm of
+// the continuation (2, 6, 16). Four steps at the last norm alone recovered slowly from a push, which moves
+// the optimum far (on the generated caps, 58 of 60 held that way and 59 this way, for 9 % more run time).
+constexpr int kTrackingSteps = 1;
 
 // The shape loop: the whole grasp's optimum again at the flesh's present give and the load the cap
 // feels besides the fingers and the stem (observed as the last equilibrium's k_stem d - sum_f H_f e_f;
 // in the lab, from the cap's measured shift), tracked from the present centres: each centre moves toward
-// it by at most kShapeStep a phalange, so the loop is slow beside the PI. Each PI's integral is set on the
-// model, so that its command is at the optimum's force to first order, g . (p* + u D - p_opt) = 0 (the
-// optimum meets F_set): the PIs' own drift is not carried over. Carrying the present force over instead
+// it by at most kShapeStep a phalange, so the loop is slow beside the PI. While that load is small
+// (kQuiet) the set points are the optimum's variables too, and each ramps toward the optimum's. Each PI's
+// integral is set on the model, so that its command is at the present set point s to first order,
+// g . (p* + u D - p_opt) = s - s_opt (the optimum meets s_opt): the PIs' own drift is not carried over. Carrying the present force over instead
 // (g . (p* + u D) = g . p) kept a PI wound up as the flesh gave, and it drifted along the fingers'
 // low-gain common mode off the optimum (docs/gripper.md). A move that would need the PI beyond its reach
 // is not made.
@@ -302,19 +307,24 @@ void reoptimize(GraspSim& sim) {
     at.theta.push_back(f.contact.theta);
   }
   at.cap_shift = sim.cap_shift;
+  for (const FingerState& f : sim.state) at.setpoints.push_back(f.setpoint);
+  const double F = sim.scene.control.force_setpoint;
+  at.free_setpoints = !sim.scene.control.equal_setpoints && load.norm() <= kQuiet * F;
   at.push = load;
   at.max_iterations = kTrackingSteps;
-  at.continuation = false;
   const GraspOptimum o = optimal_grasp(sim.scene, sim.cap, goals_of(sim), at);
-  if (!o.met) return;  // keep the centres: the PIs cope, and report a range they cannot
+  if (!o.met) return;  // keep the centres and the set points: the PIs cope, and report a range they cannot
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
+    f.setpoint_target = o.setpoints[i];
     std::vector<double> hold = f.hold;
     for (std::size_t k = 0; k < hold.size(); ++k) hold[k] += std::clamp(o.pressures[i][k] - hold[k], -kShapeStep, kShapeStep);
     const std::vector<double> D = regulation_direction(o.force_gradient[i], hold, f.setpoint);
-    double gap = 0.0, gD = 0.0;  // g . (p_opt - p*), g . D
+    // g . (p_opt - p*) + (s - s_opt), g . D: the command at the present set point s (it ramps toward the
+    // optimum's s_opt)
+    double gap = f.setpoint - o.setpoints[i], gD = 0.0;
     for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (o.pressures[i][k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
-    const double alpha = gap / gD;  // F(p* + alpha D) = F(p_opt) + g . (p* + alpha D - p_opt) = F_set to first order
+    const double alpha = gap / gD;  // F(p* + alpha D) = F(p_opt) + g . (p* + alpha D - p_opt) = s to first order
     if (!(gD > 0) || std::abs(alpha) > kReach) continue;
     f.hold = hold;
     f.direction = D;
@@ -409,7 +419,7 @@ Result<GraspSim> start_grasp(const GraspScene& scene) {
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
     const FingerResult& r = sim.result.fingers[i];
     FingerState st;
-    st.setpoint = r.setpoint;
+    st.setpoint = st.setpoint_target = r.setpoint;
     st.hold = r.hold_pressures;
     st.direction = r.regulation_direction;
     st.pressures = command(st, scene.gripper.fingers[i].segments, 0.0);  // the approach hands over to the hold's pressures
@@ -428,8 +438,10 @@ void step_grasp(GraspSim& sim) {
   const int period = static_cast<int>(std::lround(ctl.shape_period / ctl.dt));
   if (ctl.mode == ControlMode::optimal && period > 0 && !sim.result.samples.empty() && sim.result.samples.size() % static_cast<std::size_t>(period) == 0)
     reoptimize(sim);
+  const double ramp = kSetpointSpeed * ctl.force_setpoint * ctl.dt;
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
+    f.setpoint += std::clamp(f.setpoint_target - f.setpoint, -ramp, ramp);
     const std::vector<RodSegment>& segs = sim.scene.gripper.fingers[i].segments;
     const double e = (f.setpoint - f.fsr) / f.setpoint;
     const double u = f.recovering ? 0.0 : pi_output(ctl, f.alpha_i + ctl.kp * e);
@@ -455,7 +467,7 @@ void step_grasp(GraspSim& sim) {
       f.alpha_i = pi_output(ctl, f.alpha_i);
     }
     f.max_penetration = std::max(f.max_penetration, f.contact.max_penetration);
-    sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes});
+    sample.fingers.push_back({f.pressures, f.fsr, f.contact.bend, f.contact.nodes, f.setpoint});
   }
   sim.result.samples.push_back(std::move(sample));
   sim.history.push_back(sim.state);
@@ -495,6 +507,7 @@ void judge_grasp(GraspSim& sim) {
     FingerResult& r = out.fingers[i];
     const FingerState& f = sim.state[i];
     r.pressures = f.pressures;
+    r.setpoint = f.setpoint;
     r.contact_force = f.fsr;
     r.contact = f.contact;
     r.in_range = f.in_range;
@@ -503,7 +516,7 @@ void judge_grasp(GraspSim& sim) {
     r.max_force_deviation_after_push = 0.0;
     for (const GraspSample& s : out.samples)
       if (s.t >= out.settle_from)
-        r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - r.setpoint) / r.setpoint);
+        r.max_force_deviation_after_push = std::max(r.max_force_deviation_after_push, std::abs(s.fingers[i].fsr - s.fingers[i].setpoint) / s.fingers[i].setpoint);
     if (r.max_force_deviation_after_push > ctl.force_band) {
       fail("force_band", r.name + ": the force left the set point by " + format_rounded(100 * r.max_force_deviation_after_push, 3) + " %");
     }
@@ -601,6 +614,9 @@ void diagnose_shape(GraspSim& sim) {
   centres.creep = fresh.creep;
   for (const FingerState& f : sim.state) centres.start.push_back(f.hold);
   centres.cap_shift = sim.cap_shift;
+  for (const FingerState& f : sim.state) fresh.setpoints.push_back(f.setpoint);
+  centres.setpoints = fresh.setpoints;
+  fresh.free_setpoints = centres.free_setpoints = !ctl.equal_setpoints;
   const auto worst = [&](const GraspOptimum& o) {
     double w = 0.0;
     for (std::size_t i = 0; i < o.error.size(); ++i) w = std::max(w, o.error[i] / out.fingers[i].length);

@@ -60,7 +60,8 @@ struct ControlSpec {
   double shape_bound = 0.05;     // a finger's achieved error may be at most this fraction of its length
   double force_band = 0.10;      // the FSR within this fraction of the set point over the hold's window
   double shape_period = 0.5;     // s between the shape loop's re-optimisations at the cap's state (optimal mode; 0: never)
-  double force_setpoint = 0.5;   // N, each finger's FSR
+  double force_setpoint = 0.5;   // N, each finger's FSR (optimal mode, unless equal_setpoints: the set points' mean)
+  bool equal_setpoints = false;  // optimal mode: every finger at force_setpoint (else the set points are chosen with the pressures)
   double kp = 0.5, ki = 5;     // PI on the pressure scale (dimensionless, per relative force error; 1/s)
   double regulator_lag = 0.03;   // s, first order (the rig model's)
   double regulator_step = 6000;  // Pa: 0.06 bar resolution (Table 5.2)
@@ -205,12 +206,14 @@ struct GraspOptimumAt {
   std::vector<std::vector<double>> theta;               // contacts to warm-start from
   int max_iterations = 40;                              // tangent steps (per stage of the continuation)
   bool continuation = true;                             // the objective's norm raised from 2 (false: tracking, at the last norm only)
+  std::vector<double> setpoints;                        // each finger's FSR set point (N), or the free ones' start; empty: control.force_setpoint
+  bool free_setpoints = false;                          // the set points variables too, their mean control.force_setpoint
 };
 struct GraspOptimum {
   std::vector<std::vector<double>> pressures;        // per finger (Pa)
   std::vector<std::vector<double>> force_gradient;   // per finger dFSR/dp (N per Pa)
   Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
-  std::vector<double> error, fsr;                     // per finger (m, N)
+  std::vector<double> error, fsr, setpoints;          // per finger (m, N, N)
   bool met = false;                                   // every FSR at its set point and the cap in equilibrium
   int iterations = 0, evaluations = 0;
   std::vector<ContactState> contacts;
@@ -230,6 +233,7 @@ struct FingerSample {
   double fsr = 0.0;                  // the FSR's reading (filtered), N
   std::vector<double> bend;          // the bend sensors, 1/m
   std::vector<Eigen::Vector2d> nodes;  // the centreline (u, w)
+  double setpoint = 0.0;             // its set point at this step (N)
 };
 
 struct GraspSample {
@@ -302,9 +306,18 @@ struct FingerState {
   bool in_range = true;
   bool recovering = false;          // past the FSR's peak: held at the centre until its force is back in the band
   double setpoint = 0.0;            // its FSR's set point (N)
+  double setpoint_target = 0.0;     // where the shape loop moves it, at kSetpointSpeed (grasp.cpp)
   std::vector<double> hold;         // the regulation's centre now (Pa): p* at the cap's last state, or the goal's (thesis)
   std::vector<double> direction;    // Pa per unit of the PI's output
 };
+
+// Optimal mode (control.equal_setpoints false): the shape loop chooses the set points with the pressures
+// while the cap feels nothing besides the fingers and the stem (its observed load at most kQuiet x
+// force_setpoint): they are the steady hold's, and a push is the PIs' to take. Each set point ramps
+// toward the optimum's at kSetpointSpeed x force_setpoint per second, so that its PI follows it within a
+// few per cent (a step of 10 % of force_setpoint each period took the FSRs 11 % off their set points).
+inline constexpr double kQuiet = 0.1;
+inline constexpr double kSetpointSpeed = 0.1;
 
 struct GraspSim {
   GraspScene scene;

@@ -153,7 +153,7 @@ Result<CapSpec> read_cap(const Json& j) {
 }
 
 Result<ControlSpec> read_control(const Json& j) {
-  PH_TRY(check_fields(j, "control", {"mode", "shape_bound", "force_band", "shape_period", "force_setpoint", "kp", "ki", "regulator_lag", "regulator_step", "fsr_lag", "dt", "duration"}, {}));
+  PH_TRY(check_fields(j, "control", {"mode", "shape_bound", "force_band", "shape_period", "force_setpoint", "setpoints", "kp", "ki", "regulator_lag", "regulator_step", "fsr_lag", "dt", "duration"}, {}));
   ControlSpec c;
   if (j.contains("mode")) {
     const Json& m = j["mode"];
@@ -165,6 +165,12 @@ Result<ControlSpec> read_control(const Json& j) {
   PH_TRY(number(j, "control", "force_band", c.force_band, 1e-3, 1.0, "(a fraction of the set point)"));
   PH_TRY(number(j, "control", "shape_period", c.shape_period, 0.0, 120.0, "s"));
   PH_TRY(number(j, "control", "force_setpoint", c.force_setpoint, 1e-3, 20.0, "N"));
+  if (j.contains("setpoints")) {
+    const Json& m = j["setpoints"];
+    if (m == "optimal") c.equal_setpoints = false;
+    else if (m == "equal") c.equal_setpoints = true;
+    else return Error{"control.setpoints", show(m), "must be \"optimal\" (chosen with the pressures, their mean force_setpoint) or \"equal\" (every finger at force_setpoint)"};
+  }
   PH_TRY(number(j, "control", "kp", c.kp, 0.0, 10.0, "(per relative force error)"));
   PH_TRY(number(j, "control", "ki", c.ki, 0.0, 100.0, "1/s"));
   PH_TRY(number(j, "control", "regulator_lag", c.regulator_lag, 1e-4, 10.0, "s"));
@@ -268,6 +274,7 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
   j["approach_clear"] = r.approach_clear;
   j["force_setpoint"] = scene.control.force_setpoint;
   j["mode"] = control_mode_name(scene.control.mode);
+  j["setpoints"] = scene.control.mode == ControlMode::optimal && !scene.control.equal_setpoints ? "optimal" : "equal";
   j["shape_bound"] = scene.control.shape_bound;
   j["force_band"] = scene.control.force_band;
   j["settle_from"] = r.settle_from;
@@ -283,6 +290,7 @@ OrderedJson grasp_summary_json(const GraspScene& scene, const GraspResult& r) {
     o["conformity_error"] = f.goal.conformity_max + f.goal.margin;  // to the cap's own offset path: at most this
     o["conformity_mean"] = f.goal.conformity_mean + f.goal.margin;
     o["margin"] = f.goal.margin;
+    o["setpoint"] = f.setpoint;  // its FSR's set point at the end (N)
     o["contact_force"] = f.contact_force;
     o["total_contact_force"] = f.total_contact_force;
     o["reachable"] = f.reachable;

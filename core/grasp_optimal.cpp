@@ -4,7 +4,8 @@
 // pressure in its range and the cap in its equilibrium (docs/gripper.md, "The optimal pressures").
 //
 // One engine for both problems (a finger alone against the centred cap; the whole grasp, the cap's shift
-// a variable and its equilibrium a constraint): minimise |r(x)|^2 subject to c(x) = 0 and bounds on x,
+// a variable and its equilibrium a constraint, and optionally each finger's FSR set point a variable with
+// their mean fixed): minimise |r(x)|^2 subject to c(x) = 0 and bounds on x,
 // by Gauss-Newton steps tangent to the constraints (Levenberg-damped, the components at a bound they
 // would cross held), each followed by a restoration to c = 0 (minimum-norm Newton steps); a step is kept
 // only when the constraints are met again and |r|^2 fell. Derivatives by forward differences.
@@ -66,23 +67,29 @@ double max_distance(const std::vector<V2>& line, const ContactState& c) {
 }
 
 // The objective is the q-norm of the nodes' distances: a smooth stand-in for the largest one (the
-// reported measure), each distance in units of kScale, each node weighted by its share of the length.
+// reported measure), each distance in units of a scale (the whole grasp: its finger's bound, so that
+// the fingers are traded by the verdict's measure; a finger alone: kScale), each node weighted by its
+// share of the length.
 // Gauss-Newton on a high power converges slowly from afar, so q rises by continuation, each stage
 // starting from the last's optimum.
 constexpr double kScale = 1e-3;
 constexpr double kNorms[] = {2.0, 6.0, 16.0};
 
-void shape_residual(const std::vector<V2>& line, const ContactState& c, double q, VectorXd& r, Index at) {
+void shape_residual(const std::vector<V2>& line, const ContactState& c, double q, double scale, VectorXd& r, Index at) {
   const std::size_t n = c.nodes.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double share = i == 0 || i + 1 == n ? 0.5 : 1.0;
     const V2 d = offset_to(line, c.nodes[i], node_hint(i, n, line.size()));
-    r.segment<2>(at + static_cast<Index>(2 * i)) = std::sqrt(share / static_cast<double>(n - 1)) * d * std::pow(d.norm() / kScale, 0.5 * (q - 2));
+    r.segment<2>(at + static_cast<Index>(2 * i)) = std::sqrt(share / static_cast<double>(n - 1)) * d * std::pow(d.norm() / scale, 0.5 * (q - 2));
   }
 }
 
-// The variables: every finger's pressures in bar, then (whole grasp) the cap's shift in mm.
+// The variables: every finger's pressures in bar, then (whole grasp) the cap's shift in mm, then (free set
+// points) every finger's FSR set point in N.
 constexpr double kPressureUnit = 1e5, kShiftUnit = 1e-3;
+// free set points: each within this range of their mean (x mean), so that every finger keeps a sure and
+// gentle contact
+constexpr double kSetpointRange[] = {0.5, 2.0};
 // Forward differences of 20 Pa and 1 um: the contact's energy is C1 in both; its solver converges to
 // 1e-12 N m, far below what either changes.
 constexpr double kDp = 20.0, kDd = 1e-6;
@@ -102,33 +109,47 @@ struct Grasp {
   std::vector<double> setpoints, creep;
   V2 push = V2::Zero();
   bool cap_free = false;  // the whole grasp: the cap's shift is a variable, its equilibrium a constraint
+  // free set points: each finger's set point a variable within kSetpointRange of `mean`, their mean `mean`
+  bool free_setpoints = false;
+  double mean = 0.0;
   double q = 2.0;         // the objective's norm
   std::vector<std::vector<V2>> lines;
-  std::vector<Index> first;  // finger f's first variable
-  Index n = 0, m = 0;        // variables, constraints
+  std::vector<double> scales;  // each finger's distance unit (m)
+  std::vector<Index> first;    // finger f's first variable
+  Index shift_at = -1, setpoint_at = -1;  // the first shift and set point variables
+  Index n = 0, m = 0;          // variables, constraints
   VectorXd lo, hi;
 
   Grasp(const std::vector<FingerSpec>& fs, const std::vector<const FingerGoal*>& gs, const CapProfile& c, double k, double k_stem)
       : fingers(fs), goals(gs), cap(c), contact_stiffness(k), stem_stiffness(k_stem) {}
 
-  void setup(bool free_cap) {
+  void setup(bool free_cap, bool free_sp = false) {
     cap_free = free_cap;
+    free_setpoints = free_sp;
     for (std::size_t f = 0; f < fingers.size(); ++f) {
       lines.push_back(goal_polyline(*goals[f]));
       first.push_back(n);
       n += static_cast<Index>(fingers[f].segments.size());
     }
+    if (scales.size() != fingers.size()) scales.assign(fingers.size(), kScale);
     m = static_cast<Index>(fingers.size());
-    if (cap_free) n += 2, m += 2;
+    if (cap_free) shift_at = n, n += 2, m += 2;
+    if (free_setpoints) setpoint_at = n, n += static_cast<Index>(fingers.size()), m += 1;
     lo = VectorXd::Constant(n, -INFINITY);
     hi = VectorXd::Constant(n, INFINITY);
+    if (free_setpoints) {
+      lo.segment(setpoint_at, static_cast<Index>(fingers.size())).setConstant(kSetpointRange[0] * mean);
+      hi.segment(setpoint_at, static_cast<Index>(fingers.size())).setConstant(kSetpointRange[1] * mean);
+    }
     for (std::size_t f = 0; f < fingers.size(); ++f)
       for (std::size_t k = 0; k < fingers[f].segments.size(); ++k) {
         lo(first[f] + static_cast<Index>(k)) = fingers[f].segments[k].pressure_min / kPressureUnit;
         hi(first[f] + static_cast<Index>(k)) = fingers[f].segments[k].pressure_max / kPressureUnit;
       }
   }
-  V2 shift(const VectorXd& x) const { return cap_free ? V2(V2(x(n - 2), x(n - 1)) * kShiftUnit) : V2(V2::Zero()); }
+  V2 shift(const VectorXd& x) const { return cap_free ? V2(V2(x(shift_at), x(shift_at + 1)) * kShiftUnit) : V2(V2::Zero()); }
+  double setpoint(const VectorXd& x, std::size_t f) const { return free_setpoints ? x(setpoint_at + static_cast<Index>(f)) : setpoints[f]; }
+  Index balance_row() const { return static_cast<Index>(fingers.size()); }
   V2 radial(std::size_t f) const { return V2(std::cos(fingers[f].azimuth), std::sin(fingers[f].azimuth)); }
 
   ContactState contact(const VectorXd& x, std::size_t f, const V2& d, const std::vector<double>& theta) const {
@@ -146,7 +167,8 @@ struct Grasp {
   }
 
   // r and c from the contacts
-  void measure(Eval& e, const V2& d) const {
+  void measure(Eval& e, const VectorXd& x) const {
+    const V2 d = shift(x);
     Index rows = 0;
     for (const ContactState& c : e.contacts) rows += static_cast<Index>(2 * c.nodes.size());
     e.r.resize(rows);
@@ -155,13 +177,18 @@ struct Grasp {
     V2 balance = push - stem_stiffness * d;
     e.converged = true;
     for (std::size_t f = 0; f < e.contacts.size(); ++f) {
-      shape_residual(lines[f], e.contacts[f], q, e.r, at);
+      shape_residual(lines[f], e.contacts[f], q, scales[f], e.r, at);
       at += static_cast<Index>(2 * e.contacts[f].nodes.size());
-      e.c(static_cast<Index>(f)) = e.contacts[f].fsr - setpoints[f];
+      e.c(static_cast<Index>(f)) = e.contacts[f].fsr - setpoint(x, f);
       balance += e.contacts[f].on_cap.x() * radial(f);
       e.converged = e.converged && e.contacts[f].converged;
     }
-    if (cap_free) e.c.tail<2>() = balance;
+    if (cap_free) e.c.segment<2>(balance_row()) = balance;
+    if (free_setpoints) {
+      double sum = 0.0;
+      for (std::size_t f = 0; f < fingers.size(); ++f) sum += setpoint(x, f);
+      e.c(m - 1) = sum - mean * static_cast<double>(fingers.size());
+    }
     e.objective = e.r.squaredNorm();
   }
 
@@ -169,7 +196,7 @@ struct Grasp {
     Eval e;
     const V2 d = shift(x);
     for (std::size_t f = 0; f < fingers.size(); ++f) e.contacts.push_back(contact(x, f, d, warm ? warm->contacts[f].theta : std::vector<double>{}));
-    measure(e, d);
+    measure(e, x);
     return e;
   }
 
@@ -187,13 +214,18 @@ struct Grasp {
         Eval moved = e;
         moved.contacts[f] = contact(y, f, d, e.contacts[f].theta);
         ++evaluations;
-        measure(moved, d);
+        measure(moved, y);
         if (moved.r.size() == e.r.size()) Jr.col(j) = (moved.r - e.r) / h;
         Jc.col(j) = (moved.c - e.c) / h;
       }
+    if (free_setpoints)  // c is linear in the set points: FSR_f - s_f and sum_f s_f - N mean
+      for (std::size_t f = 0; f < fingers.size(); ++f) {
+        Jc(static_cast<Index>(f), setpoint_at + static_cast<Index>(f)) = -1.0;
+        Jc(m - 1, setpoint_at + static_cast<Index>(f)) = 1.0;
+      }
     if (!cap_free) return;
     for (Index a = 0; a < 2; ++a) {
-      const Index j = n - 2 + a;
+      const Index j = shift_at + a;
       VectorXd y = x;
       const double h = kDd / kShiftUnit;
       y(j) += h;
@@ -204,7 +236,12 @@ struct Grasp {
     }
   }
 
-  double tolerance(Index i) const { return i < static_cast<Index>(fingers.size()) ? 1e-3 * setpoints[static_cast<std::size_t>(i)] : 1e-5; }
+  // the FSRs to 0.1 % of their set points (free ones: of the least they may be), the cap's balance to
+  // 10 uN, the set points' mean to 0.1 %
+  double tolerance(Index i) const {
+    if (i < balance_row()) return 1e-3 * (free_setpoints ? kSetpointRange[0] * mean : setpoints[static_cast<std::size_t>(i)]);
+    return free_setpoints && i == m - 1 ? 1e-3 * mean : 1e-5;
+  }
   bool met(const Eval& e) const {
     for (Index i = 0; i < m; ++i)
       if (std::abs(e.c(i)) > tolerance(i)) return false;
@@ -222,7 +259,9 @@ struct Grasp {
 
 // Restoration to c = 0: minimum-norm Newton steps dx = -C^T (C C^T + damping)^-1 c over the free
 // components, halved until the violation falls. True when every constraint is met.
-// `chord`, when given, is a Jacobian of c from nearby, used until a step fails to lower the violation.
+// `chord`, when given, is a Jacobian of c from nearby, used until a step fails to lower the violation
+// within two halvings (then a fresh one, with twelve): a chord's step that fails at full length rarely
+// succeeds shorter, and its twelve halvings were a third of the 60 mm preset's contact solves.
 bool restore(const Grasp& g, VectorXd& x, Eval& e, int& evaluations, const MatrixXd* chord = nullptr) {
   bool fresh = chord == nullptr;
   MatrixXd Jr, C0;
@@ -246,7 +285,7 @@ bool restore(const Grasp& g, VectorXd& x, Eval& e, int& evaluations, const Matri
     }
     const double before = g.violation(e);
     bool fell = false;
-    for (int half = 0; half < 12; ++half, dx *= 0.5) {
+    for (int half = 0; half < (fresh ? 12 : 2); ++half, dx *= 0.5) {
       const VectorXd y = g.clamp(x + dx);
       Eval en = g.evaluate(y, &e);
       evaluations += static_cast<int>(g.fingers.size());
@@ -432,8 +471,10 @@ ShapeOptimum optimal_pressures(const FingerGoal& goal, const FingerSpec& finger,
 GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const std::vector<const FingerGoal*>& goals, const GraspOptimumAt& at) {
   const std::vector<FingerSpec>& fingers = scene.gripper.fingers;
   Grasp g(fingers, goals, cap, scene.cap.contact_stiffness, scene.cap.stem_stiffness);
-  g.setup(true);
-  g.setpoints.assign(fingers.size(), scene.control.force_setpoint);
+  for (const FingerGoal* goal : goals) g.scales.push_back(scene.control.shape_bound * goal->length);
+  g.mean = scene.control.force_setpoint;
+  g.setup(true, at.free_setpoints);
+  g.setpoints = at.setpoints.size() == fingers.size() ? at.setpoints : std::vector<double>(fingers.size(), scene.control.force_setpoint);
   g.creep = at.creep.size() == fingers.size() ? at.creep : std::vector<double>(fingers.size(), 0.0);
   g.push = at.push;
   VectorXd x(g.n);
@@ -441,7 +482,9 @@ GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const
     const std::vector<double> p0 = at.start.size() == fingers.size() ? at.start[f] : equivalent_pressures(*goals[f], fingers[f]);
     for (std::size_t k = 0; k < p0.size(); ++k) x(g.first[f] + static_cast<Index>(k)) = p0[k] / kPressureUnit;
   }
-  x.tail<2>() = at.cap_shift / kShiftUnit;
+  x.segment<2>(g.shift_at) = at.cap_shift / kShiftUnit;
+  if (g.free_setpoints)
+    for (std::size_t f = 0; f < fingers.size(); ++f) x(g.setpoint_at + static_cast<Index>(f)) = g.setpoints[f];
   const Solved s = solve_continued(g, g.clamp(x), at.theta, at.max_iterations, at.continuation);
   GraspOptimum out;
   out.met = s.met;
@@ -454,6 +497,7 @@ GraspOptimum optimal_grasp(const GraspScene& scene, const CapProfile& cap, const
     out.pressures.push_back(p);
     out.error.push_back(max_distance(g.lines[f], s.e.contacts[f]));
     out.fsr.push_back(s.e.contacts[f].fsr);
+    out.setpoints.push_back(g.setpoint(s.x, f));
   }
   out.force_gradient = gradients(g, s, out.evaluations);
   out.contacts = s.e.contacts;

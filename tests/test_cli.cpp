@@ -507,7 +507,10 @@ TEST(Cli, GraspSummarisesEveryPreset) {
       EXPECT_TRUE(f["reachable"].get<bool>());
       EXPECT_LT(f["conformity_error"].get<double>(), 0.03 * L) << preset << " " << names[i];
       EXPECT_GT(f["conformity_error"].get<double>(), 0.0);
-      EXPECT_NEAR(f["contact_force"].get<double>(), set, 0.1 * set) << preset << " " << names[i];
+      // each finger holds its own set point, chosen with the pressures within [0.5, 2] x force_setpoint
+      EXPECT_GE(f["setpoint"].get<double>(), 0.5 * set) << preset << " " << names[i];
+      EXPECT_LE(f["setpoint"].get<double>(), 2.0 * set) << preset << " " << names[i];
+      EXPECT_NEAR(f["contact_force"].get<double>(), f["setpoint"].get<double>(), 0.1 * f["setpoint"].get<double>()) << preset << " " << names[i];
       ASSERT_EQ(f["pressures"].size(), act["segments"].size());
       for (std::size_t k = 0; k < f["pressures"].size(); ++k) {
         EXPECT_GE(f["pressures"][k].get<double>(), act["segments"][k]["pressure_range"][0].get<double>());
@@ -603,6 +606,40 @@ TEST(Cli, GraspControlModes) {
   bad = scene;
   bad.replace(bad.find("\"duration\": 4"), 13, "\"shape_bound\": 0");
   expect_refused(phstudio("grasp", bad), "control.shape_bound: must be from 0.0001 to 1 (a fraction of the finger's length), got 0");
+}
+
+// control.setpoints: "equal" holds every finger at force_setpoint, "optimal" (the default) chooses them with
+// the pressures (their mean force_setpoint, each within [0.5, 2] x); anything else is refused by name. The
+// summary says which, and each finger's set point; --samples has them at every sample.
+TEST(Cli, GraspSetpoints) {
+  const std::string gripper = std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grippers/three_finger.json";
+  const auto scene = [&](const std::string& setpoints) {
+    return R"({"version": 1, "kind": "grasp", "gripper": ")" + gripper + R"(", "cap": {"shape": "sphere", "diameter": 0.045, "depth": 0.032}, "control": {)" +
+           setpoints + R"("duration": 4}})";
+  };
+  const Outcome equal = phstudio("grasp --samples", scene(R"("setpoints": "equal", )"));
+  ASSERT_EQ(equal.code, 0) << equal.err;
+  const nlohmann::json e = nlohmann::json::parse(equal.out);
+  EXPECT_EQ(e["setpoints"], "equal");
+  for (const auto& f : e["fingers"]) EXPECT_EQ(f["setpoint"], 0.5);
+  for (const auto& smp : e["samples"]) EXPECT_EQ(smp["setpoint"], nlohmann::json::array({0.5, 0.5, 0.5}));
+  const Outcome chosen = phstudio("grasp --samples", scene(""));
+  ASSERT_EQ(chosen.code, 0) << chosen.err;
+  const nlohmann::json c = nlohmann::json::parse(chosen.out);
+  EXPECT_EQ(c["setpoints"], "optimal");
+  double mean = 0.0;
+  for (const auto& f : c["fingers"]) {
+    EXPECT_GE(f["setpoint"].get<double>(), 0.25);
+    EXPECT_LE(f["setpoint"].get<double>(), 1.0);
+    mean += f["setpoint"].get<double>() / 3;
+  }
+  EXPECT_NEAR(mean, 0.5, 0.05);  // the hold's mean is 0.5 to 0.1 %; since then each has ramped toward the shape loop's
+  EXPECT_NE(c["fingers"][0]["setpoint"], c["fingers"][1]["setpoint"]);
+  EXPECT_EQ(c["samples"].back()["setpoint"].size(), 3u);
+  expect_refused(phstudio("grasp", scene(R"("setpoints": "balanced", )")),
+                 "control.setpoints: must be \"optimal\" (chosen with the pressures, their mean force_setpoint) or \"equal\" (every finger at force_setpoint), got \"balanced\"");
+  expect_refused(phstudio("grasp", scene(R"("setpoints": true, )")),
+                 "control.setpoints: must be \"optimal\" (chosen with the pressures, their mean force_setpoint) or \"equal\" (every finger at force_setpoint), got true");
 }
 
 TEST(Cli, GraspSamplesAndRefusals) {

@@ -269,8 +269,9 @@ TEST(GraspApproach, TheCurvatureBoundActs) {
 // ---- the grasp ----------------------------------------------------------------------------------------
 
 // Every preset: each finger's goal conforms within 3 % of its length, its pressures stay in range, the
-// approach never cuts into the cap, the regulation holds each FSR within +-10 % of the set point from 2 s
-// after the push to the end, and the final shape is within the 5 % bound of the goal.
+// approach never cuts into the cap, the regulation holds each FSR within +-10 % of its set point (each
+// finger's, at each step) from 2 s after the push to the end, and the final shape is within the 5 % bound
+// of the goal.
 TEST(Grasp, EveryPresetHoldsItsForceSetPointAfterThePush) {
   for (const char* name : kPresets) {
     const GraspScene s = preset(name);
@@ -294,9 +295,10 @@ TEST(Grasp, EveryPresetHoldsItsForceSetPointAfterThePush) {
       }
       for (const GraspSample& smp : r->samples) {
         if (smp.t < r->settle_from) continue;
-        EXPECT_NEAR(smp.fingers[i].fsr, s.control.force_setpoint, 0.1 * s.control.force_setpoint) << name << " " << f.name << " t=" << smp.t;
+        EXPECT_NEAR(smp.fingers[i].fsr, smp.fingers[i].setpoint, 0.1 * smp.fingers[i].setpoint) << name << " " << f.name << " t=" << smp.t;
       }
-      EXPECT_NEAR(f.contact_force, s.control.force_setpoint, 0.1 * s.control.force_setpoint);
+      EXPECT_NEAR(f.contact_force, f.setpoint, 0.1 * f.setpoint);
+      EXPECT_EQ(f.setpoint, r->samples.back().fingers[i].setpoint);
     }
   }
 }

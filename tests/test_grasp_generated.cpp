@@ -291,7 +291,7 @@ TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
       const double m = 0.5 * (a + b);
       (worst(m) < 0.15 ? a : b) = m;
     }
-    sim.result.fingers[i].setpoint = a;
+    for (GraspSample& smp : sim.result.samples) smp.fingers[i].setpoint = a;  // the verdict judges each reading against its step's set point
     ASSERT_NEAR(worst(a), 0.15, 1e-9);
   }
   judge_grasp(sim);
@@ -299,6 +299,76 @@ TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
   sim.scene.control.force_band = 0.20;
   judge_grasp(sim);
   EXPECT_EQ(std::count(sim.result.causes.begin(), sim.result.causes.end(), "force_band"), 0);
+}
+
+// ---- the set points ----------------------------------------------------------------------------------
+
+// The hold's set points (optimal mode) are chosen with the pressures: on every preset their mean is
+// control.force_setpoint (to the optimiser's 0.1 % on their sum), each lies within [0.5, 2] x
+// force_setpoint, each finger's FSR at the optimum meets its own set point (to 0.1 %), and the worst
+// finger's shape error at the optimum (the verdict's measure, a fraction of L) is no worse than with every
+// set point equal (control.equal_setpoints, each finger at force_setpoint): the same search with more
+// freedom, from the same start.
+TEST(GraspSetpoints, TheHoldsSetPointsKeepTheirMeanAndRangeAndShapeNoWorseThanEqualOnes) {
+  for (const char* name : kPresets) {
+    GraspScene s = preset(name);
+    const GraspSim chosen = *start_grasp(s);
+    s.control.equal_setpoints = true;
+    const GraspSim equal = *start_grasp(s);
+    const double F = s.control.force_setpoint;
+    const std::size_t n = chosen.result.fingers.size();
+    double mean = 0.0, worst_chosen = 0.0, worst_equal = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const FingerResult& f = chosen.result.fingers[i];
+      ASSERT_TRUE(f.optimum && f.optimum->force_met) << name << " " << f.name;
+      mean += f.setpoint / static_cast<double>(n);
+      EXPECT_GE(f.setpoint, 0.5 * F) << name << " " << f.name;
+      EXPECT_LE(f.setpoint, 2.0 * F) << name << " " << f.name;
+      EXPECT_NEAR(f.optimum->fsr, f.setpoint, 1e-3 * f.setpoint) << name << " " << f.name;
+      EXPECT_EQ(chosen.state[i].setpoint, f.setpoint) << "the regulation starts at the hold's set point";
+      EXPECT_EQ(equal.result.fingers[i].setpoint, F) << name;
+      EXPECT_NEAR(equal.result.fingers[i].optimum->fsr, F, 1e-3 * F) << name;
+      worst_chosen = std::max(worst_chosen, f.optimum->error / f.length);
+      worst_equal = std::max(worst_equal, equal.result.fingers[i].optimum->error / f.length);
+    }
+    EXPECT_NEAR(mean, F, 1e-3 * F) << name;
+    EXPECT_LE(worst_chosen, worst_equal) << name;
+    std::printf("%s: set points %.3f %.3f %.3f N; the optimum's worst finger %.2f %% of L (equal set points %.2f %%)\n", name, chosen.result.fingers[0].setpoint,
+                chosen.result.fingers[1].setpoint, chosen.result.fingers[2].setpoint, 100 * worst_chosen, 100 * worst_equal);
+  }
+}
+
+// Each set point moves by at most kSetpointSpeed x force_setpoint per second, and the shape loop gives it a
+// new target only while the cap's observed load (besides the fingers and the stem) is at most kQuiet x
+// force_setpoint: under a steady horizontal load just under that the targets move over the run, just over
+// it they stay the hold's throughout. With control.equal_setpoints every set point stays force_setpoint.
+TEST(GraspSetpoints, TheSetPointsRampAndStayTheHoldsUnderALoad) {
+  GraspScene s = preset("cap45_sphere");
+  s.load_directions = 0;
+  const double F = s.control.force_setpoint, ramp = kSetpointSpeed * F * s.control.dt;
+  const auto targets = [&](double load, bool equal) {
+    GraspScene t = s;
+    t.control.equal_setpoints = equal;
+    t.push = PushSpec{0.0, 2 * t.control.duration, Vec3(0.0, load, 0.0)};  // the whole run
+    GraspSim sim = *start_grasp(t);
+    for (int n = 0; n <= sim.steps(); ++n) step_grasp(sim);
+    std::set<double> seen;
+    for (std::size_t n = 0; n < sim.history.size(); ++n)
+      for (std::size_t i = 0; i < sim.history[n].size(); ++i) {
+        const FingerState& f = sim.history[n][i];
+        seen.insert(f.setpoint_target);
+        const double before = n == 0 ? sim.result.fingers[i].setpoint : sim.history[n - 1][i].setpoint;
+        EXPECT_LE(std::abs(f.setpoint - before), ramp * (1 + 1e-9)) << "step " << n << " finger " << i;
+        EXPECT_EQ(sim.result.samples[n].fingers[i].setpoint, f.setpoint);
+        if (equal) {
+          EXPECT_EQ(f.setpoint, F);
+        }
+      }
+    return seen.size();
+  };
+  EXPECT_GT(targets(0.9 * kQuiet * F, false), 3u);  // the hold's three and at least one more
+  EXPECT_EQ(targets(1.1 * kQuiet * F, false), 3u);
+  EXPECT_EQ(targets(0.0, true), 1u);
 }
 
 // ---- seeded random caps, random pushes -----------------------------------------------------------------
@@ -402,9 +472,11 @@ TEST(GraspVerdict, AShapeFailureSaysWhetherTheBestPressuresMeetTheBound) {
 
 // 60 caps inside the envelope: diameter 30-60 mm, depth 28-36 mm, rim 120-140 deg, spheres and
 // ellipsoids (vertical semi-axis 0.6-1 of the radius) in turn, a 1 N push for 1 s from a random
-// horizontal direction. Every verdict agrees with its numbers and every failure names a physical cause;
-// the optimal pressures hold at least as many caps as the thesis's regulation. The hold rate is reported
-// (test property hold_rate; docs/gripper.md quotes it).
+// horizontal direction. Each is inside the gripper's reach (the slides take every opening, every finger
+// passes the rim: none is refused, asserted), so each should hold: at least 95 % do (the goal), a
+// failure being a push the force-regulated grasp gives way to. Every verdict agrees with its numbers and
+// every failure names a physical cause; the optimal pressures hold at least as many caps as the thesis's
+// regulation. The hold rate is reported (test property hold_rate; docs/gripper.md quotes it).
 TEST(GraspGenerated, SixtySeededCapsWithRandomPushes) {
   const GraspScene base = preset("cap45_sphere");
   std::mt19937 rng(19);
@@ -458,6 +530,7 @@ TEST(GraspGenerated, SixtySeededCapsWithRandomPushes) {
   ::testing::Test::RecordProperty("shape_out_of_reach", std::to_string(out_of_reach));
   EXPECT_EQ(causes["left_grasp"], 0);  // a lost equilibrium is the solver's, never a physical verdict
   EXPECT_GE(holds, thesis_holds);
+  EXPECT_GE(holds, 57);  // 95 % of 60
 }
 
 // The cap's equilibrium is found at every step on the default envelope's corners (30 and 60 mm, 28 and
