@@ -305,7 +305,7 @@ TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
 
 // The hold's set points (optimal mode) are chosen with the pressures: on every preset their mean is
 // control.force_setpoint (to the optimiser's 0.1 % on their sum), each lies within [0.5, 2] x
-// force_setpoint, each finger's FSR at the optimum meets its own set point (to 0.1 %), and the worst
+// force_setpoint, each finger's FSR at the optimum meets its own set point (to 0.1 % of their mean), and the worst
 // finger's shape error at the optimum (the verdict's measure, a fraction of L) is no worse than with every
 // set point equal (control.equal_setpoints, each finger at force_setpoint): the same search with more
 // freedom, from the same start.
@@ -324,7 +324,7 @@ TEST(GraspSetpoints, TheHoldsSetPointsKeepTheirMeanAndRangeAndShapeNoWorseThanEq
       mean += f.setpoint / static_cast<double>(n);
       EXPECT_GE(f.setpoint, 0.5 * F) << name << " " << f.name;
       EXPECT_LE(f.setpoint, 2.0 * F) << name << " " << f.name;
-      EXPECT_NEAR(f.optimum->fsr, f.setpoint, 1e-3 * f.setpoint) << name << " " << f.name;
+      EXPECT_NEAR(f.optimum->fsr, f.setpoint, 1e-3 * F) << name << " " << f.name;
       EXPECT_EQ(chosen.state[i].setpoint, f.setpoint) << "the regulation starts at the hold's set point";
       EXPECT_EQ(equal.result.fingers[i].setpoint, F) << name;
       EXPECT_NEAR(equal.result.fingers[i].optimum->fsr, F, 1e-3 * F) << name;

@@ -617,6 +617,32 @@ bool clean(const OrderedJson& j) {
   return true;
 }
 
+// The Gripper window's frame shows each finger's set point at the clock: the sample's during the
+// regulation (they differ: chosen with the pressures, and they ramp), the first sample's during the
+// approach; with control.setpoints "equal", force_setpoint for every finger.
+TEST(GripperWindow, TheFrameShowsEachFingersSetPointAtTheClock) {
+  GraspModel m;
+  ASSERT_EQ(grasp_open(m, std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_sphere.json"), "");
+  grasp_seek(m, 0.5 * m.approach_time());
+  GraspFrame fr = grasp_frame(m);
+  ASSERT_TRUE(fr.approaching);
+  ASSERT_EQ(fr.setpoint.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(fr.setpoint[i], m.sim.result.samples.empty() ? m.sim.result.fingers[i].setpoint : m.sim.result.samples[0].fingers[i].setpoint);
+  for (double t : {1.0, 6.0}) {
+    grasp_seek(m, m.approach_time() + t);
+    fr = grasp_frame(m);
+    ASSERT_FALSE(fr.approaching);
+    const std::size_t n = static_cast<std::size_t>(std::lround(fr.t_regulation / m.sim.scene.control.dt));
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(fr.setpoint[i], m.sim.result.samples[n].fingers[i].setpoint) << t;
+    EXPECT_NE(fr.setpoint[0], fr.setpoint[1]);
+  }
+  gripper::GraspScene equal = m.opened;
+  equal.control.equal_setpoints = true;
+  ASSERT_EQ(grasp_start(m, equal), "");
+  grasp_seek(m, m.approach_time() + 6.0);
+  for (double s : grasp_frame(m).setpoint) EXPECT_EQ(s, equal.control.force_setpoint);
+}
+
 // The sweep around a scene's cap: 5 diameters by 3 depths at its rim angle and shape, its push.
 TEST(GripperEnvelope, TheDefaultSweepIsASmallGridAroundTheCap) {
   GraspModel m;

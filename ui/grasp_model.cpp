@@ -179,6 +179,7 @@ GraspFrame grasp_frame(const GraspModel& m) {
       g.desired.push_back(curve_world(spec, fr[k].control_points, f.length));
       g.achieved.push_back(g.desired.back());  // the approach is kinematic: the finger follows its APF shape
       g.fsr.push_back(0.0);
+      g.setpoint.push_back(samples.empty() ? f.setpoint : samples[0].fingers[i].setpoint);
       g.pressures.push_back({});
     } else {
       g.desired.push_back(curve_world(spec, f.goal.control_points, f.length));
@@ -186,6 +187,7 @@ GraspFrame grasp_frame(const GraspModel& m) {
       for (const Eigen::Vector2d& q : samples[n].fingers[i].nodes) c.push_back(finger_world(spec, q));
       g.achieved.push_back(c);
       g.fsr.push_back(samples[n].fingers[i].fsr);
+      g.setpoint.push_back(samples[n].fingers[i].setpoint);
       g.pressures.push_back(samples[n].fingers[i].pressures);
     }
   }

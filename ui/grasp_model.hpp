@@ -72,6 +72,7 @@ struct GraspFrame {
   double t_regulation = 0.0;         // s into the regulation (0 during the approach)
   std::vector<std::vector<Vec3>> desired, achieved;
   std::vector<double> fsr;           // N
+  std::vector<double> setpoint;      // each FSR's set point now (N): the hold's during the approach
   std::vector<std::vector<double>> pressures;  // Pa
   Eigen::Vector2d cap_shift = Eigen::Vector2d::Zero();
 };

@@ -119,13 +119,19 @@ void plots(GraspUi& ui, const GraspFrame& fr, float width) {
   std::vector<double> t;
   for (std::size_t n = 0; n <= now; ++n) t.push_back(m.sim.result.samples[n].t);
   const std::size_t nf = m.sim.result.fingers.size();
-  std::vector<std::vector<double>> fsr(nf);
-  for (std::size_t i = 0; i < nf; ++i)
-    for (std::size_t n = 0; n <= now; ++n) fsr[i].push_back(m.sim.result.samples[n].fingers[i].fsr);
+  std::vector<std::vector<double>> fsr(nf), set(nf);
+  std::vector<std::string> set_names(nf);
+  for (std::size_t i = 0; i < nf; ++i) {
+    for (std::size_t n = 0; n <= now; ++n) fsr[i].push_back(m.sim.result.samples[n].fingers[i].fsr), set[i].push_back(m.sim.result.samples[n].fingers[i].setpoint);
+    set_names[i] = m.sim.result.fingers[i].name + " set point";
+  }
   std::vector<Series> fs;
-  for (std::size_t i = 0; i < nf; ++i) fs.push_back({&fsr[i], finger_colour(i), m.sim.result.fingers[i].name.c_str()});
-  plot("force", t, fs, "t (s)", "FSR (N)", ImVec2(width * 0.5f - 6, 150), m.sim.scene.control.force_setpoint, 0.05);
-  tip("Each finger's FSR during the regulation (Fig. 5.14b, 5.16b); the magenta line is the set point. A push on the cap moves it and the forces; the regulation raises the proximal pressure while a force decays.");
+  for (std::size_t i = 0; i < nf; ++i) {
+    fs.push_back({&fsr[i], finger_colour(i), m.sim.result.fingers[i].name.c_str()});
+    fs.push_back({&set[i], (finger_colour(i) & 0x00FFFFFF) | 0x90000000, set_names[i].c_str()});
+  }
+  plot("force", t, fs, "t (s)", "FSR (N)", ImVec2(width * 0.5f - 6, 150), std::nullopt, 0.05);
+  tip("Each finger's FSR during the regulation (Fig. 5.14b, 5.16b) and, fainter, its set point. In optimal mode the set points are chosen with the pressures (their mean the scene's force_setpoint) and move slowly with the flesh's give; a push on the cap moves it and the forces, and the regulation raises the proximal pressure while a force decays.");
   ImGui::SameLine();
   const std::size_t f = std::min<std::size_t>(ui.finger, nf - 1);
   const std::size_t np = m.sim.result.fingers[f].goal.pressures.segments.size();
@@ -149,7 +155,7 @@ void plots(GraspUi& ui, const GraspFrame& fr, float width) {
 void finger_table(const GraspModel& m, const GraspFrame& fr, PressureUnit u) {
   if (!ImGui::BeginTable("fingers", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingFixedFit)) return;
   const std::string pressures = std::string("pressures (") + pressure_unit_name(u) + ")";
-  for (const char* h : {"finger", "L (mm)", pressures.c_str(), "FSR (N)", "conformity (mm)", "reachable"}) ImGui::TableSetupColumn(h);
+  for (const char* h : {"finger", "L (mm)", pressures.c_str(), "FSR / set point (N)", "conformity (mm)", "reachable"}) ImGui::TableSetupColumn(h);
   ImGui::TableHeadersRow();
   for (std::size_t i = 0; i < m.sim.result.fingers.size(); ++i) {
     const gripper::FingerResult& f = m.sim.result.fingers[i];
@@ -168,7 +174,7 @@ void finger_table(const GraspModel& m, const GraspFrame& fr, PressureUnit u) {
       for (double x : pr) p += (p.empty() ? "" : ", ") + fmt(pressure_in(x, u), pf);
     ImGui::TextUnformatted(p.c_str());
     ImGui::TableNextColumn();
-    ImGui::Text("%.3f", i < fr.fsr.size() ? fr.fsr[i] : 0.0);
+    ImGui::Text("%.3f / %.3f", i < fr.fsr.size() ? fr.fsr[i] : 0.0, i < fr.setpoint.size() ? fr.setpoint[i] : 0.0);
     ImGui::TableNextColumn();
     ImGui::Text("%.2f (%.1f %%)", 1e3 * f.goal.conformity_max, 100 * f.goal.conformity_max / f.length);
     ImGui::TableNextColumn();
@@ -516,8 +522,11 @@ void gripper_window(StudioApp& app) {
   const gripper::GraspResult& r = ui.model.sim.result;
   if (r.samples.empty() || r.samples.back().t < r.settle_from)
     ImGui::TextDisabled("the hold is judged from t = %.1f s of the regulation", r.settle_from);
+  else if (r.holds)
+    ImGui::TextColored(ImVec4(0.4f, 0.9f, 0.5f, 1), "holds: every FSR within %g %% of its set point after the push, every shape within %g %% of its length",
+                       100 * ui.model.sim.scene.control.force_band, 100 * ui.model.sim.scene.control.shape_bound);
   else
-    ImGui::TextColored(r.holds ? ImVec4(0.4f, 0.9f, 0.5f, 1) : ImVec4(1, 0.45f, 0.4f, 1), "%s", r.holds ? "holds: every FSR within 10 % of the set point after the push" : "does not hold");
+    ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "does not hold");
   ImGui::SameLine();
   ImGui::TextDisabled("| %s, t = %.2f s%s", fr.approaching ? "approach (APF [5.18])" : "regulation (5.5.2)", fr.approaching ? ui.model.time : fr.t_regulation,
                       ui.model.pushed ? ", pushed" : "");
@@ -533,7 +542,9 @@ void gripper_window(StudioApp& app) {
   if (ImGui::BeginTabBar("gripper_tabs")) {
     if (ImGui::BeginTabItem("Fingers")) {
       finger_table(ui.model, fr, app.pressure_unit);
-      ImGui::Text("cap shift %.2f, %.2f mm; set point %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), ui.model.sim.scene.control.force_setpoint);
+      const gripper::ControlSpec& ctl = ui.model.sim.scene.control;
+      const bool chosen = ctl.mode == gripper::ControlMode::optimal && !ctl.equal_setpoints;
+      ImGui::Text("cap shift %.2f, %.2f mm; set points %s %.2f N", 1e3 * fr.cap_shift.x(), 1e3 * fr.cap_shift.y(), chosen ? "chosen with the pressures, their mean" : "equal,", ctl.force_setpoint);
       ImGui::SetNextItemWidth(160);
       if (ImGui::BeginCombo("curvature plot", r.fingers[std::min<std::size_t>(ui.finger, r.fingers.size() - 1)].name.c_str())) {
         for (std::size_t i = 0; i < r.fingers.size(); ++i)
