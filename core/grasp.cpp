@@ -313,10 +313,10 @@ void reoptimize(GraspSim& sim) {
   at.push = load;
   at.max_iterations = kTrackingSteps;
   const GraspOptimum o = optimal_grasp(sim.scene, sim.cap, goals_of(sim), at);
-  if (!o.met) return;  // keep the centres and the set points: the PIs cope, and report a range they cannot
+  if (!o.met) return;  // keep the centres and the set points' targets: the PIs cope, and report a range they cannot
+  bool every_move = true;
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
-    f.setpoint_target = o.setpoints[i];
     std::vector<double> hold = f.hold;
     for (std::size_t k = 0; k < hold.size(); ++k) hold[k] += std::clamp(o.pressures[i][k] - hold[k], -kShapeStep, kShapeStep);
     const std::vector<double> D = regulation_direction(o.force_gradient[i], hold, f.setpoint);
@@ -325,11 +325,30 @@ void reoptimize(GraspSim& sim) {
     double gap = f.setpoint - o.setpoints[i], gD = 0.0;
     for (std::size_t k = 0; k < hold.size(); ++k) gap += o.force_gradient[i][k] * (o.pressures[i][k] - hold[k]), gD += o.force_gradient[i][k] * D[k];
     const double alpha = gap / gD;  // F(p* + alpha D) = F(p_opt) + g . (p* + alpha D - p_opt) = s to first order
-    if (!(gD > 0) || std::abs(alpha) > kReach) continue;
+    if (!(gD > 0) || std::abs(alpha) > kReach) {
+      every_move = false;
+      continue;
+    }
     f.hold = hold;
     f.direction = D;
     f.alpha_i = alpha;
   }
+  // the set points' new targets (their mean F_set) only when free and every finger's move was made: a
+  // finger left where it was keeps the others' targets too
+  if (at.free_setpoints && every_move)
+    for (std::size_t i = 0; i < sim.state.size(); ++i) sim.state[i].setpoint_target = o.setpoints[i];
+}
+
+// Each set point's step toward its target: the largest step kSetpointSpeed F_set dt, the others scaled
+// with it, so that they arrive together and their mean stays the targets' (F_set).
+std::vector<double> setpoint_steps(const GraspSim& sim) {
+  const ControlSpec& ctl = sim.scene.control;
+  double far = 0.0;
+  for (const FingerState& f : sim.state) far = std::max(far, std::abs(f.setpoint_target - f.setpoint));
+  const double ramp = kSetpointSpeed * ctl.force_setpoint * ctl.dt, scale = far > ramp ? ramp / far : 1.0;
+  std::vector<double> steps;
+  for (const FingerState& f : sim.state) steps.push_back(scale * (f.setpoint_target - f.setpoint));
+  return steps;
 }
 
 }  // namespace
@@ -438,10 +457,10 @@ void step_grasp(GraspSim& sim) {
   const int period = static_cast<int>(std::lround(ctl.shape_period / ctl.dt));
   if (ctl.mode == ControlMode::optimal && period > 0 && !sim.result.samples.empty() && sim.result.samples.size() % static_cast<std::size_t>(period) == 0)
     reoptimize(sim);
-  const double ramp = kSetpointSpeed * ctl.force_setpoint * ctl.dt;
+  const std::vector<double> steps = setpoint_steps(sim);
   for (std::size_t i = 0; i < sim.state.size(); ++i) {
     FingerState& f = sim.state[i];
-    f.setpoint += std::clamp(f.setpoint_target - f.setpoint, -ramp, ramp);
+    f.setpoint += steps[i];
     const std::vector<RodSegment>& segs = sim.scene.gripper.fingers[i].segments;
     const double e = (f.setpoint - f.fsr) / f.setpoint;
     const double u = f.recovering ? 0.0 : pi_output(ctl, f.alpha_i + ctl.kp * e);

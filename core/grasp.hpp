@@ -205,7 +205,7 @@ struct GraspOptimumAt {
   std::vector<std::vector<double>> start;               // pressures to start from; empty: the equivalent-curvature ones
   std::vector<std::vector<double>> theta;               // contacts to warm-start from
   int max_iterations = 40;                              // tangent steps (per stage of the continuation)
-  bool continuation = true;                             // the objective's norm raised from 2 (false: tracking, at the last norm only)
+  bool continuation = true;                             // the objective's norm raised from 2 (false: at the last norm only)
   std::vector<double> setpoints;                        // each finger's FSR set point (N), or the free ones' start; empty: control.force_setpoint
   bool free_setpoints = false;                          // the set points variables too, their mean control.force_setpoint
 };
@@ -254,16 +254,17 @@ struct FingerResult {
   double total_contact_force = 0.0;    // every node's, at the end (N)
   bool reachable = false;              // the goal's pressures within the range
   bool in_range = true;                // the regulation never asked beyond the range
-  double max_force_deviation_after_push = 0.0;  // |F - F_set| / F_set after the settling window
+  double max_force_deviation_after_push = 0.0;  // |F - s| / s (s: each step's set point) after the settling window
   double achieved_error = 0.0;         // the final equilibrium's largest distance to the goal curve (m)
   // optimal mode, where a finger's shape fails its bound (simulate_grasp): the whole grasp's best pressures at
   // the flesh's final give put it this far from its goal (m); above the bound, the flesh's give puts the
   // shape out of the fingers' reach, below it the regulation lost the optimum
   std::optional<double> best_error;
   std::vector<double> hold_pressures;  // the regulation's centre (Pa): the optimum's, or the goal's (thesis)
-  std::vector<double> regulation_direction;  // Pa per unit of the PI's output: F_set d, or the goal's proximal pressure (thesis)
+  std::vector<double> regulation_direction;  // Pa per unit of the PI's output: s d (s its set point), or the goal's proximal pressure (thesis)
   std::optional<ShapeOptimum> optimum; // the optimal pressures (mode optimal)
-  double setpoint = 0.0;               // its FSR's set point (N): control.force_setpoint
+  double setpoint = 0.0;               // its FSR's set point (N): the hold's after start_grasp, the last step's after judge_grasp
+                                       // (control.force_setpoint in thesis mode and with control.equal_setpoints)
   double max_penetration = 0.0;        // the deepest a node went into the flesh over the regulation (m)
   ContactState contact;                // the final equilibrium
 };
@@ -311,11 +312,13 @@ struct FingerState {
   std::vector<double> direction;    // Pa per unit of the PI's output
 };
 
-// Optimal mode (control.equal_setpoints false): the shape loop chooses the set points with the pressures
-// while the cap feels nothing besides the fingers and the stem (its observed load at most kQuiet x
-// force_setpoint): they are the steady hold's, and a push is the PIs' to take. Each set point ramps
-// toward the optimum's at kSetpointSpeed x force_setpoint per second, so that its PI follows it within a
-// few per cent (a step of 10 % of force_setpoint each period took the FSRs 11 % off their set points).
+// Optimal mode (control.equal_setpoints false): the shape loop chooses the set points' targets with the
+// pressures while the cap feels nothing besides the fingers and the stem (its observed load at most
+// kQuiet x force_setpoint): they are the steady hold's; under a larger load (a push, the PIs' to take)
+// the targets stay as they were. The set points ramp toward their targets together, the farthest at
+// kSetpointSpeed x force_setpoint per second, so that each PI follows within a few per cent (a step of
+// 10 % of force_setpoint each period took the FSRs 11 % off their set points) and their mean stays
+// force_setpoint.
 inline constexpr double kQuiet = 0.1;
 inline constexpr double kSetpointSpeed = 0.1;
 

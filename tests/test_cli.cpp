@@ -633,7 +633,7 @@ TEST(Cli, GraspSetpoints) {
     EXPECT_LE(f["setpoint"].get<double>(), 1.0);
     mean += f["setpoint"].get<double>() / 3;
   }
-  EXPECT_NEAR(mean, 0.5, 0.05);  // the hold's mean is 0.5 to 0.1 %; since then each has ramped toward the shape loop's
+  EXPECT_NEAR(mean, 0.5, 1e-3 * 0.5);  // the set points ramp together: their mean stays the targets' (0.5 N to 0.1 % / 3)
   EXPECT_NE(c["fingers"][0]["setpoint"], c["fingers"][1]["setpoint"]);
   EXPECT_EQ(c["samples"].back()["setpoint"].size(), 3u);
   expect_refused(phstudio("grasp", scene(R"("setpoints": "balanced", )")),

@@ -304,7 +304,8 @@ TEST(Grasp, EveryPresetHoldsItsForceSetPointAfterThePush) {
 }
 
 // The push is a real disturbance: it moves the cap by millimetres, the thumb's FSR leaves the band and
-// its proximal pressure rises to win it back; without the regulation the force does not come to the set
+// its proximal pressure rises to win it back (a 2 N push then takes it past the FSR's peak, where the
+// supervisor holds it at its centre); without the regulation the force does not come to the set
 // point at all, and the flesh's creep makes it decay (slip) while the pressure is held.
 TEST(Grasp, ThePushDisturbsAndTheRegulationIsWhatHolds) {
   GraspScene s = preset("cap45_sphere");
@@ -313,11 +314,13 @@ TEST(Grasp, ThePushDisturbsAndTheRegulationIsWhatHolds) {
   const auto at = [&](double t) { return r.samples[static_cast<std::size_t>(std::lround(t / s.control.dt))]; };
   const GraspSample before = at(s.push->start - 0.02), during = at(s.push->start + s.push->duration - 0.02);
   EXPECT_GT((during.cap_shift - before.cap_shift).norm(), 2e-3);
-  double low = INFINITY;
+  double low = INFINITY, harder = 0.0;  // the thumb's reading against its set point at its lowest, its proximal pressure at its highest
   for (const GraspSample& smp : r.samples)
-    if (smp.t >= s.push->start && smp.t < s.push->start + s.push->duration) low = std::min(low, smp.fingers[0].fsr);
-  EXPECT_LT(low, 0.9 * s.control.force_setpoint) << "the push takes the thumb out of the band";
-  EXPECT_GT(during.fingers[0].pressures[0], before.fingers[0].pressures[0] + s.control.regulator_step - 1) << "and the regulation presses harder";
+    if (smp.t >= s.push->start && smp.t < s.push->start + s.push->duration)
+      low = std::min(low, smp.fingers[0].fsr / smp.fingers[0].setpoint), harder = std::max(harder, smp.fingers[0].pressures[0]);
+  EXPECT_LT(low, 1.0 - s.control.force_band) << "the push takes the thumb out of the band";
+  // and the regulation presses harder (until the thumb passes the FSR's peak, where the supervisor holds its centre)
+  EXPECT_GT(harder, before.fingers[0].pressures[0] + s.control.regulator_step - 1);
   EXPECT_TRUE(r.holds) << (r.messages.empty() ? "" : r.messages[0]);
 
   GraspScene open = preset("cap45_sphere");

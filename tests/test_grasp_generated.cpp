@@ -303,12 +303,12 @@ TEST(GraspVerdict, AFingerSettlingFifteenPercentOffFailsTheDefaultBand) {
 
 // ---- the set points ----------------------------------------------------------------------------------
 
-// The hold's set points (optimal mode) are chosen with the pressures: on every preset their mean is
-// control.force_setpoint (to the optimiser's 0.1 % on their sum), each lies within [0.5, 2] x
-// force_setpoint, each finger's FSR at the optimum meets its own set point (to 0.1 % of their mean), and the worst
-// finger's shape error at the optimum (the verdict's measure, a fraction of L) is no worse than with every
-// set point equal (control.equal_setpoints, each finger at force_setpoint): the same search with more
-// freedom, from the same start.
+// The hold's set points (optimal mode) are chosen with the pressures: on every preset they differ, their
+// mean is control.force_setpoint (the sum row's tolerance puts it within 0.1 % / N of it), each lies
+// within [0.5, 2] x force_setpoint, each finger's FSR at the optimum meets its own set point (to 0.1 % of
+// their mean), and the worst finger's shape error at the optimum (the verdict's measure, a fraction of L)
+// is no worse than with every set point equal (control.equal_setpoints, each finger at force_setpoint):
+// the same search with more freedom, from the same start.
 TEST(GraspSetpoints, TheHoldsSetPointsKeepTheirMeanAndRangeAndShapeNoWorseThanEqualOnes) {
   for (const char* name : kPresets) {
     GraspScene s = preset(name);
@@ -317,11 +317,12 @@ TEST(GraspSetpoints, TheHoldsSetPointsKeepTheirMeanAndRangeAndShapeNoWorseThanEq
     const GraspSim equal = *start_grasp(s);
     const double F = s.control.force_setpoint;
     const std::size_t n = chosen.result.fingers.size();
-    double mean = 0.0, worst_chosen = 0.0, worst_equal = 0.0;
+    double mean = 0.0, worst_chosen = 0.0, worst_equal = 0.0, lo = INFINITY, hi = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const FingerResult& f = chosen.result.fingers[i];
       ASSERT_TRUE(f.optimum && f.optimum->force_met) << name << " " << f.name;
       mean += f.setpoint / static_cast<double>(n);
+      lo = std::min(lo, f.setpoint), hi = std::max(hi, f.setpoint);
       EXPECT_GE(f.setpoint, 0.5 * F) << name << " " << f.name;
       EXPECT_LE(f.setpoint, 2.0 * F) << name << " " << f.name;
       EXPECT_NEAR(f.optimum->fsr, f.setpoint, 1e-3 * F) << name << " " << f.name;
@@ -331,44 +332,74 @@ TEST(GraspSetpoints, TheHoldsSetPointsKeepTheirMeanAndRangeAndShapeNoWorseThanEq
       worst_chosen = std::max(worst_chosen, f.optimum->error / f.length);
       worst_equal = std::max(worst_equal, equal.result.fingers[i].optimum->error / f.length);
     }
-    EXPECT_NEAR(mean, F, 1e-3 * F) << name;
+    EXPECT_GT(hi - lo, 0.05 * F) << name << ": the joint optimum chose them (a failed one leaves them all at F)";
+    EXPECT_NEAR(mean, F, 1e-3 * F / static_cast<double>(n)) << name;
     EXPECT_LE(worst_chosen, worst_equal) << name;
     std::printf("%s: set points %.3f %.3f %.3f N; the optimum's worst finger %.2f %% of L (equal set points %.2f %%)\n", name, chosen.result.fingers[0].setpoint,
                 chosen.result.fingers[1].setpoint, chosen.result.fingers[2].setpoint, 100 * worst_chosen, 100 * worst_equal);
   }
 }
 
-// Each set point moves by at most kSetpointSpeed x force_setpoint per second, and the shape loop gives it a
-// new target only while the cap's observed load (besides the fingers and the stem) is at most kQuiet x
-// force_setpoint: under a steady horizontal load just under that the targets move over the run, just over
-// it they stay the hold's throughout. With control.equal_setpoints every set point stays force_setpoint.
-TEST(GraspSetpoints, TheSetPointsRampAndStayTheHoldsUnderALoad) {
-  GraspScene s = preset("cap45_sphere");
-  s.load_directions = 0;
-  const double F = s.control.force_setpoint, ramp = kSetpointSpeed * F * s.control.dt;
-  const auto targets = [&](double load, bool equal) {
-    GraspScene t = s;
+// The set points move together toward their targets, the farthest by kSetpointSpeed x force_setpoint per
+// second, so their mean stays force_setpoint at every step (to the targets' 0.1 % / N). The shape loop
+// gives new targets only while the cap's observed load (besides the fingers and the stem) is at most
+// kQuiet x force_setpoint: under a steady horizontal load just under that every finger's target moves
+// over the run, just over it each stays the hold's; under the preset's 1 N push (3-4 s) the targets stay
+// what they were when it began, and they move again after it. With control.equal_setpoints every set
+// point stays force_setpoint.
+TEST(GraspSetpoints, TheSetPointsRampTogetherAndKeepTheirTargetsUnderALoad) {
+  const GraspScene preset45 = preset("cap45_sphere");
+  const double F = preset45.control.force_setpoint, ramp = kSetpointSpeed * F * preset45.control.dt;
+  const auto run_with = [&](std::optional<PushSpec> push, bool equal) {
+    GraspScene t = preset45;
+    t.load_directions = 0;
     t.control.equal_setpoints = equal;
-    t.push = PushSpec{0.0, 2 * t.control.duration, Vec3(0.0, load, 0.0)};  // the whole run
+    t.push = push;
     GraspSim sim = *start_grasp(t);
     for (int n = 0; n <= sim.steps(); ++n) step_grasp(sim);
-    std::set<double> seen;
-    for (std::size_t n = 0; n < sim.history.size(); ++n)
-      for (std::size_t i = 0; i < sim.history[n].size(); ++i) {
+    const std::size_t nf = sim.state.size();
+    for (std::size_t n = 0; n < sim.history.size(); ++n) {
+      double mean = 0.0;
+      for (std::size_t i = 0; i < nf; ++i) {
         const FingerState& f = sim.history[n][i];
-        seen.insert(f.setpoint_target);
         const double before = n == 0 ? sim.result.fingers[i].setpoint : sim.history[n - 1][i].setpoint;
         EXPECT_LE(std::abs(f.setpoint - before), ramp * (1 + 1e-9)) << "step " << n << " finger " << i;
         EXPECT_EQ(sim.result.samples[n].fingers[i].setpoint, f.setpoint);
         if (equal) {
           EXPECT_EQ(f.setpoint, F);
         }
+        mean += f.setpoint / static_cast<double>(nf);
       }
+      EXPECT_NEAR(mean, F, 1e-3 * F / static_cast<double>(nf)) << "step " << n;
+    }
+    return sim;
+  };
+  // how many targets each finger had over the run
+  const auto targets = [](const GraspSim& sim, std::size_t i) {
+    std::set<double> seen;
+    for (const std::vector<FingerState>& st : sim.history) seen.insert(st[i].setpoint_target);
     return seen.size();
   };
-  EXPECT_GT(targets(0.9 * kQuiet * F, false), 3u);  // the hold's three and at least one more
-  EXPECT_EQ(targets(1.1 * kQuiet * F, false), 3u);
-  EXPECT_EQ(targets(0.0, true), 1u);
+  const double forever = 2 * preset45.control.duration;
+  const GraspSim under = run_with(PushSpec{0.0, forever, Vec3(0.0, 0.9 * kQuiet * F, 0.0)}, false);
+  const GraspSim over = run_with(PushSpec{0.0, forever, Vec3(0.0, 1.1 * kQuiet * F, 0.0)}, false);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_GT(targets(under, i), 1u) << i;
+    EXPECT_EQ(targets(over, i), 1u) << i;
+  }
+  const GraspSim pushed = run_with(preset45.push, false);
+  const PushSpec& p = *preset45.push;
+  const auto step_at = [&](double t) { return static_cast<std::size_t>(std::lround(t / preset45.control.dt)); };
+  // the shape loop at t = start sees the last equilibrium before the push (it may give new targets); the
+  // ones after, up to the first after the push's end, see the push
+  const std::size_t first = step_at(p.start), period = step_at(pushed.scene.control.shape_period), until = step_at(p.start + p.duration) + period;
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t n = first; n < until; ++n) EXPECT_EQ(pushed.history[n][i].setpoint_target, pushed.history[first][i].setpoint_target) << "step " << n;
+    std::set<double> after;
+    for (std::size_t n = until; n < pushed.history.size(); ++n) after.insert(pushed.history[n][i].setpoint_target);
+    EXPECT_GT(after.size(), 1u) << i << ": the targets move again after the push";
+  }
+  run_with(std::nullopt, true);
 }
 
 // ---- seeded random caps, random pushes -----------------------------------------------------------------

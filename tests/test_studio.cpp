@@ -617,25 +617,30 @@ bool clean(const OrderedJson& j) {
   return true;
 }
 
-// The Gripper window's frame shows each finger's set point at the clock: the sample's during the
-// regulation (they differ: chosen with the pressures, and they ramp), the first sample's during the
-// approach; with control.setpoints "equal", force_setpoint for every finger.
+// The Gripper window's frame shows each finger's set point at the clock: during the approach the hold's
+// (start_grasp's, run here on its own), after it the sample's at the clock (they differ between fingers,
+// and they ramp: 1 s and 6 s in differ); with control.setpoints "equal", force_setpoint for every finger.
 TEST(GripperWindow, TheFrameShowsEachFingersSetPointAtTheClock) {
   GraspModel m;
   ASSERT_EQ(grasp_open(m, std::string(PHSTUDIO_SOURCE_DIR) + "/assets/grasps/cap45_sphere.json"), "");
+  const gripper::GraspSim hold = *gripper::start_grasp(m.opened);
+  const double ramp = gripper::kSetpointSpeed * m.opened.control.force_setpoint * m.opened.control.dt;
   grasp_seek(m, 0.5 * m.approach_time());
   GraspFrame fr = grasp_frame(m);
   ASSERT_TRUE(fr.approaching);
   ASSERT_EQ(fr.setpoint.size(), 3u);
-  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(fr.setpoint[i], m.sim.result.samples.empty() ? m.sim.result.fingers[i].setpoint : m.sim.result.samples[0].fingers[i].setpoint);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(fr.setpoint[i], hold.state[i].setpoint, ramp * (1 + 1e-9));  // at most one step's ramp from the hold's
+  std::vector<std::vector<double>> seen;
   for (double t : {1.0, 6.0}) {
     grasp_seek(m, m.approach_time() + t);
     fr = grasp_frame(m);
     ASSERT_FALSE(fr.approaching);
     const std::size_t n = static_cast<std::size_t>(std::lround(fr.t_regulation / m.sim.scene.control.dt));
     for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(fr.setpoint[i], m.sim.result.samples[n].fingers[i].setpoint) << t;
-    EXPECT_NE(fr.setpoint[0], fr.setpoint[1]);
+    EXPECT_GT(std::abs(fr.setpoint[0] - fr.setpoint[1]), 0.05 * m.opened.control.force_setpoint);
+    seen.push_back(fr.setpoint);
   }
+  EXPECT_NE(seen[0], seen[1]);
   gripper::GraspScene equal = m.opened;
   equal.control.equal_setpoints = true;
   ASSERT_EQ(grasp_start(m, equal), "");

@@ -400,7 +400,10 @@ def block_gripper_measured(ph):
              for i, f in enumerate(open_loop["fingers"])]
     control = ", ".join(f"{k} = {v}" for k, v in OPEN_LOOP_CONTROL.items())
     kpa = lambda p: fixed(p / 1e3, 0)
-    names = [f["name"] for f in next(iter(runs.values()))["fingers"]]
+    first_run = next(iter(runs.values()))
+    if "setpoints" not in first_run:
+        raise Failure("grasp output: no setpoints")
+    names = [f["name"] for f in first_run["fingers"]]
     chosen = [f"{n} {span([field(f, 'setpoint') for _, f in fingers if f['name'] == n], lambda x: fixed(x, 2))} N" for n in names]
     shifts = [1e3 * math.hypot(*r["cap_shift"]) for r in runs.values()]
     return "\n".join([
@@ -408,7 +411,7 @@ def block_gripper_measured(ph):
         f"- **Holding:** {holds}. The worst force deviation after the push is {fixed(100 * deviation, 1)} % of its set point.",
         f"- **Conformity** to the cap's offset path: {span(conf, lambda x: fixed(x, 2))} % of each finger's length, worst on "
         f"`{worst_conf[0]}`'s {worst_conf[1]['name']}.",
-        f"- **The set points** (`control.setpoints` optimal, their mean {fixed(runs[next(iter(runs))]['force_setpoint'], 2)} N) at the end: "
+        f"- **The set points** (`control.setpoints` {first_run['setpoints']}, their mean {fixed(first_run['force_setpoint'], 2)} N) at the end: "
         f"{', '.join(chosen)}; the cap then sits {span(shifts, lambda x: fixed(x, 2))} mm off the goals' axis.",
         f"- **The approach's** least clearance (a bound): {span(clearance, lambda x: fixed(1e3 * x, 3))} mm.",
         f"- **Pressures at the end:** {span(proximal, kpa)} kPa (proximal) and {span(distal, kpa)} kPa (distal).",
