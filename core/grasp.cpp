@@ -232,9 +232,9 @@ void hold_optimal(GraspSim& sim) {
   const GraspOptimum o = optimal_grasp(scene, sim.cap, goals_of(sim), at);
   for (std::size_t i = 0; i < sim.result.fingers.size(); ++i) {
     FingerResult& r = sim.result.fingers[i];
-    if (o.met) r.setpoint = o.setpoints[i];
     ShapeOptimum& opt = *r.optimum;
     if (o.met) {
+      r.setpoint = o.setpoints[i];
       opt.pressures = o.pressures[i];
       opt.error = o.error[i];
       opt.fsr = o.fsr[i];
@@ -264,9 +264,9 @@ constexpr int kTrackingSteps = 1;
 // it by at most kShapeStep a phalange, so the loop is slow beside the PI. While that load is small
 // (kQuiet) the set points are the optimum's variables too, and each ramps toward the optimum's. Each PI's
 // integral is set on the model, so that its command is at the present set point s to first order,
-// g . (p* + u D - p_opt) = s - s_opt (the optimum meets s_opt): the PIs' own drift is not carried over. Carrying the present force over instead
-// (g . (p* + u D) = g . p) kept a PI wound up as the flesh gave, and it drifted along the fingers'
-// low-gain common mode off the optimum (docs/gripper.md). A move that would need the PI beyond its reach
+// g . (p* + u D - p_opt) = s - s_opt (the optimum meets s_opt): the PIs' own drift is not carried over.
+// Carrying the present force over instead (g . (p* + u D) = g . p) kept a PI wound up as the flesh gave,
+// and it drifted along the fingers' low-gain common mode off the optimum (docs/gripper.md). A move that would need the PI beyond its reach
 // is not made.
 constexpr double kShapeStep = 3e4;  // Pa a period
 

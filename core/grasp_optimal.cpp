@@ -236,8 +236,8 @@ struct Grasp {
     }
   }
 
-  // the FSRs to 0.1 % of their set points (free ones: of their mean), the cap's balance to 10 uN, the set
-  // points' mean to 0.1 %
+  // the FSRs to 0.1 % of their set points (free ones: of their mean), the cap's balance to 10 uN, the free
+  // set points' sum to 0.1 % of their mean
   double tolerance(Index i) const {
     if (i < balance_row()) return 1e-3 * (free_setpoints ? mean : setpoints[static_cast<std::size_t>(i)]);
     return free_setpoints && i == m - 1 ? 1e-3 * mean : 1e-5;
